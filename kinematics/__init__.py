@@ -1,0 +1,90 @@
+"""Geometry and direct kinematics of serial manipulators, in numpy.
+
+Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
+j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian rows are
+angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is asked for.
+"""
+
+from .chain import END_EFFECTOR_ALIAS, Chain, JointType, Link
+from .conventions import Reference, RowOrder, express_jacobian, row_labels
+from .exceptions import (
+    BottomRowError,
+    ChainError,
+    ConfigurationError,
+    EmptyChainError,
+    FrameNameError,
+    ImproperRotationError,
+    InvalidTransformError,
+    JointCountError,
+    JointTypeError,
+    KinematicsError,
+    NonFiniteConfigurationError,
+    NonFiniteTransformError,
+    TransformShapeError,
+    UnknownFrameError,
+)
+from .forward import (
+    Kinematics,
+    base_transforms,
+    forward_kinematics,
+    jacobian,
+    link_transforms,
+    transform,
+    transform_wrt_base,
+)
+from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
+from .transforms import (
+    invert_transform,
+    rotation_from_ypr,
+    rotation_x,
+    rotation_y,
+    rotation_z,
+    transform_from,
+)
+from .validation import ROTATION_TOLERANCE, check_configuration, check_transform
+
+__all__ = [
+    "END_EFFECTOR_ALIAS",
+    "ROBOTS",
+    "ROTATION_TOLERANCE",
+    "BottomRowError",
+    "Chain",
+    "ChainError",
+    "ConfigurationError",
+    "EmptyChainError",
+    "FrameNameError",
+    "ImproperRotationError",
+    "InvalidTransformError",
+    "JointCountError",
+    "JointType",
+    "JointTypeError",
+    "Kinematics",
+    "KinematicsError",
+    "Link",
+    "NonFiniteConfigurationError",
+    "NonFiniteTransformError",
+    "Reference",
+    "Robot",
+    "RowOrder",
+    "TransformShapeError",
+    "UnknownFrameError",
+    "UnknownRobotError",
+    "assignment_arm",
+    "base_transforms",
+    "check_configuration",
+    "check_transform",
+    "express_jacobian",
+    "forward_kinematics",
+    "get_robot",
+    "invert_transform",
+    "jacobian",
+    "link_transforms",
+    "rotation_from_ypr",
+    "rotation_x",
+    "rotation_y",
+    "rotation_z",
+    "row_labels",
+    "transform",
+    "transform_from",
+    "transform_wrt_base",
+]

@@ -1,0 +1,245 @@
+"""The serial chain model (the course's ``BuildTree``): immutable, validated once.
+
+A chain has a base frame (index 0, named ``b`` by default) and frames ``1..n``, one per link.
+Link ``j`` holds ``iTj_0``, the pose of frame ``j`` in frame ``j-1`` when every q is 0
+(metres), and the type of joint ``j``, which moves frame ``j`` about or along its own z axis.
+"""
+
+from __future__ import annotations
+
+import operator
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+from functools import cached_property
+from typing import Any, TypeVar
+
+import numpy as np
+
+from ._types import ArrayLike, Transform
+from .exceptions import EmptyChainError, FrameNameError, JointTypeError, UnknownFrameError
+from .validation import check_transform
+
+__all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointType", "Link"]
+
+END_EFFECTOR_ALIAS = "e"
+"""Extra name of the last frame, unless some frame is explicitly named ``e``."""
+
+_T = TypeVar("_T")
+
+
+class JointType(StrEnum):
+    """Joint type. The course codes are 0 (rotational) and 1 (prismatic)."""
+
+    REVOLUTE = "revolute"
+    PRISMATIC = "prismatic"
+    FIXED = "fixed"
+
+    @property
+    def is_moving(self) -> bool:
+        """True for joints that have a q value."""
+        return self is not JointType.FIXED
+
+    @property
+    def course_code(self) -> int | None:
+        """0 for revolute, 1 for prismatic, None for fixed (the course has no code for it)."""
+        return {JointType.REVOLUTE: 0, JointType.PRISMATIC: 1}.get(self)
+
+    @classmethod
+    def parse(cls, value: object) -> JointType:
+        """Read a joint type from a member, a name or a course code (0 or 1)."""
+        if isinstance(value, JointType):
+            return value
+        if isinstance(value, str):
+            key = value.strip().lower()
+            found = _JOINT_NAMES.get(key)
+            if found is not None:
+                return found
+        elif not isinstance(value, bool):
+            try:
+                code = operator.index(value)  # type: ignore[call-overload]
+            except TypeError:
+                code = None
+            if code in (0, 1):
+                return (cls.REVOLUTE, cls.PRISMATIC)[code]
+        raise JointTypeError(
+            f"unknown joint type {value!r}; expected 'revolute' (0), 'prismatic' (1) or 'fixed'"
+        )
+
+
+_JOINT_NAMES = {
+    "revolute": JointType.REVOLUTE,
+    "rotational": JointType.REVOLUTE,
+    "prismatic": JointType.PRISMATIC,
+    "fixed": JointType.FIXED,
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Link:
+    """One link: ``transform`` is ``iTj_0`` (4x4, metres), ``joint`` the type of joint j."""
+
+    transform: Transform
+    joint: JointType = JointType.REVOLUTE
+    name: str | None = None
+
+
+def _check_name(name: object, where: str) -> str:
+    if not isinstance(name, str) or not name.strip():
+        raise FrameNameError(f"{where}: frame name must be a non-empty string, got {name!r}")
+    return name
+
+
+@dataclass(frozen=True, eq=False)
+class Chain:
+    """An immutable serial chain, validated at construction.
+
+    Parameters
+    ----------
+    links : sequence of Link
+        Link ``j`` (1-based) relates frame ``j`` to frame ``j-1``.
+    name : str, optional
+        The robot's name.
+    base_name : str
+        Name of frame 0, ``"b"`` by default. Link frames default to ``"1"`` … ``"n"``;
+        the last frame also answers to ``"e"`` unless a frame is named ``"e"``.
+    """
+
+    links: tuple[Link, ...]
+    name: str | None = None
+    base_name: str = "b"
+    _memo: dict[str, Any] = field(default_factory=dict, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        links = tuple(self.links)
+        if not links:
+            raise EmptyChainError("a chain needs at least one link")
+        normalized = []
+        for j, link in enumerate(links, start=1):
+            if not isinstance(link, Link):
+                raise TypeError(f"link {j}: expected a Link, got {type(link).__name__}")
+            T = check_transform(link.transform, link=j)
+            T.setflags(write=False)
+            try:
+                joint = JointType.parse(link.joint)
+            except JointTypeError as exc:
+                raise JointTypeError(f"link {j}: {exc}") from None
+            name = None if link.name is None else _check_name(link.name, f"link {j}")
+            normalized.append(Link(transform=T, joint=joint, name=name))
+        object.__setattr__(self, "links", tuple(normalized))
+        if self.name is not None and not isinstance(self.name, str):
+            raise FrameNameError(f"chain name must be a string, got {self.name!r}")
+        _check_name(self.base_name, "base frame")
+        seen: dict[str, int] = {}
+        for index, frame in enumerate(self.frame_names):
+            if frame in seen:
+                raise FrameNameError(
+                    f"frame name {frame!r} is used by frame {seen[frame]} and frame {index};"
+                    " names must be unique"
+                )
+            seen[frame] = index
+
+    @classmethod
+    def from_transforms(
+        cls,
+        transforms: Iterable[ArrayLike],
+        joint_types: Iterable[object],
+        *,
+        names: Sequence[str | None] | None = None,
+        name: str | None = None,
+        base_name: str = "b",
+    ) -> Chain:
+        """Build a chain the course's way: a list of ``iTj_0`` and a list of joint types.
+
+        ``joint_types`` takes names or course codes, e.g. ``[0, 0, 0, 0, 0, 1, 0]``.
+        """
+        transforms = list(transforms)
+        types = list(joint_types)
+        if len(types) != len(transforms):
+            raise JointTypeError(
+                f"got {len(transforms)} transforms but {len(types)} joint types; they must match"
+            )
+        frame_names: Sequence[str | None] = names if names is not None else [None] * len(types)
+        if len(frame_names) != len(types):
+            raise FrameNameError(f"got {len(frame_names)} names for {len(types)} links")
+        links = tuple(
+            Link(transform=T, joint=jt, name=n)  # type: ignore[arg-type]
+            for T, jt, n in zip(transforms, types, frame_names, strict=True)
+        )
+        return cls(links=links, name=name, base_name=base_name)
+
+    # --- sizes and names -------------------------------------------------------------
+
+    @property
+    def n_links(self) -> int:
+        """Number of links n; frames are 0 (base) to n."""
+        return len(self.links)
+
+    @cached_property
+    def joint_types(self) -> tuple[JointType, ...]:
+        """Joint type of each link, link 1 first."""
+        return tuple(link.joint for link in self.links)
+
+    @cached_property
+    def moving_links(self) -> tuple[int, ...]:
+        """1-based indices of the links whose joint moves (one per entry of q)."""
+        return tuple(j for j, jt in enumerate(self.joint_types, start=1) if jt.is_moving)
+
+    @property
+    def dof(self) -> int:
+        """Number of moving joints: the length of q."""
+        return len(self.moving_links)
+
+    @cached_property
+    def frame_names(self) -> tuple[str, ...]:
+        """Names of frames 0..n."""
+        names = [self.base_name]
+        names += [link.name if link.name is not None else str(j)
+                  for j, link in enumerate(self.links, start=1)]
+        return tuple(names)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Name of each moving joint: the name of the frame it moves, in q order."""
+        return tuple(self.frame_names[j] for j in self.moving_links)
+
+    @cached_property
+    def _frame_lookup(self) -> dict[str, int]:
+        lookup = {name: i for i, name in enumerate(self.frame_names)}
+        lookup.setdefault(END_EFFECTOR_ALIAS, self.n_links)
+        return lookup
+
+    @property
+    def frame_aliases(self) -> tuple[str, ...]:
+        """Every name a frame answers to (frame names plus the ``e`` alias where it applies)."""
+        return tuple(self._frame_lookup)
+
+    def frame_index(self, frame: str | int) -> int:
+        """Index 0..n of a frame given by name or index; raises UnknownFrameError."""
+        if isinstance(frame, str):
+            index = self._frame_lookup.get(frame)
+            if index is not None:
+                return index
+        elif not isinstance(frame, bool):
+            try:
+                index = operator.index(frame)
+            except TypeError:
+                index = -1
+            if 0 <= index <= self.n_links:
+                return index
+        raise UnknownFrameError(frame, self.frame_aliases)
+
+    @cached_property
+    def zero_transforms(self) -> Transform:
+        """``iTj_0`` of every link, shape (n, 4, 4), read-only."""
+        stack = np.stack([link.transform for link in self.links])
+        stack.setflags(write=False)
+        return stack
+
+    def memo(self, key: str, build: Callable[[Chain], _T]) -> _T:
+        """Per-chain cache for data that algorithms precompute once (the chain is immutable)."""
+        try:
+            return self._memo[key]  # type: ignore[no-any-return]
+        except KeyError:
+            value = self._memo[key] = build(self)
+            return value

@@ -1,0 +1,62 @@
+"""Jacobian conventions: reference frame of the projection and row order."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+import numpy as np
+
+from ._types import Jacobian, Transform
+
+__all__ = ["Reference", "RowOrder", "express_jacobian", "row_labels"]
+
+
+class Reference(StrEnum):
+    """Frame on which the Jacobian's rows are projected (the velocity is always of the origin
+    of the chosen frame)."""
+
+    BASE = "base"
+    """Base frame axes: Pinocchio's LOCAL_WORLD_ALIGNED, the course's convention."""
+    FRAME = "frame"
+    """The chosen frame's own axes: Pinocchio's LOCAL, the Robotics Toolbox's ``jacobe``."""
+
+
+class RowOrder(StrEnum):
+    """Order of the six twist rows."""
+
+    ANGULAR_FIRST = "angular_first"
+    """``[ωx ωy ωz vx vy vz]``: the course, MATLAB's Robotics System Toolbox, Drake."""
+    LINEAR_FIRST = "linear_first"
+    """``[vx vy vz ωx ωy ωz]``: Pinocchio, the Robotics Toolbox, ROS."""
+
+
+_LABELS = {
+    RowOrder.ANGULAR_FIRST: ("wx", "wy", "wz", "vx", "vy", "vz"),
+    RowOrder.LINEAR_FIRST: ("vx", "vy", "vz", "wx", "wy", "wz"),
+}
+
+
+def row_labels(rows: RowOrder | str = RowOrder.ANGULAR_FIRST) -> tuple[str, ...]:
+    """Labels of the six rows: ``w`` angular (rad/s per unit q̇), ``v`` linear (m/s)."""
+    return _LABELS[RowOrder(rows)]
+
+
+def express_jacobian(
+    J_base: Jacobian,
+    T_b_k: Transform,
+    reference: Reference | str = Reference.BASE,
+    rows: RowOrder | str = RowOrder.ANGULAR_FIRST,
+) -> Jacobian:
+    """Re-express a base-projected, angular-first Jacobian ``(..., 6, dof)``.
+
+    ``T_b_k`` (``(..., 4, 4)``) is the pose of the Jacobian's frame, needed for
+    :attr:`Reference.FRAME`, where both blocks are rotated by ``R_b_kᵀ``.
+    """
+    reference, rows = Reference(reference), RowOrder(rows)  # members pass through
+    J = J_base
+    if reference is Reference.FRAME:
+        R_k_b = np.swapaxes(T_b_k[..., :3, :3], -1, -2)
+        J = np.concatenate([R_k_b @ J[..., :3, :], R_k_b @ J[..., 3:, :]], axis=-2)
+    if rows is RowOrder.LINEAR_FIRST:
+        J = np.concatenate([J[..., 3:, :], J[..., :3, :]], axis=-2)
+    return J

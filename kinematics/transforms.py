@@ -1,0 +1,65 @@
+"""SE(3) helpers on homogeneous 4x4 transforms, with any leading batch axes.
+
+Names follow ``T_a_b``: the pose of frame b expressed in frame a (metres, radians).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._types import ArrayLike, Rotation, Transform
+
+__all__ = [
+    "invert_transform",
+    "rotation_from_ypr",
+    "rotation_x",
+    "rotation_y",
+    "rotation_z",
+    "transform_from",
+]
+
+
+def invert_transform(T_a_b: ArrayLike) -> Transform:
+    """Rigid inverse ``T_b_a`` of ``T_a_b`` (shape ``(..., 4, 4)``), using ``Rᵀ``, not ``inv``."""
+    T = np.asarray(T_a_b, dtype=np.float64)
+    R_t = np.swapaxes(T[..., :3, :3], -1, -2)
+    out = np.zeros_like(T)
+    out[..., :3, :3] = R_t
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", R_t, T[..., :3, 3])
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def transform_from(R: ArrayLike, p: ArrayLike) -> Transform:
+    """Homogeneous transform from a rotation ``R`` (3x3) and a translation ``p`` (3,), metres."""
+    T = np.eye(4)
+    T[:3, :3] = np.asarray(R, dtype=np.float64)
+    T[:3, 3] = np.asarray(p, dtype=np.float64)
+    return T
+
+
+def _axis_rotation(angle: float, i: int, j: int) -> Rotation:
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.eye(3)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def rotation_x(angle: float) -> Rotation:
+    """Rotation by ``angle`` radians about x."""
+    return _axis_rotation(angle, 1, 2)
+
+
+def rotation_y(angle: float) -> Rotation:
+    """Rotation by ``angle`` radians about y."""
+    return _axis_rotation(angle, 2, 0)
+
+
+def rotation_z(angle: float) -> Rotation:
+    """Rotation by ``angle`` radians about z."""
+    return _axis_rotation(angle, 0, 1)
+
+
+def rotation_from_ypr(yaw: float, pitch: float, roll: float) -> Rotation:
+    """Yaw-pitch-roll rotation ``Rz(yaw) · Ry(pitch) · Rx(roll)``, radians."""
+    return rotation_z(yaw) @ rotation_y(pitch) @ rotation_x(roll)

@@ -1,0 +1,86 @@
+"""Checks done once, at the public boundary. Each returns a float64 copy or raises."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._types import ArrayLike, FloatArray, Transform
+from .exceptions import (
+    BottomRowError,
+    ImproperRotationError,
+    JointCountError,
+    NonFiniteConfigurationError,
+    NonFiniteTransformError,
+    TransformShapeError,
+)
+
+ROTATION_TOLERANCE = 1e-6
+"""How far ``R Rᵀ`` may be from ``I`` (max abs entry) and ``det R`` from +1."""
+
+_BOTTOM_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def check_transform(T: ArrayLike, *, link: int | None = None) -> Transform:
+    """Return ``T`` as a float64 4x4 copy after checking that it is a rigid transform.
+
+    A rigid transform has finite entries, last row ``[0 0 0 1]`` and a proper rotation
+    block (``R Rᵀ = I`` and ``det R = +1`` to :data:`ROTATION_TOLERANCE`). ``link`` only
+    names the link in error messages.
+    """
+    where = f"link {link}" if link is not None else "transform"
+    try:
+        M = np.array(T, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TransformShapeError(f"{where}: not a numeric 4x4 matrix ({exc})", link=link) from exc
+    if M.shape != (4, 4):
+        raise TransformShapeError(f"{where}: expected shape (4, 4), got {M.shape}", link=link)
+    if not np.isfinite(M).all():
+        raise NonFiniteTransformError(f"{where}: holds NaN or infinity", link=link)
+    if np.abs(M[3] - _BOTTOM_ROW).max() > ROTATION_TOLERANCE:
+        raise BottomRowError(
+            f"{where}: last row must be [0, 0, 0, 1], got {M[3].tolist()}", link=link
+        )
+    R = M[:3, :3]
+    error = np.abs(R @ R.T - np.eye(3)).max()
+    if error > ROTATION_TOLERANCE:
+        raise ImproperRotationError(
+            f"{where}: rotation block is not orthonormal (max |R Rᵀ - I| = {error:.3g},"
+            f" tolerance {ROTATION_TOLERANCE:g})",
+            link=link,
+        )
+    det = np.linalg.det(R)
+    if abs(det - 1.0) > ROTATION_TOLERANCE:
+        raise ImproperRotationError(
+            f"{where}: rotation block has determinant {det:.6g}, expected +1"
+            " (a reflection is not a rigid motion)",
+            link=link,
+        )
+    M[3] = _BOTTOM_ROW
+    return M
+
+
+def check_configuration(q: ArrayLike, dof: int) -> FloatArray:
+    """Return q as float64, shape ``(dof,)`` or ``(N, dof)``; radians and metres.
+
+    Raises :class:`JointCountError` for any other shape and
+    :class:`NonFiniteConfigurationError` for NaN or infinity.
+    """
+    try:
+        arr = np.asarray(q, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise JointCountError(
+            f"q: expected {dof} joint values, or a list of such configurations ({exc})",
+            expected=dof,
+            got=(),
+        ) from exc
+    if arr.ndim not in (1, 2) or arr.shape[-1] != dof or (arr.ndim == 2 and arr.shape[0] == 0):
+        raise JointCountError(
+            f"q: expected shape ({dof},) or (N, {dof}) for a chain with {dof} moving joints,"
+            f" got shape {arr.shape}",
+            expected=dof,
+            got=arr.shape,
+        )
+    if not np.isfinite(arr).all():
+        bad = np.argwhere(~np.isfinite(arr))[0].tolist()
+        raise NonFiniteConfigurationError(f"q: NaN or infinity at index {bad}")
+    return arr

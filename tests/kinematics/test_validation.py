@@ -1,0 +1,136 @@
+"""Every validation error: its class, its root, and a message naming the link or field."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import kinematics as K
+
+
+def chain_with(T, joint="revolute", n_good=2) -> K.Chain:
+    links = [K.Link(np.eye(4))] * n_good + [K.Link(T, joint)]
+    return K.Chain(links=tuple(links))
+
+
+def rz(angle: float) -> np.ndarray:
+    return K.transform_from(K.rotation_z(angle), [0, 0, 0.1])
+
+
+@pytest.mark.parametrize(
+    ("T", "error", "message"),
+    [
+        (np.eye(3), K.TransformShapeError, r"link 3: expected shape \(4, 4\), got \(3, 3\)"),
+        ([[1, 2], [3]], K.TransformShapeError, "link 3: not a numeric 4x4 matrix"),
+        ("abc", K.TransformShapeError, "link 3: not a numeric 4x4 matrix"),
+        (np.where(np.eye(4) == 1, np.nan, 0), K.NonFiniteTransformError, "link 3: holds NaN"),
+        (np.diag([1, 1, 1, np.inf]), K.NonFiniteTransformError, "link 3: holds NaN or infinity"),
+        (np.vstack([np.eye(4)[:3], [0, 0, 1, 1]]), K.BottomRowError,
+         r"link 3: last row must be \[0, 0, 0, 1\]"),
+        (np.diag([1.0, 2.0, 1.0, 1.0]), K.ImproperRotationError, "link 3: .*not orthonormal"),
+        (np.diag([1.0, 1.0, -1.0, 1.0]), K.ImproperRotationError,
+         "link 3: rotation block has determinant -1"),
+    ],
+)
+def test_bad_transforms(T, error, message):
+    with pytest.raises(error, match=message) as info:
+        chain_with(T)
+    assert isinstance(info.value, K.InvalidTransformError)
+    assert isinstance(info.value, K.KinematicsError)
+    assert isinstance(info.value, ValueError)
+    assert info.value.link == 3
+
+
+def test_rotation_tolerance_is_1e_6():
+    T = rz(0.3)
+    T[0, 0] += 5e-7
+    chain_with(T)  # accepted
+    T[0, 0] += 5e-6
+    with pytest.raises(K.ImproperRotationError, match="tolerance 1e-06"):
+        chain_with(T)
+
+
+@pytest.mark.parametrize("joint", ["hinge", 2, -1, True, 0.5, None])
+def test_unknown_joint_type(joint):
+    with pytest.raises(K.JointTypeError, match="link 3: unknown joint type"):
+        chain_with(np.eye(4), joint)
+
+
+@pytest.mark.parametrize(("value", "expected"), [
+    (0, K.JointType.REVOLUTE), (1, K.JointType.PRISMATIC), (np.int64(1), K.JointType.PRISMATIC),
+    ("Revolute", K.JointType.REVOLUTE), ("rotational", K.JointType.REVOLUTE),
+    ("prismatic", K.JointType.PRISMATIC), ("fixed", K.JointType.FIXED),
+])
+def test_joint_type_spellings(value, expected):
+    assert K.JointType.parse(value) is expected
+
+
+def test_duplicate_frame_names():
+    links = (K.Link(np.eye(4), name="a"), K.Link(np.eye(4), name="a"))
+    with pytest.raises(K.FrameNameError, match="'a' is used by frame 1 and frame 2"):
+        K.Chain(links=links)
+
+
+def test_name_clashing_with_a_default():
+    links = (K.Link(np.eye(4)), K.Link(np.eye(4), name="1"))
+    with pytest.raises(K.FrameNameError, match="'1' is used by frame 1 and frame 2"):
+        K.Chain(links=links)
+
+
+@pytest.mark.parametrize("name", ["", "   ", 3])
+def test_bad_frame_name(name):
+    with pytest.raises(K.FrameNameError, match="link 1: frame name must be a non-empty string"):
+        K.Chain(links=(K.Link(np.eye(4), name=name),))
+
+
+def test_empty_chain():
+    with pytest.raises(K.EmptyChainError, match="at least one link"):
+        K.Chain(links=())
+
+
+def test_mismatched_course_lists():
+    with pytest.raises(K.JointTypeError, match="2 transforms but 3 joint types"):
+        K.Chain.from_transforms([np.eye(4)] * 2, [0, 0, 1])
+
+
+@pytest.mark.parametrize("q", [np.zeros(6), np.zeros(8), np.zeros((2, 6)), np.zeros((2, 2, 7)),
+                               np.zeros((0, 7)), 0.5, [[1, 2], [3]]])
+def test_q_of_the_wrong_shape(arm, q):
+    with pytest.raises(K.JointCountError, match=r"7 joint values|shape .*7") as info:
+        K.jacobian(arm.chain, q)
+    assert info.value.expected == 7
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_q(arm, bad):
+    q = arm.q.copy()
+    q[3] = bad
+    with pytest.raises(K.NonFiniteConfigurationError, match=r"q: NaN or infinity at index \[3\]"):
+        K.base_transforms(arm.chain, q)
+    Q = np.stack([arm.q] * 100)
+    Q[42, 5] = bad
+    with pytest.raises(K.NonFiniteConfigurationError, match=r"index \[42, 5\]"):
+        K.base_transforms(arm.chain, Q)
+
+
+def test_huge_but_finite_q_is_accepted(arm):
+    q = np.full(7, 1e308)
+    K.base_transforms(arm.chain, q)  # the sum overflows; the exact check must not reject it
+
+
+@pytest.mark.parametrize("frame", ["x", "8", 8, -1, True, 2.0])
+def test_unknown_frame_lists_the_valid_names(arm, frame):
+    with pytest.raises(K.UnknownFrameError, match="valid frames are: b, 1, 2, 3, 4, 5, 6, 7, e"):
+        K.transform(arm.chain, arm.q, frame, wrt="b")
+
+
+def test_unknown_robot_lists_the_built_in_ones():
+    with pytest.raises(K.UnknownRobotError, match="built-in robots are: assignment2"):
+        K.get_robot("puma")
+
+
+def test_chain_is_immutable(arm):
+    with pytest.raises(ValueError, match="read-only"):
+        arm.chain.links[0].transform[0, 0] = 2.0
+    with pytest.raises(AttributeError):
+        arm.chain.name = "other"  # type: ignore[misc]
