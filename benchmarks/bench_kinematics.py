@@ -21,10 +21,10 @@ import timeit
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-import kinematics as K  # noqa: E402
-from kinematics import _stacked  # noqa: E402
+import kinematics as K
+from kinematics import _stacked
 
 
 def textbook(chain: K.Chain, q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:

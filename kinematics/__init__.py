@@ -23,6 +23,7 @@ from .exceptions import (
     TransformShapeError,
     UnknownFrameError,
 )
+from .formats import chain_from_dict, chain_to_dict
 from .forward import (
     Kinematics,
     base_transforms,
@@ -71,6 +72,8 @@ __all__ = [
     "UnknownRobotError",
     "assignment_arm",
     "base_transforms",
+    "chain_from_dict",
+    "chain_to_dict",
     "check_configuration",
     "check_transform",
     "express_jacobian",

@@ -1,0 +1,1 @@
+"""The kinematics REST service: translates JSON to and from the kinematics library."""

@@ -1,0 +1,5 @@
+"""``python -m service``: start the API (see ``service.cli``)."""
+
+from .cli import main
+
+main()

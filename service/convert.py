@@ -1,0 +1,100 @@
+"""Requests to library calls, library results to JSON: the only module that knows both sides."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+import kinematics as K
+
+from .errors import RequestError, at
+from .schemas import ChainRequest, ChainSpec, JacobianOptions
+from .settings import Settings
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What a request asks about: the chain, q (checked) and a display name."""
+
+    chain: K.Chain
+    q: np.ndarray
+    robot: str | None
+
+    @property
+    def batch(self) -> bool:
+        return self.q.ndim == 2
+
+    def info(self) -> dict[str, Any]:
+        """The labels every response carries."""
+        return {
+            "robot": self.robot,
+            "batch": self.batch,
+            "configurations": int(self.q.shape[0]) if self.batch else 1,
+            "frames": list(self.chain.frame_names),
+            "joints": list(self.chain.joint_names),
+        }
+
+
+def chain_from_spec(spec: ChainSpec) -> K.Chain:
+    """Build the library chain; errors are located under ``body.chain``."""
+    with at("body", "chain"):
+        links = tuple(K.Link(transform=np.array(link.transform), joint=link.joint, name=link.name)
+                      for link in spec.links)
+        return K.Chain(links=links, name=spec.name, base_name=spec.base_name)
+
+
+def problem_from(request: ChainRequest, settings: Settings) -> Problem:
+    """Resolve the chain (inline or built-in), apply the limits and check q."""
+    if request.chain is not None:
+        if len(request.chain.links) > settings.max_links:
+            raise RequestError(("body", "chain", "links"),
+                               f"a chain may have at most {settings.max_links} links,"
+                               f" got {len(request.chain.links)} (setting KINEMATICS_MAX_LINKS)",
+                               "too_many_links")
+        chain, name, default_q = chain_from_spec(request.chain), request.chain.name, None
+    else:
+        assert request.robot is not None
+        with at("body", "robot"):
+            robot = K.get_robot(request.robot)
+        chain, name, default_q = robot.chain, robot.name, robot.q
+    q = request.q if request.q is not None else default_q
+    is_batch = isinstance(q, list) and bool(q) and isinstance(q[0], list)
+    if is_batch and len(q) > settings.max_configurations:  # type: ignore[arg-type]
+        raise RequestError(("body", "q"),
+                           f"at most {settings.max_configurations} configurations per request,"
+                           f" got {len(q)} (setting KINEMATICS_MAX_CONFIGURATIONS)",
+                           "too_many_configurations")
+    with at("body", "q"):
+        q_arr = K.check_configuration(q, chain.dof)
+    return Problem(chain=chain, q=q_arr, robot=name)
+
+
+def frame_name(chain: K.Chain, frame: str | int | None, *loc: str | int) -> str:
+    """Canonical name of a frame reference (None: the last frame); errors located at ``loc``."""
+    with at(*loc):
+        index = chain.n_links if frame is None else chain.frame_index(frame)
+    return chain.frame_names[index]
+
+
+def jacobian_result(
+    kin: K.Kinematics, options: JacobianOptions, *, include_pose: bool = False
+) -> dict[str, Any]:
+    """The Jacobian block of a response (frame already checked)."""
+    frame = frame_name(kin.chain, options.frame)
+    result: dict[str, Any] = {
+        "frame": frame,
+        "reference": options.reference.value,
+        "rows": list(K.row_labels(options.rows)),
+        "columns": list(kin.chain.joint_names),
+        "matrix": kin.jacobian(frame, reference=options.reference, rows=options.rows),
+    }
+    if include_pose:
+        result["pose"] = np.ascontiguousarray(kin.pose(frame))
+    return result
+
+
+def chain_spec(chain: K.Chain) -> dict[str, Any]:
+    """A library chain as the course-form JSON of ChainSpec."""
+    return K.chain_to_dict(chain)

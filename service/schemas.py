@@ -1,0 +1,246 @@
+"""Request and response models of the HTTP API (pydantic v2; no numpy, no maths).
+
+Units: metres and radians. Matrices are row-major nested lists, ``T[row][col]``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+
+from kinematics import Reference, RowOrder
+
+from .examples import ASSIGNMENT_CHAIN, ASSIGNMENT_Q
+
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+Row4 = Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]
+Matrix4 = Annotated[
+    list[Row4],
+    Field(min_length=4, max_length=4, description="4x4 homogeneous transform, row-major, metres"),
+]
+Matrix = list[list[float]]
+
+FrameRef = Annotated[
+    str | int,
+    Field(description="A frame name (e.g. 'b', '3', 'e') or index (0 = base … n)."),
+]
+
+
+def _q_kind(value: Any) -> str | None:
+    if isinstance(value, list) and value:
+        return "batch" if isinstance(value[0], list) else "one"
+    return None
+
+
+Configuration = Annotated[
+    list[FiniteFloat],
+    Field(min_length=1, description="One configuration: one value per moving joint, in chain "
+          "order; radians (revolute) and metres (prismatic)."),
+]
+Batch = Annotated[
+    list[Configuration],
+    Field(min_length=1, description="A batch: a list of configurations, answered in order."),
+]
+Q = Annotated[
+    Annotated[Configuration, Tag("one")] | Annotated[Batch, Tag("batch")],
+    Discriminator(_q_kind, custom_error_type="q_shape",
+                  custom_error_message="q must be a list of numbers or a list of such lists"),
+]
+
+
+class Model(BaseModel):
+    """Base of every request model: unknown fields are an error, not silently dropped."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class LinkSpec(Model):
+    """One link: frame j relative to frame j-1 at q = 0, and the type of joint j."""
+
+    transform: Matrix4 = Field(description="iTj_0: pose of frame j in frame j-1 when q = 0.")
+    joint: Literal["revolute", "prismatic", "fixed", 0, 1] = Field(
+        "revolute",
+        description="Joint type; the course codes 0 (rotational) and 1 (prismatic) also work. "
+        "Joint j turns about, or slides along, the z axis of frame j.",
+    )
+    name: str | None = Field(
+        None, min_length=1, max_length=64, description="Name of frame j (default: 'j')."
+    )
+
+
+class ChainSpec(Model):
+    """A serial chain in the course form."""
+
+    name: str | None = Field(None, max_length=200, description="The robot's name.")
+    base_name: str = Field("b", min_length=1, max_length=64, description="Name of frame 0.")
+    links: list[LinkSpec] = Field(min_length=1, description="Links 1..n, base first.")
+
+    model_config = ConfigDict(json_schema_extra={"examples": [ASSIGNMENT_CHAIN]})
+
+
+class ChainRequest(Model):
+    """A chain (inline, or a built-in robot by name) and q."""
+
+    chain: ChainSpec | None = Field(None, description="The chain; give this or `robot`.")
+    robot: str | None = Field(
+        None, max_length=64, description="Name of a built-in robot (see GET /v1/robots)."
+    )
+    q: Q | None = Field(
+        None,
+        description="One configuration or a list of them. Optional with `robot`: its default q.",
+    )
+
+    @model_validator(mode="after")
+    def _chain_or_robot(self) -> ChainRequest:
+        if (self.chain is None) == (self.robot is None):
+            raise ValueError("give exactly one of 'chain' or 'robot'")
+        if self.chain is not None and self.q is None:
+            raise ValueError("'q' is required with an inline 'chain'")
+        return self
+
+
+class JacobianOptions(Model):
+    """Which Jacobian, and how it is laid out."""
+
+    frame: FrameRef | None = Field(
+        None, description="Frame whose origin velocity the Jacobian gives (default: last frame)."
+    )
+    rows: RowOrder = Field(
+        RowOrder.ANGULAR_FIRST,
+        description="angular_first: wx wy wz vx vy vz (course); linear_first: vx vy vz wx wy wz.",
+    )
+    reference: Reference = Field(
+        Reference.BASE,
+        description="base: projected on the base axes; frame: on the chosen frame's own axes.",
+    )
+
+
+class GeometryRequest(ChainRequest):
+    """Direct geometry: link transforms iTj(q) and base transforms bTk(q)."""
+
+    include: list[Literal["link_transforms", "base_transforms"]] = Field(
+        ["link_transforms", "base_transforms"], max_length=2, description="What to return."
+    )
+    frames: list[FrameRef] | None = Field(
+        None, min_length=1, max_length=1024,
+        description="Frames whose base transforms to return (default: every frame).",
+    )
+    jacobian: JacobianOptions | None = Field(
+        None, description="Also return this Jacobian, computed in the same pass."
+    )
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"robot": "assignment2"},
+        {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "jacobian": {"frame": "e"}},
+        {"robot": "assignment2", "q": [ASSIGNMENT_Q, [0.0] * 7], "include": [],
+         "frames": ["e"], "jacobian": {}},
+    ]})
+
+
+class TransformRequest(ChainRequest):
+    """Frame-to-frame transform aTc: frame c (`frame`) with respect to frame a (`wrt`)."""
+
+    frame: FrameRef = Field(description="Frame c, the frame whose pose is returned.")
+    wrt: FrameRef = Field("b", description="Frame a, in which the pose is expressed.")
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "3", "wrt": "5"},
+        {"robot": "assignment2", "frame": "e", "wrt": "b"},
+    ]})
+
+
+class JacobianRequest(ChainRequest, JacobianOptions):
+    """Geometric Jacobian of a frame."""
+
+    include_pose: bool = Field(False, description="Also return bTk of the Jacobian's frame.")
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "e"},
+        {"robot": "assignment2", "rows": "linear_first", "reference": "frame",
+         "include_pose": True},
+    ]})
+
+
+# --- responses -----------------------------------------------------------------------
+
+
+class JacobianResult(BaseModel):
+    """A 6 x dof Jacobian with its labels (batched: N x 6 x dof)."""
+
+    frame: str = Field(description="Frame whose origin velocity this is.")
+    reference: Reference
+    rows: list[str] = Field(description="Row labels: w angular (rad/s), v linear (m/s).")
+    columns: list[str] = Field(description="Column labels: the moving joints, in q order.")
+    matrix: Matrix | list[Matrix]
+    pose: list[Matrix] | Matrix | None = Field(
+        None, description="bTk of `frame` (with include_pose)."
+    )
+
+
+class ChainInfo(BaseModel):
+    """Names that label the results."""
+
+    robot: str | None = Field(description="Name of the chain or robot.")
+    batch: bool = Field(description="True when q was a list of configurations.")
+    configurations: int = Field(description="Number of configurations answered.")
+    frames: list[str] = Field(description="Names of frames 0..n (0 is the base).")
+    joints: list[str] = Field(description="Names of the moving joints, in q order.")
+
+
+class GeometryResponse(ChainInfo):
+    """Link and base transforms, with their frame names."""
+
+    link_transforms: list[Matrix] | list[list[Matrix]] | None = Field(
+        None, description="iTj(q) for links 1..n: frames[j] relative to frames[j-1]."
+    )
+    base_frames: list[str] | None = Field(None, description="Frames of base_transforms.")
+    base_transforms: list[Matrix] | list[list[Matrix]] | None = Field(
+        None, description="bTk(q) for each of base_frames."
+    )
+    jacobian: JacobianResult | None = None
+
+
+class TransformResponse(ChainInfo):
+    """aTc: pose of `frame` expressed in `wrt`."""
+
+    frame: str
+    wrt: str
+    transform: Matrix | list[Matrix]
+
+
+class JacobianResponse(ChainInfo):
+    """The Jacobian and its labels."""
+
+    jacobian: JacobianResult
+
+
+class RobotSummary(BaseModel):
+    """A built-in robot."""
+
+    name: str
+    description: str
+    source: str = Field(description="Where its numbers come from.")
+    dof: int
+    links: int
+
+
+class RobotDetail(RobotSummary):
+    """A built-in robot with its definition and default q."""
+
+    chain: ChainSpec
+    q: list[float]
+
+
+class ErrorItem(BaseModel):
+    """One problem with the request."""
+
+    loc: list[str | int] = Field(description="Where: e.g. ['body', 'chain', 'links', 2].")
+    msg: str
+    type: str
+
+
+class ErrorResponse(BaseModel):
+    """Body of every 4xx answer."""
+
+    detail: list[ErrorItem] | str

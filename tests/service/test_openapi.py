@@ -1,0 +1,89 @@
+"""The OpenAPI document: valid, documented, its examples accepted, and fuzzed by schemathesis."""
+
+from __future__ import annotations
+
+import pytest
+import schemathesis
+from hypothesis import HealthCheck, given, settings
+from openapi_spec_validator import validate
+from schemathesis.checks import not_a_server_error
+from schemathesis.specs.openapi.checks import (
+    content_type_conformance,
+    negative_data_rejection,
+    response_schema_conformance,
+    status_code_conformance,
+)
+
+
+@pytest.fixture(scope="module")
+def openapi(client) -> dict:
+    return client.get("/openapi.json").json()
+
+
+def test_document_is_valid_openapi(openapi):
+    validate(openapi)
+    assert openapi["info"]["title"] == "Kinematics service"
+    for path in ("/v1/geometry", "/v1/transform", "/v1/jacobian", "/v1/robots",
+                 "/v1/robots/{name}", "/healthz"):
+        assert path in openapi["paths"]
+
+
+def test_docs_page_is_served(client):
+    r = client.get("/docs")
+    assert r.status_code == 200 and "swagger" in r.text.lower()
+
+
+def _models_with_examples(openapi):
+    for name, schema in openapi["components"]["schemas"].items():
+        for example in schema.get("examples", []):
+            yield name, example
+
+
+ENDPOINT_OF = {"GeometryRequest": "/v1/geometry", "TransformRequest": "/v1/transform",
+               "JacobianRequest": "/v1/jacobian"}
+
+
+def test_every_request_model_has_a_description_and_examples(openapi):
+    schemas = openapi["components"]["schemas"]
+    for name in ENDPOINT_OF:
+        assert schemas[name].get("description")
+        assert schemas[name].get("examples")
+        for field, prop in schemas[name]["properties"].items():
+            assert prop.get("description"), f"{name}.{field} has no description"
+
+
+def test_examples_are_accepted(client, openapi):
+    seen = 0
+    for name, example in _models_with_examples(openapi):
+        if name in ENDPOINT_OF:
+            r = client.post(ENDPOINT_OF[name], json=example)
+            assert r.status_code == 200, (name, example, r.text)
+            seen += 1
+        elif name == "ChainSpec":
+            r = client.post("/v1/jacobian", json={"chain": example, "q": [0.0] * 7})
+            assert r.status_code == 200, r.text
+            seen += 1
+    assert seen >= 7
+
+
+@pytest.fixture(scope="module")
+def api_schema(server):
+    return schemathesis.openapi.from_url(f"{server.url}/openapi.json")
+
+
+CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance,
+          response_schema_conformance, negative_data_rejection]
+
+
+def test_fuzz_finds_no_server_error_and_no_schema_violation(api_schema):
+    """Bounded property-based fuzzing of every operation, valid and invalid inputs alike."""
+    operations = [result.ok() for result in api_schema.get_all_operations()]
+    assert len(operations) >= 6
+    for operation in operations:
+        @given(case=operation.as_strategy())
+        @settings(max_examples=40, deadline=None, derandomize=True, database=None,
+                  suppress_health_check=list(HealthCheck))
+        def run(case):
+            case.call_and_validate(checks=CHECKS, timeout=30)
+
+        run()
