@@ -82,7 +82,7 @@ def main() -> None:
             K.forward_kinematics(chain, Q, jacobian_of="e").jacobian()
 
         def stacked_batch(Q: np.ndarray = Q) -> None:
-            _stacked.jacobian_from_poses(chain, _stacked.base_transforms(chain, Q), 7)
+            _stacked.jacobian_from_poses(chain, _stacked.base_transforms(chain, Q)[0], 7)
 
         number = 20 if size == 1_000 else 3
         repeat = max(int(7 * scale), 2)

@@ -81,16 +81,24 @@ def link_transforms(chain: Chain, q: FloatArray) -> Transform:
     return flat.reshape(*theta.shape, 4, 4)
 
 
-def base_transforms(chain: Chain, q: FloatArray) -> Transform:
-    """``bTk(q)`` for k = 0..n (k = 0 is the identity), shape ``(..., n + 1, 4, 4)``."""
+def _frame_first(stack: FloatArray) -> FloatArray:
+    """View of ``(..., m, 4, 4)`` as ``(m, ..., 4, 4)``, so that ``view[k]`` is frame k."""
+    if stack.ndim == 3:
+        return stack
+    return stack.transpose(stack.ndim - 3, *range(stack.ndim - 3), stack.ndim - 2, stack.ndim - 1)
+
+
+def base_transforms(chain: Chain, q: FloatArray) -> tuple[Transform, Transform]:
+    """``bTk(q)`` for k = 0..n (k = 0 is the identity), shape ``(..., n + 1, 4, 4)``, and the
+    link transforms they were built from, ``(..., n, 4, 4)``."""
     links = link_transforms(chain, q)
     poses = np.empty((*links.shape[:-3], chain.n_links + 1, 4, 4))
-    by_frame, by_link = np.moveaxis(poses, -3, 0), np.moveaxis(links, -3, 0)  # views, frame first
+    by_frame, by_link = _frame_first(poses), _frame_first(links)
     by_frame[0] = _IDENTITY
     by_frame[1] = by_link[0]
     for k in range(1, chain.n_links):
         np.matmul(by_frame[k], by_link[k], out=by_frame[k + 1])
-    return poses
+    return poses, links
 
 
 def jacobian_from_poses(chain: Chain, poses: Transform, frame: int) -> Jacobian:

@@ -52,11 +52,10 @@ def express_jacobian(
     ``T_b_k`` (``(..., 4, 4)``) is the pose of the Jacobian's frame, needed for
     :attr:`Reference.FRAME`, where both blocks are rotated by ``R_b_kᵀ``.
     """
-    reference, rows = Reference(reference), RowOrder(rows)  # members pass through
     J = J_base
-    if reference is Reference.FRAME:
+    if Reference(reference) is Reference.FRAME:
         R_k_b = np.swapaxes(T_b_k[..., :3, :3], -1, -2)
         J = np.concatenate([R_k_b @ J[..., :3, :], R_k_b @ J[..., 3:, :]], axis=-2)
-    if rows is RowOrder.LINEAR_FIRST:
+    if RowOrder(rows) is RowOrder.LINEAR_FIRST:
         J = np.concatenate([J[..., 3:, :], J[..., :3, :]], axis=-2)
     return J

@@ -57,6 +57,7 @@ class Kinematics:
     q: FloatArray
     base_transforms: Transform
     _jacobians: dict[int, Jacobian]
+    _links: Transform | None = None
 
     @property
     def is_batch(self) -> bool:
@@ -66,6 +67,8 @@ class Kinematics:
     @cached_property
     def link_transforms(self) -> Transform:
         """``iTj(q)`` of every link j = 1..n, shape ``(..., n, 4, 4)``."""
+        if self._links is not None:
+            return self._links
         return _stacked.link_transforms(self.chain, self.q)
 
     def pose(self, frame: Frame) -> Transform:
@@ -108,14 +111,16 @@ def forward_kinematics(
     q_arr = check_configuration(q, chain.dof)
     frame = None if jacobian_of is None else chain.frame_index(jacobian_of)
     jacobians: dict[int, Jacobian] = {}
+    links = None
     if q_arr.ndim == 2 and q_arr.shape[0] >= SOA_THRESHOLD:
         poses, J = _soa.forward(chain, q_arr, jacobian_frame=frame)
         assert poses is not None
         if J is not None and frame is not None:
             jacobians[frame] = J
     else:
-        poses = _stacked.base_transforms(chain, q_arr)
-    return Kinematics(chain=chain, q=q_arr, base_transforms=poses, _jacobians=jacobians)
+        poses, links = _stacked.base_transforms(chain, q_arr)
+    return Kinematics(chain=chain, q=q_arr, base_transforms=poses, _jacobians=jacobians,
+                      _links=links)
 
 
 def link_transforms(chain: Chain, q: ArrayLike) -> Transform:

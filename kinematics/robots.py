@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -25,7 +26,7 @@ class UnknownRobotError(KinematicsError):
 
 @dataclass(frozen=True, eq=False)
 class Robot:
-    """A named chain with its default q (radians, metres) and the source of its data."""
+    """A named chain with its default q (radians, metres, read-only) and its data's source."""
 
     name: str
     chain: Chain
@@ -53,6 +54,7 @@ def assignment_arm() -> Robot:
         transforms, [0, 0, 0, 0, 0, 1, 0], name="Assignment 2 arm (7-DoF, RRRRRPR)"
     )
     q = np.array([np.pi / 4, -np.pi / 4, 0.0, -np.pi / 4, 0.0, 0.15, np.pi / 4])
+    q.setflags(write=False)
     return Robot(
         name="assignment2",
         chain=chain,
@@ -67,8 +69,13 @@ ROBOTS: dict[str, Callable[[], Robot]] = {"assignment2": assignment_arm}
 
 
 def get_robot(name: str) -> Robot:
-    """The built-in robot called ``name``; raises :class:`UnknownRobotError`."""
-    factory = ROBOTS.get(name)
-    if factory is None:
+    """The built-in robot called ``name`` (built once, then shared: it is immutable);
+    raises :class:`UnknownRobotError`."""
+    if name not in ROBOTS:
         raise UnknownRobotError(name, sorted(ROBOTS))
-    return factory()
+    return _built(name)
+
+
+@cache
+def _built(name: str) -> Robot:
+    return ROBOTS[name]()

@@ -9,8 +9,8 @@ from fastapi import Depends, Request
 from .settings import Settings
 
 
-def app_settings(request: Request) -> Settings:
-    """The settings the running app was created with."""
+async def app_settings(request: Request) -> Settings:
+    """The settings the running app was created with (async: no thread-pool hop)."""
     settings: Settings = request.app.state.settings
     return settings
 

@@ -7,8 +7,9 @@ client reads one format whatever went wrong.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -76,8 +77,18 @@ async def _validation_error(request: Request, exc: Exception) -> JSONResponse:
     """pydantic's errors without their ``input`` and ``ctx``: those may hold NaN or a huge
     body, which are neither valid JSON nor worth sending back."""
     assert isinstance(exc, RequestValidationError)
-    detail = [{"loc": list(e["loc"]), "msg": e["msg"], "type": e["type"]} for e in exc.errors()]
+    detail = [{"loc": list(e["loc"]), "msg": _message(e), "type": e["type"]} for e in exc.errors()]
     return JSONResponse({"detail": detail}, status_code=422)
+
+
+def _message(error: Mapping[str, Any]) -> str:
+    if error["type"] == "json_invalid":  # say where and why
+        reason = str(error.get("ctx", {}).get("error", "malformed"))
+        hint = ""
+        if any(word in reason for word in ("infinity", "unexpected character", "digit")):
+            hint = " (numbers must be finite; NaN and Infinity are not JSON)"
+        return f"invalid JSON at character {error['loc'][-1]}: {reason}{hint}"
+    return str(error["msg"])
 
 
 def install(app: FastAPI) -> None:

@@ -1,12 +1,16 @@
-"""JSON encoding of results: orjson writes numpy arrays directly, without nested Python lists."""
+"""JSON on the wire, by orjson: it writes numpy arrays directly (no nested Python lists) and
+parses request bodies about 5x faster than the standard library."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Coroutine
 from typing import Any
 
 import numpy as np
 import orjson
-from fastapi.responses import JSONResponse
+from fastapi import Request
+from fastapi.responses import JSONResponse, Response
+from fastapi.routing import APIRoute
 
 
 def _default(obj: Any) -> Any:
@@ -23,3 +27,26 @@ class ArrayJSONResponse(JSONResponse):
 
     def render(self, content: Any) -> bytes:
         return orjson.dumps(content, default=_default, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
+class ArrayJSONRequest(Request):
+    """A request whose JSON body is parsed by orjson: about 5x faster than the standard
+    library on batches of numbers. Like JSON itself (RFC 8259), it refuses NaN and Infinity
+    literals; its errors are ``json.JSONDecodeError``, which FastAPI answers with 422."""
+
+    async def json(self) -> Any:
+        if not hasattr(self, "_json"):
+            self._json = orjson.loads(await self.body())
+        return self._json
+
+
+class ArrayJSONRoute(APIRoute):
+    """Route class that hands its endpoint an :class:`ArrayJSONRequest`."""
+
+    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        handler = super().get_route_handler()
+
+        async def orjson_handler(request: Request) -> Response:
+            return await handler(ArrayJSONRequest(request.scope, request.receive))
+
+        return orjson_handler

@@ -11,7 +11,7 @@ import kinematics as K
 
 from ..convert import frame_name, jacobian_result, problem_from
 from ..deps import SettingsDep
-from ..responses import ArrayJSONResponse
+from ..responses import ArrayJSONResponse, ArrayJSONRoute
 from ..schemas import (
     ErrorResponse,
     GeometryRequest,
@@ -28,7 +28,7 @@ ERRORS: dict[int | str, dict[str, Any]] = {
 }
 
 router = APIRouter(prefix="/v1", tags=["kinematics"], responses=ERRORS,
-                   default_response_class=ArrayJSONResponse)
+                   default_response_class=ArrayJSONResponse, route_class=ArrayJSONRoute)
 
 
 @router.post("/geometry", response_model=GeometryResponse, summary="Direct geometry")

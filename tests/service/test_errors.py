@@ -49,20 +49,29 @@ def test_wrong_shapes(client, transform, loc_tail):
     assert error["loc"] == ["body", "chain", "links", 2, *loc_tail]
 
 
-@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity"])
+@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity", "1e999"])
 def test_non_finite_numbers(client, literal):
-    body = (f'{{"robot": "assignment2", "q": [0, 0, 0, {literal}, 0, 0, 0]}}').encode()
+    """NaN and Infinity are not JSON (RFC 8259), and 1e999 overflows a double: 422 saying so."""
+    body = f'{{"robot": "assignment2", "q": [0, 0, 0, {literal}, 0, 0, 0]}}'.encode()
     error = only_error(client.post("/v1/jacobian", content=body,
                                    headers={"content-type": "application/json"}))
-    assert error["loc"] == ["body", "q", "one", 3]
-    assert "finite" in error["msg"]
+    assert error["type"] == "json_invalid"
+    start = body.index(literal.encode())
+    assert error["loc"][0] == "body" and start <= error["loc"][1] <= start + 1
+    assert "numbers must be finite" in error["msg"]
     chain_body = (
         '{"q": [0], "chain": {"links": [{"transform": '
         f'[[1, 0, 0, {literal}], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}}]}}}}'
     ).encode()
     error = only_error(client.post("/v1/jacobian", content=chain_body,
                                    headers={"content-type": "application/json"}))
-    assert error["loc"] == ["body", "chain", "links", 0, "transform", 0, 3]
+    assert error["type"] == "json_invalid"
+
+
+def test_malformed_json_says_where(client):
+    error = only_error(client.post("/v1/jacobian", content=b'{"robot": "assignment2",}',
+                                   headers={"content-type": "application/json"}))
+    assert error["msg"] == "invalid JSON at character 23: trailing comma is not allowed"
 
 
 def test_non_orthonormal_rotation_names_the_link(client):
