@@ -33,6 +33,7 @@ from .forward import (
     transform,
     transform_wrt_base,
 )
+from .numerical import numerical_jacobian
 from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
 from .transforms import (
     invert_transform,
@@ -82,6 +83,7 @@ __all__ = [
     "invert_transform",
     "jacobian",
     "link_transforms",
+    "numerical_jacobian",
     "rotation_from_ypr",
     "rotation_x",
     "rotation_y",

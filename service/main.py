@@ -6,7 +6,7 @@ from fastapi import FastAPI
 
 from . import errors
 from .limits import BodySizeLimit
-from .routers import health, kinematics, robots
+from .routers import health, kinematics, reports, robots
 from .settings import Settings, get_settings
 
 DESCRIPTION = """
@@ -36,4 +36,5 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(health.router)
     app.include_router(kinematics.router)
     app.include_router(robots.router)
+    app.include_router(reports.router)
     return app

@@ -244,3 +244,19 @@ class ErrorResponse(BaseModel):
     """Body of every 4xx answer."""
 
     detail: list[ErrorItem] | str
+
+
+class ReportRequest(ChainRequest):
+    """The assignment-style report of a chain at one configuration."""
+
+    format: Literal["markdown", "latex"] = Field("markdown", description="Output format.")
+    frame: FrameRef | None = Field(
+        None, description="Frame c of the frame-to-frame transform aTc (default '3').")
+    wrt: FrameRef | None = Field(None, description="Frame a of aTc (default '5').")
+    title: str | None = Field(None, max_length=200, description="Title (default: chain name).")
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"robot": "assignment2"},
+        {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "format": "latex", "frame": "3",
+         "wrt": "5"},
+    ]})

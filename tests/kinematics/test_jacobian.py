@@ -75,3 +75,13 @@ def test_batch_jacobian_matches_finite_differences(rng, size):
     J = K.jacobian(chain, Q)
     for i in rng.choice(size, size=3, replace=False):
         np.testing.assert_allclose(J[i], numerical_jacobian(chain, Q[i], 9), atol=FD_TOL)
+
+
+def test_library_numerical_jacobian_agrees_with_the_test_oracle(rng):
+    for _ in range(10):
+        chain = random_chain(rng)
+        q = random_q(rng, chain)
+        np.testing.assert_allclose(K.numerical_jacobian(chain, q),
+                                   numerical_jacobian(chain, q, chain.n_links), atol=1e-8)
+    with pytest.raises(ValueError, match="one configuration"):
+        K.numerical_jacobian(chain, random_q(rng, chain, 2))

@@ -1,0 +1,121 @@
+"""``kinematics-report``: the assignment's report, written from the model.
+
+Examples::
+
+    kinematics-report                                  # Markdown of the assignment arm
+    kinematics-report --format pdf --output report.pdf
+    kinematics-report --chain robot.json --q "0, 0.5, 0.1" --frame 3 --wrt 5 --format latex
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+import kinematics as K
+
+from ..convert import chain_from_spec
+from ..errors import RequestError
+from ..schemas import ChainSpec
+from .context import ReportInput, build_context
+from .pdf import TexError, compile_pdf
+from .render import render, render_svg
+
+
+class UsageError(Exception):
+    """Bad arguments or input file: printed, exit status 2."""
+
+
+def _parse_q(text: str) -> list[float]:
+    try:
+        value = json.loads(text if text.strip().startswith("[") else f"[{text}]")
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"--q: expected numbers like '0.1, 0.2' or '[0.1, 0.2]' ({exc})") from exc
+    if not isinstance(value, list):
+        raise UsageError("--q: expected a list of numbers")
+    return value
+
+
+def _load_chain_file(path: str) -> tuple[dict[str, Any], Any]:
+    """(chain spec, q or None) from a chain file or a whole request body."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise UsageError(f"--chain {path}: {exc}") from exc
+    if isinstance(data, dict) and "chain" in data:
+        return data["chain"], data.get("q")
+    return data, None
+
+
+def report_request(args: argparse.Namespace) -> ReportInput:
+    """The chain, q and frame pair that the arguments ask for."""
+    if args.chain is None:
+        robot = K.get_robot("assignment2")
+        chain, q = robot.chain, robot.q
+    else:
+        spec, q = _load_chain_file(args.chain)
+        try:
+            chain = chain_from_spec(ChainSpec.model_validate(spec))
+        except ValidationError as exc:
+            first = exc.errors()[0]
+            where = ".".join(str(p) for p in first["loc"])
+            raise UsageError(f"--chain {args.chain}: {where}: {first['msg']}") from exc
+        except RequestError as exc:
+            raise UsageError(f"--chain {args.chain}: {exc.msg}") from exc
+    if args.q is not None:
+        q = _parse_q(args.q)
+    if q is None:
+        raise UsageError("no q: give --q, or a chain file holding {\"chain\": ..., \"q\": ...}")
+    return ReportInput(chain=chain, q=q, frame=args.frame, wrt=args.wrt, title=args.title)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="kinematics-report", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--format", choices=["markdown", "latex", "pdf"], default="markdown")
+    parser.add_argument("--output", "-o", help="file to write (text formats: stdout without it;"
+                        " pdf: report.pdf)")
+    parser.add_argument("--chain", help="JSON file: a chain, or a request body {chain, q}")
+    parser.add_argument("--q", help="configuration, e.g. '0.785, -0.785, 0, -0.785, 0, 0.15, 0'")
+    parser.add_argument("--frame", help="frame c of the frame-to-frame transform aTc (default 3)")
+    parser.add_argument("--wrt", help="frame a of aTc (default 5)")
+    parser.add_argument("--title", help="title (default: the chain's name)")
+    args = parser.parse_args(argv)
+    try:
+        context = build_context(report_request(args))
+        output = Path(args.output) if args.output else None
+        if args.format == "pdf":
+            target = output or Path("report.pdf")
+            target.write_bytes(compile_pdf(render("latex", context)))
+            print(f"wrote {target}", file=sys.stderr)
+        elif args.format == "latex":
+            _write(render("latex", context), output)
+        elif output is not None:
+            figure = output.with_suffix(".svg")
+            figure.write_text(render_svg(context), encoding="utf-8")
+            _write(render("markdown", context, figure_href=figure.name), output)
+        else:
+            _write(render("markdown", context), None)
+    except (UsageError, K.KinematicsError, TexError, OSError) as exc:
+        print(f"kinematics-report: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _write(text: str, output: Path | None) -> None:
+    if output is None:
+        sys.stdout.write(text)
+    else:
+        output.write_text(text, encoding="utf-8")
+
+
+
+def run() -> None:
+    """Console-script entry point."""
+    sys.exit(main())

@@ -1,0 +1,344 @@
+"""The report: the assignment's numbers and sentences, escaping, templates, PDF, CLI and API."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import jinja2
+import jinja2.meta
+import numpy as np
+import pytest
+
+import kinematics as K
+from service.reports import pdf
+from service.reports.context import ReportInput, build_context
+from service.reports.filters import escape_latex, escape_markdown, number
+from service.reports.render import latex_environment, markdown_environment, render, render_svg
+
+from ..reference import PRINTED_5T3, PRINTED_UPDATED, PRINTED_bTe
+
+ARM = K.assignment_arm()
+HAVE_TEX = shutil.which("pdflatex") is not None and shutil.which("pdftotext") is not None
+needs_tex = pytest.mark.skipif(
+    not HAVE_TEX and os.environ.get("CI") != "true",  # in CI a missing TeX is a failure
+    reason="pdflatex/pdftotext not installed (bash .ci/system-packages installs them)",
+)
+
+
+@pytest.fixture(scope="module")
+def context():
+    return build_context(ReportInput(chain=ARM.chain, q=ARM.q))
+
+
+def printed(matrix) -> list[str]:
+    return [f"{v:.4f}".replace("-0.0000", "0.0000") for row in matrix for v in row]
+
+
+def entries_in_order(text: str, values: list[str]) -> bool:
+    pattern = r"[\s&|$\\]*".join(re.escape(v) for v in values)
+    return re.search(pattern, text) is not None
+
+
+@pytest.mark.parametrize("fmt", ["markdown", "latex"])
+def test_report_holds_the_assignment_numbers(context, fmt):
+    text = render(fmt, context)
+    assert entries_in_order(text, printed(PRINTED_bTe))
+    assert entries_in_order(text, printed(PRINTED_5T3))
+    for matrix in PRINTED_UPDATED:
+        assert entries_in_order(text, printed(matrix))
+    assert "-0.0000" not in text
+
+
+# Sentences of the assignment's section 2.1.2, as it prints them.
+ASSIGNMENT_SENTENCES = [
+    "The x-axis of frame 2 is aligned with the positive z-axis of frame 1.",
+    "The y-axis of frame 2 is aligned with the positive x-axis of frame 1.",
+    "The y-axis of frame 3 is aligned with the negative y-axis of frame 2.",
+    "The x-axis of frame 6 is aligned with the negative x-axis of frame 5.",
+]
+# For 4T5_0 the assignment reads the rows instead of the columns ("the y-axis of frame 5 is
+# aligned with the negative x-axis of frame 4"). Its columns, read by hand from the printed
+# matrix [[0, 0, 1], [-1, 0, 0], [0, -1, 0]], say:
+CORRECTED_SENTENCES = [
+    "The x-axis of frame 5 is aligned with the negative y-axis of frame 4.",
+    "The y-axis of frame 5 is aligned with the negative z-axis of frame 4.",
+    "The z-axis of frame 5 is aligned with the positive x-axis of frame 4.",
+]
+
+
+@pytest.mark.parametrize("fmt", ["markdown", "latex"])
+def test_report_writes_the_assignment_sentences(context, fmt):
+    text = " ".join(render(fmt, context).split())
+    for sentence in ASSIGNMENT_SENTENCES + CORRECTED_SENTENCES:
+        assert sentence in text
+    for axis, link, parent, metres in (("z", 2, 1, "0.110"), ("x", 3, 2, "0.100"),
+                                       ("z", 4, 3, "0.325"), ("x", 5, 4, "0.095"),
+                                       ("z", 7, 6, "0.355")):
+        assert (f"The translation is along the {axis}-axis of frame {parent} by {metres} m."
+                in text), link
+
+
+def test_general_statement_when_axes_are_not_aligned():
+    T = K.transform_from(K.rotation_z(np.pi / 4), [0.1, 0.2, 0.0])
+    chain = K.Chain.from_transforms([T], [0])
+    context = build_context(ReportInput(chain=chain, q=[0.0]))
+    sentences = context["links"][0]["sentences"]
+    assert sentences == [
+        "The x-axis of frame 1 points along (0.7071, 0.7071, 0.0000) in the base frame.",
+        "The y-axis of frame 1 points along (-0.7071, 0.7071, 0.0000) in the base frame.",
+        "The z-axis of frame 1 is aligned with the positive z-axis of the base frame.",
+        "The origin of frame 1 is at (0.100, 0.200, 0.000) m in the base frame.",
+    ]
+
+
+def test_joint_values_and_types_are_named(context):
+    text = render("markdown", context)
+    assert "revolute, q = 0.7854 rad (45.00°)" in text
+    assert "prismatic, q = 0.1500 m" in text
+
+
+def test_jacobian_section_is_labelled_and_checked(context):
+    text = render("markdown", context)
+    assert "| wx |" in text and "| vz |" in text and "q7 (7)" in text
+    match = re.search(r"finite-difference Jacobian of the forward\s+kinematics is "
+                      r"([0-9.]+e[+-][0-9]+)", text)
+    assert match and float(match.group(1)) < 1e-8
+
+
+@pytest.mark.parametrize(("raw", "escaped"), [
+    ("plain", "plain"),
+    ("a_b", r"a\_b"),
+    ("50% & $5 #1", r"50\% \& \$5 \#1"),
+    ("{x}", r"\{x\}"),
+    ("\\input{/etc/passwd}", r"\textbackslash{}input\{/etc/passwd\}"),
+    ("~^", r"\textasciitilde{}\textasciicircum{}"),
+    ("<a|b>", r"\textless{}a\textbar{}b\textgreater{}"),
+    ("two\nlines", "two lines"),
+])
+def test_escape_latex_table(raw, escaped):
+    assert escape_latex(raw) == escaped
+
+
+@pytest.mark.parametrize(("raw", "escaped"), [
+    ("plain name", "plain name"),
+    ("*bold*", r"\*bold\*"),
+    ("<script>", "&lt;script&gt;"),
+    ("[x](http://e)", r"\[x\](http://e)"),
+    ("a|b", r"a\|b"),
+    ("$x$", r"\$x\$"),
+])
+def test_escape_markdown_table(raw, escaped):
+    assert escape_markdown(raw) == escaped
+
+
+@pytest.mark.parametrize(("value", "text"), [(-0.0, "0.0000"), (-1e-9, "0.0000"),
+                                             (-0.00005, "-0.0001"), (0.70710678, "0.7071")])
+def test_number_format(value, text):
+    assert number(value) == text
+
+
+def context_variables(env: jinja2.Environment, name: str) -> set[str]:
+    source = env.loader.get_source(env, name)[0]
+    return jinja2.meta.find_undeclared_variables(env.parse(source))
+
+
+def test_every_template_variable_is_defined(context):
+    for env, name, extra in ((latex_environment(), "report.tex.jinja", set()),
+                             (markdown_environment(), "report.md.jinja",
+                              {"figure_href", "figure_svg"}),
+                             (markdown_environment(), "figure.svg.jinja", set())):
+        missing = context_variables(env, name) - set(context) - extra
+        assert not missing, (name, missing)
+
+
+def test_undefined_variables_are_errors(context):
+    broken = {k: v for k, v in context.items() if k != "bTe"}
+    with pytest.raises(jinja2.UndefinedError):
+        render("latex", broken)
+    with pytest.raises(jinja2.UndefinedError):
+        render("markdown", broken)
+
+
+def test_latex_delimiters_leave_tex_alone():
+    env = latex_environment()
+    assert env.block_start_string == "<%" and env.variable_start_string == "<%="
+    assert env.comment_start_string == "<#"
+    assert env.from_string(r"\frac{a}{b} {{ x }} {% raw %} <%= 1 + 1 %>").render() == \
+        r"\frac{a}{b} {{ x }} {% raw %} 2"
+
+
+def test_tikz_and_svg_draw_the_same_figure(context):
+    tex = render("latex", context)
+    svg = render_svg(context)
+    figure = context["figure"]
+    tikz_arrows = re.findall(r"\\draw\[->, (\w+)[^\]]*\] \(([-\d.]+), ([-\d.]+)\) -- "
+                             r"\(([-\d.]+), ([-\d.]+)\)", tex)
+    svg_arrows = re.findall(r'<line x1="([-\d.]+)" y1="([-\d.]+)" x2="([-\d.]+)" '
+                            r'y2="([-\d.]+)" stroke="(\w+)" stroke-width="0.025"', svg)
+    assert len(tikz_arrows) == len(svg_arrows) == 3 * (ARM.chain.n_links + 1)
+    for (c1, x0, y0, x1, y1), (sx0, sy0, sx1, sy1, c2) in zip(tikz_arrows, svg_arrows,
+                                                             strict=True):
+        assert c1 == c2
+        assert float(x0) == pytest.approx(float(sx0)) and float(x1) == pytest.approx(float(sx1))
+        assert float(y0) == pytest.approx(figure.height - float(sy0), abs=2e-3)
+        assert float(y1) == pytest.approx(figure.height - float(sy1), abs=2e-3)
+    assert [c for c, *_ in tikz_arrows[:3]] == ["red", "green", "blue"]
+
+
+def test_figure_is_a_projection_of_the_frame_origins(context):
+    """The 2-D origins are an orthographic projection of bTk's origins: distances between
+    consecutive origins never grow, and a segment along the view direction would vanish."""
+    from service.reports.figure import projection
+    P = projection()
+    np.testing.assert_allclose(P @ P.T, np.eye(2), atol=1e-12)
+    poses = K.base_transforms(ARM.chain, ARM.q)
+    origins3 = poses[:, :3, 3]
+    pts = np.array([(x, y) for x, y, _ in context["figure"].origins])
+    scale = np.linalg.norm(pts[-1] - pts[0]) / np.linalg.norm((origins3[-1] - origins3[0]) @ P.T)
+    expected = (origins3 - origins3[0]) @ P.T * scale + pts[0]
+    np.testing.assert_allclose(pts, expected, atol=5e-3)
+
+
+def tool_chain(n_links: int) -> K.Chain:
+    rng = np.random.default_rng(n_links)
+    links = []
+    for j in range(n_links):
+        T = K.transform_from(K.rotation_x(rng.choice([-np.pi / 2, 0, np.pi / 2])),
+                             rng.uniform(0, 0.2, size=3))
+        links.append(K.Link(T, "prismatic" if j % 4 == 3 else "revolute", name=f"L{j + 1}"))
+    tool = K.transform_from(K.rotation_from_ypr(0, 0, np.pi / 10), [0.2, 0, 0])
+    links.append(K.Link(tool, "fixed", name="t"))
+    return K.Chain(links=tuple(links), name=f"{n_links}-joint arm with tool")
+
+
+@pytest.mark.parametrize("chain", [
+    K.Chain.from_transforms([np.eye(4), K.transform_from(K.rotation_x(np.pi / 2), [0, 0, 0.3]),
+                             K.transform_from(np.eye(3), [0.25, 0, 0])], [0, 0, 1],
+                            name="3-link arm"),
+    tool_chain(11),
+], ids=["3-link", "12-link-with-tool"])
+def test_other_chains_render(chain):
+    q = np.linspace(-0.5, 0.5, chain.dof)
+    context = build_context(ReportInput(chain=chain, q=q))
+    for fmt in ("markdown", "latex"):
+        text = render(fmt, context)
+        assert chain.name in text
+        assert entries_in_order(text, printed(K.transform_wrt_base(chain, q, chain.n_links)))
+
+
+def pdf_text(tex: str) -> str:
+    data = pdf.compile_pdf(tex)
+    assert data.startswith(b"%PDF")
+    result = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
+                            check=True)
+    return result.stdout.decode().replace("\u2212", "-")
+
+
+@needs_tex
+def test_pdf_contains_bTe(context):
+    text = pdf_text(render("latex", context))
+    for value in printed(PRINTED_bTe)[:12]:
+        assert value in text
+    assert "0.2298" in text and "-0.3248" in text  # 5T3
+
+
+@needs_tex
+@pytest.mark.parametrize("n_links", [3, 12])
+def test_pdf_of_other_chains(n_links):
+    chain = tool_chain(n_links - 1)
+    q = np.linspace(-0.5, 0.5, chain.dof)
+    text = pdf_text(render("latex", build_context(ReportInput(chain=chain, q=q))))
+    assert f"{n_links - 1}-joint arm with tool" in text
+
+
+@needs_tex
+@pytest.mark.parametrize("name", [r"\input{/etc/passwd}", r"\write18{touch /tmp/pwned}",
+                                  r"$\alpha$ & 100% #1 _x_ ~^"])
+def test_hostile_names_print_literally(name, tmp_path):
+    links = [K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute", name=name),
+             K.Link(K.transform_from(np.eye(3), [0.2, 0, 0]), "revolute")]
+    chain = K.Chain(links=tuple(links), name=name)
+    text = pdf_text(render("latex", build_context(ReportInput(chain=chain, q=[0.1, 0.2]))))
+    assert " ".join(name.split()) in " ".join(text.split())
+    assert "root:" not in text
+    assert not os.path.exists("/tmp/pwned")
+
+
+def test_missing_tex_engine_says_what_to_install(monkeypatch):
+    monkeypatch.setattr(pdf.shutil, "which", lambda name: None)
+    with pytest.raises(pdf.TexEngineMissingError, match="apt-get install texlive-latex-base"):
+        pdf.compile_pdf(r"\documentclass{article}\begin{document}x\end{document}")
+
+
+def run_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "service.reports", *args],
+                          capture_output=True, text=True, cwd=cwd, check=False)
+
+
+def test_cli_markdown_to_stdout():
+    result = run_cli()
+    assert result.returncode == 0, result.stderr
+    assert entries_in_order(result.stdout, printed(PRINTED_bTe))
+    assert "<svg" in result.stdout
+
+
+def test_cli_markdown_file_with_svg_beside(tmp_path):
+    out = tmp_path / "arm.md"
+    assert run_cli("--output", str(out)).returncode == 0
+    assert "![The arm in configuration q](arm.svg)" in out.read_text()
+    assert (tmp_path / "arm.svg").read_text().startswith("<svg")
+
+
+def test_cli_chain_file_and_q_override(tmp_path):
+    body = {"chain": {**K.chain_to_dict(ARM.chain), "name": "My arm"}, "q": [0.0] * 7}
+    path = tmp_path / "request.json"
+    path.write_text(json.dumps(body))
+    result = run_cli("--chain", str(path), "--format", "latex", "--q", json.dumps(ARM.q.tolist()),
+                     "--frame", "2", "--wrt", "6")
+    assert result.returncode == 0, result.stderr
+    assert "My arm" in result.stdout
+    expected = K.transform(ARM.chain, ARM.q, "2", wrt="6")
+    assert entries_in_order(result.stdout, printed(expected))
+
+
+def test_cli_errors(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"links": [{"transform": [[1, 0, 0, 0], [0, 2, 0, 0],
+                                                        [0, 0, 1, 0], [0, 0, 0, 1]]}]}))
+    result = run_cli("--chain", str(bad), "--q", "0")
+    assert result.returncode == 2 and "link 1: rotation block is not orthonormal" in result.stderr
+    result = run_cli("--q", "1, 2")
+    assert result.returncode == 2 and "7 moving joints" in result.stderr
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(K.chain_to_dict(ARM.chain)))
+    result = run_cli("--chain", str(good))
+    assert result.returncode == 2 and "no q" in result.stderr
+
+
+@needs_tex
+def test_cli_pdf(tmp_path):
+    out = tmp_path / "report.pdf"
+    result = run_cli("--format", "pdf", "--output", str(out))
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes().startswith(b"%PDF")
+
+
+def test_api_report_is_the_cli_report(client):
+    r = client.post("/v1/report", json={"robot": "assignment2"})
+    assert r.status_code == 200 and r.headers["content-type"].startswith("text/markdown")
+    assert r.text == run_cli().stdout
+    r = client.post("/v1/report", json={"robot": "assignment2", "format": "latex"})
+    assert r.headers["content-type"] == "application/x-latex"
+    assert r.text == run_cli("--format", "latex").stdout
+
+
+def test_api_report_errors(client):
+    r = client.post("/v1/report", json={"robot": "assignment2", "wrt": "zz"})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "wrt"]
+    r = client.post("/v1/report", json={"robot": "assignment2", "q": [ARM.q.tolist()] * 2})
+    assert r.status_code == 422 and "one configuration" in r.json()["detail"][0]["msg"]
