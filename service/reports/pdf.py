@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 
 INSTALL_HINT = ("install TeX Live, e.g. on Debian or Ubuntu: apt-get install texlive-latex-base "
-                "texlive-latex-recommended texlive-pictures")
+                "texlive-latex-recommended texlive-pictures lmodern")
 
 
 class TexError(RuntimeError):
