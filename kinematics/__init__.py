@@ -5,8 +5,9 @@ j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian r
 angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is asked for.
 """
 
-from .chain import END_EFFECTOR_ALIAS, Chain, JointType, Link
+from .chain import END_EFFECTOR_ALIAS, Chain, JointLimits, JointType, Link
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
+from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform
 from .exceptions import (
     BottomRowError,
     ChainError,
@@ -42,7 +43,9 @@ from .transforms import (
     rotation_y,
     rotation_z,
     transform_from,
+    ypr_from_rotation,
 )
+from .urdf import UnsupportedJointError, URDFError, chain_from_urdf, chain_to_urdf
 from .validation import ROTATION_TOLERANCE, check_configuration, check_transform
 
 __all__ = [
@@ -53,11 +56,15 @@ __all__ = [
     "Chain",
     "ChainError",
     "ConfigurationError",
+    "DHConvention",
+    "DHFormatError",
+    "DHRow",
     "EmptyChainError",
     "FrameNameError",
     "ImproperRotationError",
     "InvalidTransformError",
     "JointCountError",
+    "JointLimits",
     "JointType",
     "JointTypeError",
     "Kinematics",
@@ -69,14 +76,20 @@ __all__ = [
     "Robot",
     "RowOrder",
     "TransformShapeError",
+    "URDFError",
     "UnknownFrameError",
     "UnknownRobotError",
+    "UnsupportedJointError",
     "assignment_arm",
     "base_transforms",
+    "chain_from_dh",
     "chain_from_dict",
+    "chain_from_urdf",
     "chain_to_dict",
+    "chain_to_urdf",
     "check_configuration",
     "check_transform",
+    "dh_transform",
     "express_jacobian",
     "forward_kinematics",
     "get_robot",
@@ -92,4 +105,5 @@ __all__ = [
     "transform",
     "transform_from",
     "transform_wrt_base",
+    "ypr_from_rotation",
 ]

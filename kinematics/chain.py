@@ -20,7 +20,7 @@ from ._types import ArrayLike, Transform
 from .exceptions import EmptyChainError, FrameNameError, JointTypeError, UnknownFrameError
 from .validation import check_transform
 
-__all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointType", "Link"]
+__all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointLimits", "JointType", "Link"]
 
 END_EFFECTOR_ALIAS = "e"
 """Extra name of the last frame, unless some frame is explicitly named ``e``."""
@@ -75,6 +75,17 @@ _JOINT_NAMES = {
 }
 
 
+@dataclass(frozen=True)
+class JointLimits:
+    """Limits of a joint as a robot description gives them (radians or metres, rad/s or m/s,
+    N·m or N); None where not given. Reported, not enforced."""
+
+    lower: float | None = None
+    upper: float | None = None
+    velocity: float | None = None
+    effort: float | None = None
+
+
 @dataclass(frozen=True, eq=False)
 class Link:
     """One link: ``transform`` is ``iTj_0`` (4x4, metres), ``joint`` the type of joint j."""
@@ -82,6 +93,7 @@ class Link:
     transform: Transform
     joint: JointType = JointType.REVOLUTE
     name: str | None = None
+    limits: JointLimits | None = None
 
 
 def _check_name(name: object, where: str) -> str:
@@ -125,7 +137,7 @@ class Chain:
             except JointTypeError as exc:
                 raise JointTypeError(f"link {j}: {exc}") from None
             name = None if link.name is None else _check_name(link.name, f"link {j}")
-            normalized.append(Link(transform=T, joint=joint, name=name))
+            normalized.append(Link(transform=T, joint=joint, name=name, limits=link.limits))
         object.__setattr__(self, "links", tuple(normalized))
         if self.name is not None and not isinstance(self.name, str):
             raise FrameNameError(f"chain name must be a string, got {self.name!r}")

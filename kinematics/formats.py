@@ -7,9 +7,10 @@ Course form: ``{"name": str | None, "base_name": "b", "links": [{"transform": 4x
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import asdict
 from typing import Any
 
-from .chain import Chain, Link
+from .chain import Chain, JointLimits, Link
 from .exceptions import ChainError
 
 __all__ = ["chain_from_dict", "chain_to_dict"]
@@ -22,6 +23,8 @@ def chain_to_dict(chain: Chain) -> dict[str, Any]:
         entry: dict[str, Any] = {"transform": link.transform.tolist(), "joint": link.joint.value}
         if link.name is not None:
             entry["name"] = link.name
+        if link.limits is not None:
+            entry["limits"] = {k: v for k, v in asdict(link.limits).items() if v is not None}
         links.append(entry)
     return {"name": chain.name, "base_name": chain.base_name, "links": links}
 
@@ -37,6 +40,8 @@ def chain_from_dict(data: Mapping[str, Any]) -> Chain:
     for j, item in enumerate(links_data, start=1):
         if not isinstance(item, Mapping) or "transform" not in item:
             raise ChainError(f"link {j}: expected an object with a 'transform'")
+        limits = item.get("limits")
         links.append(Link(transform=item["transform"], joint=item.get("joint", "revolute"),
-                          name=item.get("name")))
+                          name=item.get("name"),
+                          limits=None if limits is None else JointLimits(**limits)))
     return Chain(links=tuple(links), name=data.get("name"), base_name=data.get("base_name", "b"))

@@ -75,7 +75,7 @@ class Kinematics:
         """``bTk``: pose of ``frame`` in the base frame, shape ``(..., 4, 4)``."""
         return self.base_transforms[..., self.chain.frame_index(frame), :, :]
 
-    def transform(self, frame: Frame, wrt: Frame) -> Transform:
+    def transform(self, frame: Frame, wrt: Frame = 0) -> Transform:
         """``aTc``: pose of ``frame`` (c) expressed in frame ``wrt`` (a): ``inv(bTa) · bTc``."""
         return invert_transform(self.pose(wrt)) @ self.pose(frame)
 
@@ -138,8 +138,8 @@ def transform_wrt_base(chain: Chain, q: ArrayLike, frame: Frame) -> Transform:
     return forward_kinematics(chain, q).pose(frame)
 
 
-def transform(chain: Chain, q: ArrayLike, frame: Frame, *, wrt: Frame) -> Transform:
-    """``aTc(q)``: pose of ``frame`` (c) in frame ``wrt`` (a). ``5T3`` is
+def transform(chain: Chain, q: ArrayLike, frame: Frame, *, wrt: Frame = 0) -> Transform:
+    """``aTc(q)``: pose of ``frame`` (c) in frame ``wrt`` (a, default the base). ``5T3`` is
     ``transform(chain, q, "3", wrt="5")``."""
     return forward_kinematics(chain, q).transform(frame, wrt)
 

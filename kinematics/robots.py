@@ -9,10 +9,21 @@ from functools import cache
 import numpy as np
 
 from ._types import FloatArray
-from .chain import Chain
+from .chain import Chain, JointType
+from .dh import DHConvention, DHRow, chain_from_dh
 from .exceptions import KinematicsError
 
-__all__ = ["ROBOTS", "Robot", "UnknownRobotError", "assignment_arm", "get_robot"]
+__all__ = [
+    "ROBOTS",
+    "Robot",
+    "UnknownRobotError",
+    "assignment_arm",
+    "franka_panda",
+    "get_robot",
+    "puma560",
+    "stanford_arm",
+    "ur5",
+]
 
 
 class UnknownRobotError(KinematicsError):
@@ -64,7 +75,96 @@ def assignment_arm() -> Robot:
     )
 
 
-ROBOTS: dict[str, Callable[[], Robot]] = {"assignment2": assignment_arm}
+def _dh_robot(name: str, table: list[tuple[float, float, float, float, str]],
+              convention: DHConvention, q: list[float], *, title: str, description: str,
+              source: str, tool: FloatArray | None = None) -> Robot:
+    rows = [DHRow(a=a, alpha=alpha, d=d, theta=theta, joint=JointType(joint))
+            for a, alpha, d, theta, joint in table]
+    q_arr = np.array(q, dtype=np.float64)
+    q_arr.setflags(write=False)
+    return Robot(name=name, chain=chain_from_dh(rows, convention, name=title, tool=tool),
+                 q=q_arr, description=description, source=source)
+
+
+_PI = np.pi
+
+
+def puma560() -> Robot:
+    """Unimation Puma 560, standard DH (metres)."""
+    return _dh_robot("puma560", [
+        (0.0, _PI / 2, 0.0, 0.0, "revolute"),
+        (0.4318, 0.0, 0.0, 0.0, "revolute"),
+        (0.0203, -_PI / 2, 0.15005, 0.0, "revolute"),
+        (0.0, _PI / 2, 0.4318, 0.0, "revolute"),
+        (0.0, -_PI / 2, 0.0, 0.0, "revolute"),
+        (0.0, 0.0, 0.0, 0.0, "revolute"),
+    ], DHConvention.STANDARD, [0.0, _PI / 4, _PI, 0.0, _PI / 4, 0.0],
+        title="Puma 560", description="6-DoF Unimation Puma 560 (standard DH); q is the "
+        "Robotics Toolbox's nominal pose qn",
+        source="Corke & Armstrong-Helouvry (1995), 'A search for consensus among model "
+        "parameters reported for the PUMA 560 robot'; P. Corke, Robotics, Vision and Control, "
+        "Puma 560 model (mdl_puma560)")
+
+
+def stanford_arm() -> Robot:
+    """The Stanford arm (RRPRRR), standard DH (metres)."""
+    return _dh_robot("stanford", [
+        (0.0, -_PI / 2, 0.0, 0.0, "revolute"),
+        (0.0, _PI / 2, 0.154, 0.0, "revolute"),
+        (0.0, 0.0, 0.0, 0.0, "prismatic"),
+        (0.0, -_PI / 2, 0.0, 0.0, "revolute"),
+        (0.0, _PI / 2, 0.0, 0.0, "revolute"),
+        (0.0, 0.0, 0.263, 0.0, "revolute"),
+    ], DHConvention.STANDARD, [0.0, _PI / 4, 0.5, 0.0, _PI / 4, 0.0],
+        title="Stanford arm", description="6-DoF Stanford arm with a prismatic third joint "
+        "(standard DH)",
+        source="Spong, Hutchinson & Vidyasagar, Robot Modeling and Control (2006), Table 3.4; "
+        "offsets d2 = 0.154 m, d6 = 0.263 m from Paul's Stanford arm data (Corke, Robotics "
+        "Toolbox, mdl_stanford)")
+
+
+def ur5() -> Robot:
+    """Universal Robots UR5, standard DH (metres)."""
+    return _dh_robot("ur5", [
+        (0.0, _PI / 2, 0.089159, 0.0, "revolute"),
+        (-0.425, 0.0, 0.0, 0.0, "revolute"),
+        (-0.39225, 0.0, 0.0, 0.0, "revolute"),
+        (0.0, _PI / 2, 0.10915, 0.0, "revolute"),
+        (0.0, -_PI / 2, 0.09465, 0.0, "revolute"),
+        (0.0, 0.0, 0.0823, 0.0, "revolute"),
+    ], DHConvention.STANDARD, [0.0, -_PI / 2, _PI / 2, -_PI / 2, -_PI / 2, 0.0],
+        title="UR5", description="6-DoF Universal Robots UR5 (standard DH)",
+        source="Universal Robots, 'DH parameters for calculations of kinematics and dynamics' "
+        "(UR5)")
+
+
+def franka_panda() -> Robot:
+    """Franka Emika Panda, modified (Craig) DH (metres), with the flange as tool frame."""
+    flange = np.eye(4)
+    flange[2, 3] = 0.107
+    return _dh_robot("panda", [
+        (0.0, 0.0, 0.333, 0.0, "revolute"),
+        (0.0, -_PI / 2, 0.0, 0.0, "revolute"),
+        (0.0, _PI / 2, 0.316, 0.0, "revolute"),
+        (0.0825, _PI / 2, 0.0, 0.0, "revolute"),
+        (-0.0825, -_PI / 2, 0.384, 0.0, "revolute"),
+        (0.0, _PI / 2, 0.0, 0.0, "revolute"),
+        (0.088, _PI / 2, 0.0, 0.0, "revolute"),
+    ], DHConvention.MODIFIED, [0.0, -_PI / 4, 0.0, -3 * _PI / 4, 0.0, _PI / 2, _PI / 4],
+        title="Franka Emika Panda", tool=flange,
+        description="7-DoF Franka Emika Panda (modified DH), flange as tool frame 't'; q is "
+        "the 'ready' pose",
+        source="Franka Control Interface documentation, 'Robot and interface specifications: "
+        "Denavit-Hartenberg parameters'")
+
+
+ROBOTS: dict[str, Callable[[], Robot]] = {
+    "assignment2": assignment_arm,
+    "puma560": puma560,
+    "stanford": stanford_arm,
+    "ur5": ur5,
+    "panda": franka_panda,
+}
 """Factories of the built-in robots, by name."""
 
 

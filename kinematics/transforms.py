@@ -16,6 +16,7 @@ __all__ = [
     "rotation_y",
     "rotation_z",
     "transform_from",
+    "ypr_from_rotation",
 ]
 
 
@@ -63,3 +64,16 @@ def rotation_z(angle: float) -> Rotation:
 def rotation_from_ypr(yaw: float, pitch: float, roll: float) -> Rotation:
     """Yaw-pitch-roll rotation ``Rz(yaw) · Ry(pitch) · Rx(roll)``, radians."""
     return rotation_z(yaw) @ rotation_y(pitch) @ rotation_x(roll)
+
+
+def ypr_from_rotation(R: ArrayLike) -> tuple[float, float, float]:
+    """(yaw, pitch, roll) with ``R = Rz(yaw) · Ry(pitch) · Rx(roll)`` (URDF's ``rpy`` reversed).
+
+    At pitch = ±π/2 only yaw ∓ roll is defined; yaw is then set to 0.
+    """
+    M = np.asarray(R, dtype=np.float64)
+    pitch = float(np.arcsin(np.clip(-M[2, 0], -1.0, 1.0)))
+    if np.hypot(M[0, 0], M[1, 0]) > 1e-9:
+        return float(np.arctan2(M[1, 0], M[0, 0])), pitch, float(np.arctan2(M[2, 1], M[2, 2]))
+    sign = 1.0 if M[2, 0] < 0 else -1.0  # pitch = +π/2 when R[2, 0] = -1
+    return 0.0, pitch, float(np.arctan2(sign * M[0, 1], M[1, 1]))

@@ -38,22 +38,42 @@ class Problem:
 
 
 def chain_from_spec(spec: ChainSpec) -> K.Chain:
-    """Build the library chain; errors are located under ``body.chain``."""
+    """Build the library chain from any of the three forms; errors are located under
+    ``body.chain`` (``body.chain.urdf`` / ``body.chain.dh`` for those forms)."""
+    if spec.urdf is not None:
+        with at("body", "chain", "urdf"):
+            return K.chain_from_urdf(spec.urdf, base=spec.base, tip=spec.tip)
+    if spec.dh is not None:
+        with at("body", "chain", "dh"):
+            rows = [row.model_dump() for row in spec.dh.rows]
+            tool = None if spec.tool is None else np.array(spec.tool)
+            return K.chain_from_dh(rows, spec.dh.convention, name=spec.name, tool=tool)
+    assert spec.links is not None
     with at("body", "chain"):
-        links = tuple(K.Link(transform=np.array(link.transform), joint=link.joint, name=link.name)
+        links = tuple(K.Link(transform=np.array(link.transform), joint=link.joint, name=link.name,
+                             limits=None if link.limits is None
+                             else K.JointLimits(**link.limits.model_dump()))
                       for link in spec.links)
         return K.Chain(links=links, name=spec.name, base_name=spec.base_name)
+
+
+def _too_many_links(count: int, settings: Settings) -> RequestError:
+    return RequestError(("body", "chain"), f"a chain may have at most {settings.max_links} "
+                        f"links, got {count} (setting KINEMATICS_MAX_LINKS)", "too_many_links")
 
 
 def problem_from(request: ChainRequest, settings: Settings) -> Problem:
     """Resolve the chain (inline or built-in), apply the limits and check q."""
     if request.chain is not None:
-        if len(request.chain.links) > settings.max_links:
-            raise RequestError(("body", "chain", "links"),
-                               f"a chain may have at most {settings.max_links} links,"
-                               f" got {len(request.chain.links)} (setting KINEMATICS_MAX_LINKS)",
-                               "too_many_links")
-        chain, name, default_q = chain_from_spec(request.chain), request.chain.name, None
+        spec = request.chain
+        declared = (len(spec.links) if spec.links is not None else
+                    len(spec.dh.rows) if spec.dh is not None else 0)
+        if declared > settings.max_links:
+            raise _too_many_links(declared, settings)
+        chain = chain_from_spec(spec)
+        if chain.n_links > settings.max_links:  # a DH row or a URDF joint may add links
+            raise _too_many_links(chain.n_links, settings)
+        name, default_q = chain.name, None
     else:
         assert request.robot is not None
         with at("body", "robot"):

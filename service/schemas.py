@@ -55,6 +55,15 @@ class Model(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+class LimitsSpec(Model):
+    """Joint limits as a robot description gives them (rad or m, rad/s or m/s, N·m or N)."""
+
+    lower: FiniteFloat | None = None
+    upper: FiniteFloat | None = None
+    velocity: FiniteFloat | None = None
+    effort: FiniteFloat | None = None
+
+
 class LinkSpec(Model):
     """One link: frame j relative to frame j-1 at q = 0, and the type of joint j."""
 
@@ -67,22 +76,82 @@ class LinkSpec(Model):
     name: str | None = Field(
         None, min_length=1, max_length=64, description="Name of frame j (default: 'j')."
     )
+    limits: LimitsSpec | None = Field(None, description="Joint limits, reported, not enforced.")
+
+
+class DHRowSpec(Model):
+    """One DH row (metres, radians). The joint variable adds to `theta` (revolute) or `d`
+    (prismatic)."""
+
+    a: FiniteFloat
+    alpha: FiniteFloat
+    d: FiniteFloat
+    theta: FiniteFloat
+    joint: Literal["revolute", "prismatic", 0, 1] = "revolute"
+
+
+class DHTable(Model):
+    """A Denavit-Hartenberg table."""
+
+    convention: Literal["standard", "modified"] = Field(
+        "standard", description="standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified (Craig): "
+        "Rx(α) Tx(a) Rz(θ) Tz(d), a and α of the previous axis.")
+    rows: list[DHRowSpec] = Field(min_length=1, description="One row per joint, base first.")
+
+
+_FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"}}
 
 
 class ChainSpec(Model):
-    """A serial chain in the course form."""
+    """A serial chain in one of three forms: course form (`links`), a DH table (`dh`) or a URDF
+    document (`urdf`). DH frames are numbered as in the textbook (base '0'); URDF frames are
+    named after its links."""
 
     name: str | None = Field(None, max_length=200, description="The robot's name.")
-    base_name: str = Field("b", min_length=1, max_length=64, description="Name of frame 0.")
-    links: list[LinkSpec] = Field(min_length=1, description="Links 1..n, base first.")
+    links: list[LinkSpec] | None = Field(
+        None, min_length=1, description="Course form: links 1..n, base first.")
+    base_name: str = Field("b", min_length=1, max_length=64,
+                           description="Course form: name of frame 0.")
+    dh: DHTable | None = Field(None, description="A DH table instead of `links`.")
+    tool: Matrix4 | None = Field(None, description="With `dh`: a fixed tool transform, frame 't'.")
+    urdf: str | None = Field(None, min_length=1,
+                             description="A URDF document instead of `links` (no DTD).")
+    base: str | None = Field(None, max_length=200,
+                             description="With `urdf`: base link (default: the root).")
+    tip: str | None = Field(None, max_length=200,
+                            description="With `urdf`: tip link (default: the only leaf).")
 
-    model_config = ConfigDict(json_schema_extra={"examples": [ASSIGNMENT_CHAIN]})
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        ASSIGNMENT_CHAIN,
+        {"name": "planar 2R", "dh": {"convention": "standard", "rows": [
+            {"a": 0.7, "alpha": 0, "d": 0, "theta": 0},
+            {"a": 0.4, "alpha": 0, "d": 0, "theta": 0}]}},
+        {"urdf": '<robot name="one"><link name="base"/><link name="arm"/><joint name="j" '
+                 'type="continuous"><parent link="base"/><child link="arm"/><origin '
+                 'xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint></robot>'},
+    ]})
+
+    @model_validator(mode="after")
+    def _one_form(self) -> ChainSpec:
+        given = [form for form in _FORM_FIELDS if getattr(self, form) is not None]
+        if len(given) != 1:
+            raise ValueError("a chain has exactly one of 'links', 'dh' or 'urdf'"
+                             + (f", got {' and '.join(given)}" if given else ""))
+        for form, fields in _FORM_FIELDS.items():
+            stray = [] if form == given[0] else sorted(
+                f for f in fields & self.model_fields_set
+                if getattr(self, f) is not None and getattr(self, f) != "b")
+            if stray:
+                raise ValueError(f"{', '.join(stray)} only go with '{form}'")
+        return self
 
 
 class ChainRequest(Model):
     """A chain (inline, or a built-in robot by name) and q."""
 
-    chain: ChainSpec | None = Field(None, description="The chain; give this or `robot`.")
+    chain: ChainSpec | None = Field(
+        None, description="The chain, in course form ({links}), as a DH table ({dh}) or as "
+        "URDF ({urdf}); give this or `robot`.")
     robot: str | None = Field(
         None, max_length=64, description="Name of a built-in robot (see GET /v1/robots)."
     )
@@ -142,7 +211,8 @@ class TransformRequest(ChainRequest):
     """Frame-to-frame transform aTc: frame c (`frame`) with respect to frame a (`wrt`)."""
 
     frame: FrameRef = Field(description="Frame c, the frame whose pose is returned.")
-    wrt: FrameRef = Field("b", description="Frame a, in which the pose is expressed.")
+    wrt: FrameRef | None = Field(
+        None, description="Frame a, in which the pose is expressed (default: the base frame).")
 
     model_config = ConfigDict(json_schema_extra={"examples": [
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "3", "wrt": "5"},

@@ -67,7 +67,7 @@ async def transform(request: TransformRequest, settings: SettingsDep) -> ArrayJS
     `5T3` is `{"frame": "3", "wrt": "5"}`."""
     problem = problem_from(request, settings)
     target = frame_name(problem.chain, request.frame, "body", "frame")
-    wrt = frame_name(problem.chain, request.wrt, "body", "wrt")
+    wrt = frame_name(problem.chain, 0 if request.wrt is None else request.wrt, "body", "wrt")
     kin = K.forward_kinematics(problem.chain, problem.q)
     return ArrayJSONResponse({**problem.info(), "frame": target, "wrt": wrt,
                               "transform": kin.transform(target, wrt)})

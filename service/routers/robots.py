@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter
+from fastapi.responses import Response
 
 import kinematics as K
 
@@ -11,6 +12,13 @@ from ..errors import RequestError
 from ..schemas import ErrorResponse, RobotDetail, RobotSummary
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
+
+
+def _robot(name: str) -> K.Robot:
+    try:
+        return K.get_robot(name)
+    except K.UnknownRobotError as exc:
+        raise RequestError(("path", "name"), str(exc), "unknown_robot", status=404) from exc
 
 
 def _summary(robot: K.Robot) -> dict[str, object]:
@@ -25,13 +33,21 @@ async def list_robots() -> list[RobotSummary]:
 
 
 @router.get("/{name}", summary="One built-in robot: its chain and default q",
+            response_model_exclude_none=True,
             responses={404: {"model": ErrorResponse, "description": "No robot of that name."}})
 async def get_robot(name: str) -> RobotDetail:
     """The robot's chain in course form (usable as a request's `chain`) and its default q."""
-    try:
-        robot = K.get_robot(name)
-    except K.UnknownRobotError as exc:
-        raise RequestError(("path", "name"), str(exc), "unknown_robot", status=404) from exc
+    robot = _robot(name)
     return RobotDetail.model_validate(
         {**_summary(robot), "chain": chain_spec(robot.chain), "q": robot.q.tolist()}
     )
+
+
+@router.get("/{name}/urdf", summary="One built-in robot as URDF", response_class=Response,
+            responses={200: {"content": {"application/xml": {"schema": {"type": "string"}}},
+                             "description": "The robot's chain as a URDF document."},
+                       404: {"model": ErrorResponse, "description": "No robot of that name."}})
+async def get_robot_urdf(name: str) -> Response:
+    """The chain written as URDF (one link per frame, axes along z); it reads back, here or in
+    any URDF tool, as the same chain."""
+    return Response(K.chain_to_urdf(_robot(name).chain), media_type="application/xml")

@@ -125,7 +125,8 @@ def test_unknown_frame_lists_the_valid_names(arm, frame):
 
 
 def test_unknown_robot_lists_the_built_in_ones():
-    with pytest.raises(K.UnknownRobotError, match="built-in robots are: assignment2"):
+    with pytest.raises(K.UnknownRobotError,
+                       match="built-in robots are: assignment2, panda, puma560"):
         K.get_robot("puma")
 
 

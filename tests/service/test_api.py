@@ -105,7 +105,8 @@ def test_batch_end_effector_only(client):
 
 def test_robots(client):
     robots = client.get("/v1/robots").json()
-    assert [r["name"] for r in robots] == ["assignment2"]
+    assert [r["name"] for r in robots] == ["assignment2", "puma560", "stanford", "ur5", "panda"]
+    assert all(r["source"] for r in robots)
     detail = client.get("/v1/robots/assignment2").json()
     assert detail["dof"] == 7 and detail["q"][5] == 0.15
     # the definition it serves is a valid request chain with the same answer

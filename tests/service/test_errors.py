@@ -130,9 +130,10 @@ def test_unknown_frame_lists_the_valid_names(client, endpoint, extra, loc):
 def test_unknown_robot_lists_the_valid_names(client):
     error = only_error(client.post("/v1/jacobian", json={"robot": "puma"}))
     assert error["loc"] == ["body", "robot"]
-    assert "built-in robots are: assignment2" in error["msg"]
+    valid = "built-in robots are: assignment2, panda, puma560, stanford, ur5"
+    assert valid in error["msg"]
     error = only_error(client.get("/v1/robots/puma"), status=404)
-    assert "built-in robots are: assignment2" in error["msg"]
+    assert valid in error["msg"]
 
 
 def test_chain_and_robot_together_or_neither(client):
@@ -162,7 +163,7 @@ def test_too_many_links(small_client):
     chain = {"links": [{"transform": K.transform_from(
         K.rotation_z(0), [0, 0, 0.1]).tolist()}] * 5}
     error = only_error(small_client.post("/v1/jacobian", json={"chain": chain, "q": [0] * 5}))
-    assert error["loc"] == ["body", "chain", "links"]
+    assert error["loc"] == ["body", "chain"]
     assert "at most 4 links, got 5" in error["msg"]
 
 

@@ -14,6 +14,9 @@ from schemathesis.specs.openapi.checks import (
     status_code_conformance,
 )
 
+from service.convert import chain_from_spec
+from service.schemas import ChainSpec
+
 
 @pytest.fixture(scope="module")
 def openapi(client) -> dict:
@@ -60,10 +63,11 @@ def test_examples_are_accepted(client, openapi):
             assert r.status_code == 200, (name, example, r.text)
             seen += 1
         elif name == "ChainSpec":
-            r = client.post("/v1/jacobian", json={"chain": example, "q": [0.0] * 7})
+            dof = chain_from_spec(ChainSpec.model_validate(example)).dof
+            r = client.post("/v1/jacobian", json={"chain": example, "q": [0.0] * dof})
             assert r.status_code == 200, r.text
             seen += 1
-    assert seen >= 7
+    assert seen >= 9
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,269 @@
+"""Serial chains from URDF robot descriptions, and chains written back as URDF.
+
+Reading picks the chain from a base link (default: the root) to a tip link (default: the only
+leaf). Joints: revolute, continuous, prismatic and fixed, with ``<origin xyz rpy>`` and any
+``<axis>``; limits are kept on the links. A joint whose axis is not +z becomes two links: the
+joint's own frame ``<joint>_axis`` (z along the axis, so that it turns about its own z) and a
+fixed rotation to the child link's frame. Floating, planar and mimic joints are refused.
+
+The XML is parsed by expat with DTDs refused outright (no entity can be declared, so none is
+expanded: XML bombs and external entities fail before any expansion), and its size is bounded.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from xml.parsers import expat
+
+import numpy as np
+
+from ._types import Rotation, Transform
+from .chain import Chain, JointLimits, JointType, Link
+from .exceptions import ChainError
+from .transforms import rotation_from_ypr, transform_from, ypr_from_rotation
+
+__all__ = [
+    "MAX_URDF_BYTES",
+    "URDFError",
+    "UnsupportedJointError",
+    "chain_from_urdf",
+    "chain_to_urdf",
+]
+
+MAX_URDF_BYTES = 8 * 1024 * 1024
+"""Largest URDF document read, in bytes (UTF-8)."""
+
+_JOINT_TYPES = {
+    "revolute": JointType.REVOLUTE,
+    "continuous": JointType.REVOLUTE,
+    "prismatic": JointType.PRISMATIC,
+    "fixed": JointType.FIXED,
+}
+
+
+class URDFError(ChainError):
+    """The URDF is malformed, or does not describe a usable serial chain."""
+
+
+class UnsupportedJointError(URDFError):
+    """A floating, planar or mimic joint: not a one-degree-of-freedom serial joint."""
+
+
+def _parse_xml(text: str | bytes, max_bytes: int) -> ET.Element:
+    data = text.encode("utf-8") if isinstance(text, str) else text
+    if len(data) > max_bytes:
+        raise URDFError(f"URDF is {len(data)} bytes; the limit is {max_bytes}")
+    builder = ET.TreeBuilder()
+    parser = expat.ParserCreate()
+
+    def refuse_dtd(*_: object) -> None:
+        raise URDFError("URDF must not contain a DTD (<!DOCTYPE ...>): entity declarations "
+                        "are refused, so that nothing is expanded")
+
+    parser.StartDoctypeDeclHandler = refuse_dtd
+    parser.EntityDeclHandler = refuse_dtd
+    parser.ExternalEntityRefHandler = refuse_dtd
+    parser.StartElementHandler = builder.start
+    parser.EndElementHandler = builder.end
+    try:
+        parser.Parse(data, True)
+    except expat.ExpatError as exc:
+        raise URDFError(f"malformed XML: {exc}") from None
+    root = builder.close()
+    if root.tag != "robot":
+        raise URDFError(f"the root element must be <robot>, got <{root.tag}>")
+    return root
+
+
+def _floats(element: ET.Element | None, attribute: str, default: str, where: str) -> np.ndarray:
+    text = default if element is None else element.get(attribute, default)
+    try:
+        values = np.array([float(v) for v in text.split()])
+    except ValueError:
+        raise URDFError(f"{where}: {attribute}={text!r} is not a list of numbers") from None
+    if values.shape != (3,) or not np.isfinite(values).all():
+        raise URDFError(f"{where}: {attribute}={text!r} must be three finite numbers")
+    return values
+
+
+def _optional_float(element: ET.Element | None, attribute: str, where: str) -> float | None:
+    if element is None or element.get(attribute) is None:
+        return None
+    try:
+        return float(element.get(attribute, ""))
+    except ValueError:
+        value = element.get(attribute)
+        raise URDFError(f"{where}: {attribute}={value!r} is not a number") from None
+
+
+def _rotation_onto(axis: np.ndarray) -> Rotation:
+    """A rotation whose z column is the unit vector ``axis``."""
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(axis @ z)
+    if c > 1 - 1e-12:
+        return np.eye(3)
+    if c < -1 + 1e-12:
+        return np.diag([1.0, -1.0, -1.0])  # Rx(π)
+    k = np.cross(z, axis)
+    s = float(np.linalg.norm(k))
+    k /= s
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * K + (1 - c) * K @ K
+
+
+class _Joint:
+    def __init__(self, element: ET.Element) -> None:
+        self.name = element.get("name") or "?"
+        where = f"joint {self.name!r}"
+        self.kind = element.get("type") or ""
+        if self.kind in ("floating", "planar"):
+            raise UnsupportedJointError(
+                f"{where}: {self.kind} joints have more than one degree of freedom and are not "
+                "supported; use revolute, continuous, prismatic or fixed joints")
+        if self.kind not in _JOINT_TYPES:
+            raise URDFError(f"{where}: unknown joint type {self.kind!r}; expected one of "
+                            f"{', '.join(_JOINT_TYPES)}")
+        if element.find("mimic") is not None:
+            raise UnsupportedJointError(
+                f"{where}: mimic joints are not supported (a mimic joint is not an independent "
+                "coordinate of q); replace it by a joint of its own")
+        parent, child = element.find("parent"), element.find("child")
+        if parent is None or child is None or not parent.get("link") or not child.get("link"):
+            raise URDFError(f"{where}: needs <parent link=...> and <child link=...>")
+        self.parent, self.child = parent.get("link", ""), child.get("link", "")
+        origin = element.find("origin")
+        xyz = _floats(origin, "xyz", "0 0 0", where)
+        rpy = _floats(origin, "rpy", "0 0 0", where)
+        self.origin = transform_from(rotation_from_ypr(rpy[2], rpy[1], rpy[0]), xyz)
+        axis = _floats(element.find("axis"), "xyz", "1 0 0", where)
+        norm = float(np.linalg.norm(axis))
+        if _JOINT_TYPES[self.kind].is_moving and norm < 1e-12:
+            raise URDFError(f"{where}: the axis must not be zero")
+        self.axis = axis / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
+        limit = element.find("limit")
+        self.limits = None
+        if self.kind in ("revolute", "prismatic", "continuous") and limit is not None:
+            self.limits = JointLimits(
+                lower=None if self.kind == "continuous" else _optional_float(limit, "lower", where),
+                upper=None if self.kind == "continuous" else _optional_float(limit, "upper", where),
+                velocity=_optional_float(limit, "velocity", where),
+                effort=_optional_float(limit, "effort", where),
+            )
+
+    def links(self) -> list[Link]:
+        joint = _JOINT_TYPES[self.kind]
+        if not joint.is_moving:
+            return [Link(self.origin, joint, name=self.child)]
+        A = _rotation_onto(self.axis)
+        if np.allclose(A, np.eye(3), atol=1e-12, rtol=0):
+            return [Link(self.origin, joint, name=self.child, limits=self.limits)]
+        return [
+            Link(self.origin @ transform_from(A, np.zeros(3)), joint, name=f"{self.name}_axis",
+                 limits=self.limits),
+            Link(transform_from(A.T, np.zeros(3)), JointType.FIXED, name=self.child),
+        ]
+
+
+def chain_from_urdf(
+    text: str | bytes,
+    *,
+    base: str | None = None,
+    tip: str | None = None,
+    max_bytes: int = MAX_URDF_BYTES,
+) -> Chain:
+    """The serial chain of a URDF from link ``base`` (default: the root) to ``tip`` (default:
+    the only leaf below the base). Raises :class:`URDFError` with a message that says what is
+    wrong (and lists the choices where a link is unknown or the tip ambiguous)."""
+    robot = _parse_xml(text, max_bytes)
+    links = [link.get("name", "") for link in robot.findall("link")]
+    if not links:
+        raise URDFError("the URDF has no <link>")
+    link_set = set(links)
+    joints = [_Joint(element) for element in robot.findall("joint")]
+    parent_joint: dict[str, _Joint] = {}
+    children: dict[str, list[str]] = {name: [] for name in links}
+    for joint in joints:
+        for role, link in (("parent", joint.parent), ("child", joint.child)):
+            if link not in link_set:
+                raise URDFError(f"joint {joint.name!r}: {role} link {link!r} is not defined")
+        if joint.child in parent_joint:
+            raise URDFError(f"link {joint.child!r} is the child of joints "
+                            f"{parent_joint[joint.child].name!r} and {joint.name!r}")
+        parent_joint[joint.child] = joint
+        children[joint.parent].append(joint.child)
+    roots = [name for name in links if name not in parent_joint]
+    reached, stack = set(), list(roots)
+    while stack:  # every link has at most one parent, so this walks a forest
+        name = stack.pop()
+        reached.add(name)
+        stack.extend(children[name])
+    if len(reached) < len(links):
+        looped = [name for name in links if name not in reached]
+        raise URDFError(f"the joints form a cycle through links {', '.join(looped)}")
+    if base is None:
+        if len(roots) != 1:
+            raise URDFError(f"several root links ({', '.join(roots)}); choose the base")
+        base = roots[0]
+    elif base not in link_set:
+        raise URDFError(f"unknown base link {base!r}; links are: {', '.join(links)}")
+    if tip is None:
+        leaves, stack = [], [base]
+        while stack:
+            name = stack.pop()
+            stack.extend(children[name])
+            if not children[name]:
+                leaves.append(name)
+        if len(leaves) != 1:
+            raise URDFError(f"link {base!r} has several leaves below it ({', '.join(leaves)});"
+                            " choose the tip")
+        tip = leaves[0]
+    elif tip not in link_set:
+        raise URDFError(f"unknown tip link {tip!r}; links are: {', '.join(links)}")
+    path: list[_Joint] = []
+    name = tip
+    while name != base:
+        joint = parent_joint.get(name)
+        if joint is None:
+            raise URDFError(f"link {tip!r} is not below link {base!r}")
+        path.append(joint)
+        name = joint.parent
+    if not path:
+        raise URDFError(f"the chain from {base!r} to {tip!r} has no joint")
+    chain_links = [link for joint in reversed(path) for link in joint.links()]
+    return Chain(links=tuple(chain_links), name=robot.get("name"), base_name=base)
+
+
+def _numbers(values: np.ndarray) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def chain_to_urdf(chain: Chain, *, robot_name: str | None = None) -> str:
+    """The chain as URDF: one link per frame, one joint per link (axis z). Revolute joints
+    without limits are written as ``continuous``."""
+    robot = ET.Element("robot", name=robot_name or chain.name or "chain")
+    for name in chain.frame_names:
+        ET.SubElement(robot, "link", name=name)
+    names = chain.frame_names
+    for j, link in enumerate(chain.links, start=1):
+        kind = {JointType.REVOLUTE: "revolute" if link.limits else "continuous",
+                JointType.PRISMATIC: "prismatic", JointType.FIXED: "fixed"}[link.joint]
+        joint = ET.SubElement(robot, "joint", name=f"joint_{names[j]}", type=kind)
+        ET.SubElement(joint, "parent", link=names[j - 1])
+        ET.SubElement(joint, "child", link=names[j])
+        T: Transform = link.transform
+        yaw, pitch, roll = ypr_from_rotation(T[:3, :3])
+        ET.SubElement(joint, "origin", xyz=_numbers(T[:3, 3]),
+                      rpy=_numbers(np.array([roll, pitch, yaw])))
+        if link.joint.is_moving:
+            ET.SubElement(joint, "axis", xyz="0 0 1")
+        if kind in ("revolute", "prismatic"):
+            limits = link.limits or JointLimits()
+            attributes = {"effort": repr(limits.effort or 0.0),
+                          "velocity": repr(limits.velocity or 0.0)}
+            if limits.lower is not None:
+                attributes["lower"] = repr(limits.lower)
+            if limits.upper is not None:
+                attributes["upper"] = repr(limits.upper)
+            ET.SubElement(joint, "limit", attributes)
+    ET.indent(robot)
+    return ET.tostring(robot, encoding="unicode") + "\n"
