@@ -8,6 +8,11 @@ measured in the same run:
   column), for one configuration;
 - the stacked path (``(N, n + 1, 4, 4)`` matmuls) forced on the whole batch, for batches.
 
+With Pinocchio installed (the test extra has it), the same run also times Pinocchio on every
+built-in robot — per call (all frame placements + the end-effector Jacobian), and a Python loop
+over a batch, which is how Pinocchio does batches from Python — and how both scale with the
+number of joints (7, 14, 28, 56).
+
 Run: ``python benchmarks/bench_kinematics.py [--quick]``. Single-threaded BLAS; best of
 several repeats, since these machines are noisy.
 """
@@ -90,6 +95,66 @@ def main() -> None:
         t_s = best(stacked_batch, number, repeat)
         print(f"  batch of {size:>7,}: {t_b / size * 1e6:8.3f} us/config"
               f"   stacked 4x4 path {t_s / size * 1e6:8.3f} us/config   speed-up x{t_s / t_b:.1f}")
+    pinocchio_section(scale)
+
+
+def pinocchio_section(scale: float) -> None:
+    try:
+        import pinocchio as pin
+    except ImportError:
+        print("pinocchio not installed: skipping the comparison (pip install pin)")
+        return
+
+    number = max(int(2000 * scale), 100)
+
+    def compare(chain: K.Chain, q: np.ndarray, Q: np.ndarray, loop: int) -> list[float]:
+        """[ours per call, pin per call, ours per config in batch Q, pin per config in a
+        Python loop over the first ``loop`` rows of Q], seconds."""
+        model = pin.buildModelFromXML(K.chain_to_urdf(chain))
+        data = model.createData()
+        tip = model.getFrameId(chain.frame_names[-1])
+        neutral = pin.neutral(model)
+        q_pin = pin.integrate(model, neutral, q)  # continuous joints take (cos, sin)
+        Q_pin = [pin.integrate(model, neutral, qi) for qi in Q[:loop]]
+
+        def pin_call(qp: np.ndarray) -> None:
+            pin.computeJointJacobians(model, data, qp)  # forward kinematics + joint Jacobians
+            pin.updateFramePlacements(model, data)
+            pin.getFrameJacobian(model, data, tip, pin.LOCAL_WORLD_ALIGNED)
+
+        def pin_loop() -> None:
+            for qp in Q_pin:
+                pin_call(qp)
+
+        def ours(q_or_Q: np.ndarray) -> None:
+            K.forward_kinematics(chain, q_or_Q, jacobian_of=chain.n_links).jacobian()
+
+        return [best(lambda: ours(q), number, 5), best(lambda: pin_call(q_pin), number, 5),
+                best(lambda: ours(Q), 3, 3) / len(Q), best(pin_loop, 1, 3) / loop]
+
+    def row(label: object, t: list[float]) -> str:
+        return (f"  {label!s:<12}{t[0] * 1e6:10.2f}us{t[1] * 1e6:10.2f}us{t[1] / t[0]:8.2f}"
+                f"{t[2] * 1e6:12.3f}us{t[3] * 1e6:10.3f}us{t[3] / t[2]:8.2f}")
+
+    header = (f"  {{:<12}}{'ours/call':>12}{'pin/call':>12}{'ratio':>8}"
+              f"{'ours/config':>14}{'pin loop':>12}{'ratio':>8}")
+    rng = np.random.default_rng(1)
+    print(f"\nagainst Pinocchio {pin.__version__} (same robots, same run; ratio > 1: ours "
+          "faster); batches of 1,000, per configuration")
+    print(header.format("robot"))
+    for name in K.ROBOTS:
+        robot = K.get_robot(name)
+        Q = rng.uniform(-np.pi, np.pi, size=(1_000, robot.chain.dof))
+        print(row(name, compare(robot.chain, np.asarray(robot.q, dtype=float), Q, 1_000)))
+    print("\n  scaling with the number of joints (random revolute chains; our batch of 10,000,"
+          " Pinocchio's loop over 1,000)")
+    print(header.format("joints"))
+    for n in (7, 14, 28, 56):
+        transforms = [K.transform_from(K.rotation_x(a), [0.05, 0.0, 0.1])
+                      for a in rng.uniform(-np.pi, np.pi, size=n)]
+        chain = K.Chain.from_transforms(transforms, ["revolute"] * n)
+        Q = rng.uniform(-np.pi, np.pi, size=(10_000, n))
+        print(row(n, compare(chain, Q[0], Q, 1_000)))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Direct kinematics for large batches, in a structure-of-arrays layout.
 
-The configurations are processed in chunks of :data:`CHUNK`. Within a chunk, the pose of frame
-k is a block ``F[k]`` of shape ``(4, 4, B)``: entry ``F[k, i, c]`` is ``bTk[i, c]`` as one
+The configurations are processed in chunks (see :func:`chunk_size`). Within a chunk, the pose
+of frame k is a block ``F[k]`` of shape ``(4, 4, B)``: entry ``F[k, i, c]`` is ``bTk[i, c]`` as one
 contiguous array over the B configurations. So every numpy call is a long element-wise
 operation (or one small-by-wide BLAS product) instead of a matmul over 4x4 blocks:
 
@@ -22,9 +22,16 @@ import numpy as np
 from ._types import FloatArray, Jacobian, Transform
 from .chain import Chain, JointType
 
-CHUNK = 2048
-"""Configurations per chunk: large enough to amortise numpy's per-call cost, small enough
-for the chunk's working set (about 1 MB for seven links) to stay in the cache."""
+CHUNK_BYTES = 2 * 1024 * 1024
+"""Size of a chunk's frame buffer: small enough to stay in a core's cache."""
+MIN_CHUNK, MAX_CHUNK = 128, 4096
+"""Configurations per chunk, at least (to amortise numpy's per-call cost) and at most."""
+
+
+def chunk_size(n_links: int) -> int:
+    """Configurations per chunk for a chain of ``n_links``: 2048 for seven links, fewer for
+    long chains, so that the frame buffer keeps to :data:`CHUNK_BYTES`."""
+    return int(np.clip(CHUNK_BYTES // ((n_links + 1) * 16 * 8), MIN_CHUNK, MAX_CHUNK))
 
 
 def forward(
@@ -39,10 +46,11 @@ def forward(
     poses = np.empty((N, n + 1, 4, 4)) if want_poses else None
     J = np.empty((N, 6, chain.dof)) if jacobian_frame is not None else None
     last = n if want_poses or jacobian_frame is None else jacobian_frame
-    F = _frames(last, min(CHUNK, N))
+    chunk = chunk_size(n)
+    F = _frames(last, min(chunk, N))
     J_chunk = np.zeros((6, chain.dof, F.shape[-1]))
-    for start in range(0, N, CHUNK):
-        stop = min(start + CHUNK, N)
+    for start in range(0, N, chunk):
+        stop = min(start + chunk, N)
         if stop - start != F.shape[-1]:
             F = _frames(last, stop - start)
             J_chunk = np.zeros((6, chain.dof, F.shape[-1]))
