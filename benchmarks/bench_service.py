@@ -100,19 +100,22 @@ def main() -> None:
         rng = np.random.default_rng(0)
         Q = rng.uniform(-np.pi, np.pi, size=(10_000, 7)).tolist()
         body = orjson.dumps({"robot": "assignment2", "q": Q, "include_pose": True})
-        times = []
+        received, parsed = [], []
         with httpx.Client(base_url=server.url, timeout=60) as client:
             for _ in range(args.batch_repeats):
                 start = time.perf_counter()
                 r = client.post("/v1/jacobian", content=body,
                                 headers={"content-type": "application/json"})
+                received.append(time.perf_counter() - start)
                 result = orjson.loads(r.content)
-                times.append(time.perf_counter() - start)
+                parsed.append(time.perf_counter() - start)
                 assert r.status_code == 200 and len(result["jacobian"]["matrix"]) == 10_000
         print(f"batch of 10,000 (pose + Jacobian): request {len(body) / 1e6:.1f} MB,"
               f" response {len(r.content) / 1e6:.1f} MB")
-        print(f"  end to end: best {min(times) * 1e3:.0f} ms,"
-              f" median {statistics.median(times) * 1e3:.0f} ms")
+        for label, times in (("to the last byte received", received),
+                             ("and parsed by the client (orjson)", parsed)):
+            print(f"  end to end, {label}: best {min(times) * 1e3:.0f} ms,"
+                  f" median {statistics.median(times) * 1e3:.0f} ms")
 
     import kinematics as K
     robot = K.assignment_arm()

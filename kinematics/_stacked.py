@@ -31,6 +31,7 @@ class _Plan(NamedTuple):
     moving_links: np.ndarray  # (dof,) 1-based link index of each q entry
     joints_up_to: list[int]  # per frame k = 0..n: how many moving joints are at or before k
     revolute_mask: np.ndarray  # (dof, 1) bool: q entry is a revolute joint
+    revolute_only_up_to: list[bool]  # per frame k: every moving joint up to k is revolute
 
 
 def _build_plan(chain: Chain) -> _Plan:
@@ -61,6 +62,7 @@ def _build_plan(chain: Chain) -> _Plan:
         np.array(chain.moving_links, dtype=np.intp),
         joints_up_to,
         revolute_mask,
+        [bool(revolute_mask[:count].all()) for count in joints_up_to],
     )
 
 
@@ -81,23 +83,24 @@ def link_transforms(chain: Chain, q: FloatArray) -> Transform:
     return flat.reshape(*theta.shape, 4, 4)
 
 
-def _frame_first(stack: FloatArray) -> FloatArray:
-    """View of ``(..., m, 4, 4)`` as ``(m, ..., 4, 4)``, so that ``view[k]`` is frame k."""
-    if stack.ndim == 3:
-        return stack
-    return stack.transpose(stack.ndim - 3, *range(stack.ndim - 3), stack.ndim - 2, stack.ndim - 1)
-
-
 def base_transforms(chain: Chain, q: FloatArray) -> tuple[Transform, Transform]:
     """``bTk(q)`` for k = 0..n (k = 0 is the identity), shape ``(..., n + 1, 4, 4)``, and the
-    link transforms they were built from, ``(..., n, 4, 4)``."""
+    link transforms they were built from, ``(..., n, 4, 4)``.
+
+    The running product ``bT1 · 1T2 ⋯`` is an inclusive scan, done in ``ceil(log2 n)`` batched
+    matmuls (Hillis-Steele: step d multiplies each partial product by the one d links
+    before it) instead of n - 1 single ones: fewer numpy calls for one configuration.
+    """
     links = link_transforms(chain, q)
-    poses = np.empty((*links.shape[:-3], chain.n_links + 1, 4, 4))
-    by_frame, by_link = _frame_first(poses), _frame_first(links)
-    by_frame[0] = _IDENTITY
-    by_frame[1] = by_link[0]
-    for k in range(1, chain.n_links):
-        np.matmul(by_frame[k], by_link[k], out=by_frame[k + 1])
+    n = chain.n_links
+    poses = np.empty((*links.shape[:-3], n + 1, 4, 4))
+    poses[..., 0, :, :] = _IDENTITY
+    scan = links.copy()
+    step = 1
+    while step < n:
+        scan[..., step:, :, :] = scan[..., :-step, :, :] @ scan[..., step:, :, :]
+        step *= 2
+    poses[..., 1:, :, :] = scan
     return poses, links
 
 
@@ -117,7 +120,11 @@ def jacobian_from_poses(chain: Chain, poses: Transform, frame: int) -> Jacobian:
     r = poses[..., frame, None, :3, 3] - joints[..., 3]  # (..., m, 3): p_k - p_j
     outer = z[..., :, None] * r[..., None, :]  # (..., m, 3, 3): z_a r_b
     cross = outer.reshape(*outer.shape[:-2], 9) @ _LEVI_CIVITA  # (..., m, 3): z × r
-    revolute = plan.revolute_mask[:count]
-    J[..., :3, :count] = np.swapaxes(np.where(revolute, z, 0.0), -1, -2)
-    J[..., 3:, :count] = np.swapaxes(np.where(revolute, cross, z), -1, -2)
+    if plan.revolute_only_up_to[frame]:
+        angular, linear = z, cross
+    else:
+        revolute = plan.revolute_mask[:count]
+        angular, linear = np.where(revolute, z, 0.0), np.where(revolute, cross, z)
+    J[..., :3, :count] = np.swapaxes(angular, -1, -2)
+    J[..., 3:, :count] = np.swapaxes(linear, -1, -2)
     return J
