@@ -16,10 +16,10 @@ from .chain import Chain, JointType
 _IDENTITY = np.eye(4)
 
 # (z × r)_i = sum over a, b of eps[i, a, b] z_a r_b, as a (9, 3) matrix acting on z_a r_b
-_LEVI_CIVITA = np.zeros((3, 3, 3))
+_EPSILON = np.zeros((3, 3, 3))
 for _i, _a, _b in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-    _LEVI_CIVITA[_i, _a, _b], _LEVI_CIVITA[_i, _b, _a] = 1.0, -1.0
-_LEVI_CIVITA = _LEVI_CIVITA.reshape(3, 9).T.copy()
+    _EPSILON[_i, _a, _b], _EPSILON[_i, _b, _a] = 1.0, -1.0
+_LEVI_CIVITA = _EPSILON.reshape(3, 9).T.copy()
 
 
 class _Plan(NamedTuple):

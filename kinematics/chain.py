@@ -55,13 +55,9 @@ class JointType(StrEnum):
             found = _JOINT_NAMES.get(key)
             if found is not None:
                 return found
-        elif not isinstance(value, bool):
-            try:
-                code = operator.index(value)  # type: ignore[call-overload]
-            except TypeError:
-                code = None
-            if code in (0, 1):
-                return (cls.REVOLUTE, cls.PRISMATIC)[code]
+        elif isinstance(value, int | np.integer) and not isinstance(value, bool) \
+                and int(value) in (0, 1):
+            return (cls.REVOLUTE, cls.PRISMATIC)[int(value)]
         raise JointTypeError(
             f"unknown joint type {value!r}; expected 'revolute' (0), 'prismatic' (1) or 'fixed'"
         )
@@ -251,7 +247,7 @@ class Chain:
     def memo(self, key: str, build: Callable[[Chain], _T]) -> _T:
         """Per-chain cache for data that algorithms precompute once (the chain is immutable)."""
         try:
-            return self._memo[key]  # type: ignore[no-any-return]
+            return self._memo[key]
         except KeyError:
             value = self._memo[key] = build(self)
             return value

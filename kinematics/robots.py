@@ -52,7 +52,7 @@ def assignment_arm() -> Robot:
     Zero-configuration transforms of its section 2.1.2; q of section 2.2.2 (the text once
     writes 0.015 for the prismatic joint, the printed matrices use 0.15).
     """
-    transforms = [
+    transforms: list[list[list[float]]] = [
         [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.105], [0, 0, 0, 1]],
         [[0, 1, 0, 0], [0, 0, 1, 0], [1, 0, 0, 0.110], [0, 0, 0, 1]],
         [[0, 0, 1, 0.100], [0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 1]],

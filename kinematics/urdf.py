@@ -56,7 +56,7 @@ def _parse_xml(text: str | bytes, max_bytes: int) -> ET.Element:
     builder = ET.TreeBuilder()
     parser = expat.ParserCreate()
 
-    def refuse_dtd(*_: object) -> None:
+    def refuse_dtd(*_: object) -> int:
         raise URDFError("URDF must not contain a DTD (<!DOCTYPE ...>): entity declarations "
                         "are refused, so that nothing is expanded")
 
@@ -222,11 +222,11 @@ def chain_from_urdf(
     path: list[_Joint] = []
     name = tip
     while name != base:
-        joint = parent_joint.get(name)
-        if joint is None:
+        step = parent_joint.get(name)
+        if step is None:
             raise URDFError(f"link {tip!r} is not below link {base!r}")
-        path.append(joint)
-        name = joint.parent
+        path.append(step)
+        name = step.parent
     if not path:
         raise URDFError(f"the chain from {base!r} to {tip!r} has no joint")
     chain_links = [link for joint in reversed(path) for link in joint.links()]

@@ -50,7 +50,8 @@ def chain_from_spec(spec: ChainSpec) -> K.Chain:
             return K.chain_from_dh(rows, spec.dh.convention, name=spec.name, tool=tool)
     assert spec.links is not None
     with at("body", "chain"):
-        links = tuple(K.Link(transform=np.array(link.transform), joint=link.joint, name=link.name,
+        links = tuple(K.Link(transform=np.array(link.transform),
+                             joint=K.JointType.parse(link.joint), name=link.name,
                              limits=None if link.limits is None
                              else K.JointLimits(**link.limits.model_dump()))
                       for link in spec.links)
@@ -79,9 +80,9 @@ def problem_from(request: ChainRequest, settings: Settings) -> Problem:
         with at("body", "robot"):
             robot = K.get_robot(request.robot)
         chain, name, default_q = robot.chain, robot.name, robot.q
-    q = request.q if request.q is not None else default_q
+    q: Any = request.q if request.q is not None else default_q
     is_batch = isinstance(q, list) and bool(q) and isinstance(q[0], list)
-    if is_batch and len(q) > settings.max_configurations:  # type: ignore[arg-type]
+    if is_batch and len(q) > settings.max_configurations:
         raise RequestError(("body", "q"),
                            f"at most {settings.max_configurations} configurations per request,"
                            f" got {len(q)} (setting KINEMATICS_MAX_CONFIGURATIONS)",

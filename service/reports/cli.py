@@ -55,9 +55,10 @@ def _load_chain_file(path: str) -> tuple[dict[str, Any], Any]:
 
 def report_request(args: argparse.Namespace) -> ReportInput:
     """The chain, q and frame pair that the arguments ask for."""
+    q: Any
     if args.chain is None:
         robot = K.get_robot("assignment2")
-        chain, q = robot.chain, robot.q
+        chain, q = robot.chain, robot.q.tolist()
     else:
         spec, q = _load_chain_file(args.chain)
         try:
