@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -27,14 +27,20 @@ class Problem:
         return self.q.ndim == 2
 
     def info(self) -> dict[str, Any]:
-        """The labels every response carries."""
-        return {
+        """The labels every response carries (and the joint limits, where there are any)."""
+        info: dict[str, Any] = {
             "robot": self.robot,
             "batch": self.batch,
             "configurations": int(self.q.shape[0]) if self.batch else 1,
             "frames": list(self.chain.frame_names),
             "joints": list(self.chain.joint_names),
         }
+        limits = {self.chain.frame_names[j]: {k: v for k, v in asdict(link.limits).items()
+                                              if v is not None}
+                  for j, link in enumerate(self.chain.links, start=1) if link.limits}
+        if limits:
+            info["limits"] = limits
+        return info
 
 
 def chain_from_spec(spec: ChainSpec) -> K.Chain:

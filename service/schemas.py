@@ -11,7 +11,15 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_val
 
 from kinematics import Reference, RowOrder
 
-from .examples import ASSIGNMENT_CHAIN, ASSIGNMENT_Q
+from .examples import (
+    ASSIGNMENT_CHAIN,
+    ASSIGNMENT_Q,
+    ERROR_EXAMPLE,
+    GEOMETRY_EXAMPLE,
+    JACOBIAN_EXAMPLE,
+    JACOBIAN_RESULT_EXAMPLE,
+    TRANSFORM_EXAMPLE,
+)
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 Row4 = Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]
@@ -247,6 +255,8 @@ class JacobianResult(BaseModel):
         None, description="bTk of `frame` (with include_pose)."
     )
 
+    model_config = ConfigDict(json_schema_extra={"examples": [JACOBIAN_RESULT_EXAMPLE]})
+
 
 class ChainInfo(BaseModel):
     """Names that label the results."""
@@ -256,6 +266,9 @@ class ChainInfo(BaseModel):
     configurations: int = Field(description="Number of configurations answered.")
     frames: list[str] = Field(description="Names of frames 0..n (0 is the base).")
     joints: list[str] = Field(description="Names of the moving joints, in q order.")
+    limits: dict[str, LimitsSpec] | None = Field(
+        None, description="Limits of the joints that have them (from URDF or the chain), by "
+        "joint name; reported, not enforced.")
 
 
 class GeometryResponse(ChainInfo):
@@ -270,6 +283,8 @@ class GeometryResponse(ChainInfo):
     )
     jacobian: JacobianResult | None = None
 
+    model_config = ConfigDict(json_schema_extra={"examples": [GEOMETRY_EXAMPLE]})
+
 
 class TransformResponse(ChainInfo):
     """aTc: pose of `frame` expressed in `wrt`."""
@@ -278,11 +293,15 @@ class TransformResponse(ChainInfo):
     wrt: str
     transform: Matrix | list[Matrix]
 
+    model_config = ConfigDict(json_schema_extra={"examples": [TRANSFORM_EXAMPLE]})
+
 
 class JacobianResponse(ChainInfo):
     """The Jacobian and its labels."""
 
     jacobian: JacobianResult
+
+    model_config = ConfigDict(json_schema_extra={"examples": [JACOBIAN_EXAMPLE]})
 
 
 class RobotSummary(BaseModel):
@@ -314,6 +333,8 @@ class ErrorResponse(BaseModel):
     """Body of every 4xx answer."""
 
     detail: list[ErrorItem] | str
+
+    model_config = ConfigDict(json_schema_extra={"examples": [ERROR_EXAMPLE]})
 
 
 class ReportRequest(ChainRequest):

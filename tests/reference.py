@@ -23,4 +23,4 @@ PRINTED_5T3 = [
     [0, S, S, -0.3248],
     [0, 0, 0, 1],
 ]
-TOL = 1.5e-4  # the printed values are rounded to 4 decimals
+TOL = 1e-4  # the printed values are rounded to 4 decimals

@@ -119,3 +119,10 @@ def test_dh_tables_count_against_the_link_limit(small_client):
     error = only_error(small_client.post("/v1/geometry", json={"chain": {"dh": {"rows": rows}},
                                                                "q": [0, 0, 0]}))
     assert "at most 4 links, got 6" in error["msg"]
+
+
+def test_urdf_limits_are_reported(client):
+    body = client.post("/v1/jacobian", json={"chain": {"urdf": TWO_LINK}, "q": [0, 0]}).json()
+    assert body["limits"] == {"shoulder_axis": {"lower": -1.5, "upper": 2.0, "velocity": 3.0,
+                                                "effort": 40.0}}
+    assert "limits" not in client.post("/v1/jacobian", json={"robot": "ur5"}).json()

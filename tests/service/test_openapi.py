@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
@@ -91,3 +92,31 @@ def test_fuzz_finds_no_server_error_and_no_schema_violation(api_schema):
             case.call_and_validate(checks=CHECKS, timeout=30)
 
         run()
+
+
+def test_response_examples_are_what_the_server_answers(client):
+    """The documented responses are real: the server's answers, rounded to 4 decimals."""
+    from service import examples, schemas
+    pairs = [
+        (schemas.GeometryResponse, examples.GEOMETRY_EXAMPLE, "/v1/geometry",
+         {"robot": "assignment2", "include": ["base_transforms"], "frames": ["e"],
+          "jacobian": {}}),
+        (schemas.TransformResponse, examples.TRANSFORM_EXAMPLE, "/v1/transform",
+         {"robot": "assignment2", "frame": "3", "wrt": "5"}),
+        (schemas.JacobianResponse, examples.JACOBIAN_EXAMPLE, "/v1/jacobian",
+         {"robot": "assignment2"}),
+    ]
+    for model, example, path, request in pairs:
+        model.model_validate(example)
+        answer = client.post(path, json=request).json()
+        assert set(answer) == set(example)
+        for key, value in example.items():
+            if isinstance(value, list) and value and not isinstance(value[0], str):
+                np.testing.assert_allclose(answer[key], value, atol=5e-5)
+            elif key == "jacobian":
+                np.testing.assert_allclose(answer[key]["matrix"], value["matrix"], atol=5e-5)
+                assert {k: v for k, v in answer[key].items() if k != "matrix"} == \
+                    {k: v for k, v in value.items() if k != "matrix"}
+            else:
+                assert answer[key] == value
+    schemas.ErrorResponse.model_validate(examples.ERROR_EXAMPLE)
