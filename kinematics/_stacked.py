@@ -95,12 +95,12 @@ def base_transforms(chain: Chain, q: FloatArray) -> tuple[Transform, Transform]:
     n = chain.n_links
     poses = np.empty((*links.shape[:-3], n + 1, 4, 4))
     poses[..., 0, :, :] = _IDENTITY
-    scan = links.copy()
+    scan = poses[..., 1:, :, :]
+    scan[...] = links
     step = 1
-    while step < n:
+    while step < n:  # the right side is computed in full before it is written back
         scan[..., step:, :, :] = scan[..., :-step, :, :] @ scan[..., step:, :, :]
         step *= 2
-    poses[..., 1:, :, :] = scan
     return poses, links
 
 

@@ -91,13 +91,17 @@ class Kinematics:
 
         ``frame`` defaults to the last frame (the end-effector, or the tool where there is a
         tool link). Columns follow q; joints after ``frame`` give zero columns. Angular rows
-        are rad/s per unit q̇, linear rows m/s per unit q̇.
+        are rad/s per unit q̇, linear rows m/s per unit q̇. The default layout is returned
+        read-only (it is cached); copy it to modify it.
         """
         k = self.chain.n_links if frame is None else self.chain.frame_index(frame)
         J = self._jacobians.get(k)
         if J is None:
             J = _stacked.jacobian_from_poses(self.chain, self.base_transforms, k)
+            J.setflags(write=False)  # cached and handed out as is: read-only
             self._jacobians[k] = J
+        if reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST:
+            return J
         return express_jacobian(J, self.base_transforms[..., k, :, :], reference, rows)
 
 
@@ -117,6 +121,7 @@ def forward_kinematics(
         poses, J = _soa.forward(chain, q_arr, jacobian_frame=frame)
         assert poses is not None
         if J is not None and frame is not None:
+            J.setflags(write=False)
             jacobians[frame] = J
     else:
         poses, links = _stacked.base_transforms(chain, q_arr)
