@@ -22,6 +22,7 @@ from .exceptions import (
     NonFiniteConfigurationError,
     NonFiniteTransformError,
     TransformShapeError,
+    TranslationRangeError,
     UnknownFrameError,
 )
 from .formats import chain_from_dict, chain_to_dict
@@ -76,6 +77,7 @@ __all__ = [
     "Robot",
     "RowOrder",
     "TransformShapeError",
+    "TranslationRangeError",
     "URDFError",
     "UnknownFrameError",
     "UnknownRobotError",

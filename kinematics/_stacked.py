@@ -119,7 +119,7 @@ def jacobian_from_poses(chain: Chain, poses: Transform, frame: int) -> Jacobian:
     z = joints[..., 2]  # (..., m, 3): joint axes in the base frame
     r = poses[..., frame, None, :3, 3] - joints[..., 3]  # (..., m, 3): p_k - p_j
     outer = z[..., :, None] * r[..., None, :]  # (..., m, 3, 3): z_a r_b
-    cross = outer.reshape(outer.shape[:-2] + (9,)) @ _LEVI_CIVITA  # (..., m, 3): z × r
+    cross = outer.reshape((*outer.shape[:-2], 9)) @ _LEVI_CIVITA  # (..., m, 3): z × r
     if plan.revolute_only_up_to[frame]:
         angular, linear = z, cross
     else:

@@ -17,8 +17,14 @@ from typing import Any, TypeVar
 import numpy as np
 
 from ._types import ArrayLike, Transform
-from .exceptions import EmptyChainError, FrameNameError, JointTypeError, UnknownFrameError
-from .validation import check_transform
+from .exceptions import (
+    ChainError,
+    EmptyChainError,
+    FrameNameError,
+    JointTypeError,
+    UnknownFrameError,
+)
+from .validation import MAX_LENGTH, check_transform
 
 __all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointLimits", "JointType", "Link"]
 
@@ -135,6 +141,10 @@ class Chain:
             name = None if link.name is None else _check_name(link.name, f"link {j}")
             normalized.append(Link(transform=T, joint=joint, name=name, limits=link.limits))
         object.__setattr__(self, "links", tuple(normalized))
+        reach = sum(float(np.abs(link.transform[:3, 3]).sum()) for link in normalized)
+        if reach > MAX_LENGTH:
+            raise ChainError(f"the links' translations add up to {reach:.3g} m, beyond "
+                             f"{MAX_LENGTH:g} m, where results would overflow float64")
         if self.name is not None and not isinstance(self.name, str):
             raise FrameNameError(f"chain name must be a string, got {self.name!r}")
         _check_name(self.base_name, "base frame")

@@ -9,7 +9,8 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     │   │   ├── TransformShapeError      not a 4x4 matrix
     │   │   ├── NonFiniteTransformError  NaN or infinity in the matrix
     │   │   ├── BottomRowError           last row is not [0 0 0 1]
-    │   │   └── ImproperRotationError    rotation block not orthonormal or det != +1
+    │   │   ├── ImproperRotationError    rotation block not orthonormal or det != +1
+    │   │   └── TranslationRangeError    translation so large that results would overflow
     │   ├── JointTypeError         unknown joint type
     │   ├── FrameNameError         empty, duplicated or reserved frame name
     │   └── EmptyChainError        a chain with no links
@@ -39,6 +40,7 @@ __all__ = [
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
     "TransformShapeError",
+    "TranslationRangeError",
     "UnknownFrameError",
 ]
 
@@ -76,6 +78,10 @@ class BottomRowError(InvalidTransformError):
 
 class ImproperRotationError(InvalidTransformError):
     """The rotation block is not orthonormal, or its determinant is not +1."""
+
+
+class TranslationRangeError(InvalidTransformError):
+    """The translation is so large that poses or Jacobians would overflow float64."""
 
 
 class JointTypeError(ChainError):

@@ -21,12 +21,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
+import numpy as np
+
 from . import _soa, _stacked
 from ._types import ArrayLike, FloatArray, Jacobian, Transform
-from .chain import Chain
+from .chain import Chain, JointType
 from .conventions import Reference, RowOrder, express_jacobian
+from .exceptions import ConfigurationError
 from .transforms import invert_transform
-from .validation import check_configuration
+from .validation import MAX_LENGTH, check_configuration
 
 __all__ = [
     "SOA_THRESHOLD",
@@ -114,6 +117,7 @@ def forward_kinematics(
     compute it in the same pass as the poses.
     """
     q_arr = check_configuration(q, chain.dof)
+    _check_displacements(chain, q_arr)
     frame = None if jacobian_of is None else chain.frame_index(jacobian_of)
     jacobians: dict[int, Jacobian] = {}
     links = None
@@ -129,9 +133,21 @@ def forward_kinematics(
                       _links=links)
 
 
+def _check_displacements(chain: Chain, q: FloatArray) -> None:
+    """Prismatic displacements beyond MAX_LENGTH would overflow the results: refuse them."""
+    columns = chain.memo("prismatic_columns", lambda c: [
+        col for col, link in enumerate(c.moving_links)
+        if c.joint_types[link - 1] is JointType.PRISMATIC])
+    if columns and np.abs(q[..., columns]).max() > MAX_LENGTH:
+        raise ConfigurationError(f"q: a prismatic displacement is beyond {MAX_LENGTH:g} m, "
+                                 "where results would overflow float64")
+
+
 def link_transforms(chain: Chain, q: ArrayLike) -> Transform:
     """``iTj(q)`` of every link (updateDirectGeometry), shape ``(..., n, 4, 4)``."""
-    return _stacked.link_transforms(chain, check_configuration(q, chain.dof))
+    q_arr = check_configuration(q, chain.dof)
+    _check_displacements(chain, q_arr)
+    return _stacked.link_transforms(chain, q_arr)
 
 
 def base_transforms(chain: Chain, q: ArrayLike) -> Transform:

@@ -12,10 +12,15 @@ from .exceptions import (
     NonFiniteConfigurationError,
     NonFiniteTransformError,
     TransformShapeError,
+    TranslationRangeError,
 )
 
 ROTATION_TOLERANCE = 1e-6
 """How far ``R Rᵀ`` may be from ``I`` (max abs entry) and ``det R`` from +1."""
+
+MAX_LENGTH = 1e150
+"""Bound on a chain's summed translations and on prismatic displacements, metres: below it no
+pose or Jacobian entry can overflow float64 (|p| ≤ Σ|r_j| + Σ|q_j|), so results stay finite."""
 
 _BOTTOM_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
@@ -55,6 +60,11 @@ def check_transform(T: ArrayLike, *, link: int | None = None) -> Transform:
             " (a reflection is not a rigid motion)",
             link=link,
         )
+    length = float(np.abs(M[:3, 3]).sum())  # ≥ the Euclidean length, and cannot overflow
+    if length > MAX_LENGTH:
+        raise TranslationRangeError(
+            f"{where}: translation of {length:.3g} m is beyond {MAX_LENGTH:g} m, where results "
+            "would overflow float64", link=link)
     M[3] = _BOTTOM_ROW
     return M
 

@@ -113,9 +113,10 @@ def test_non_finite_q(arm, bad):
         K.base_transforms(arm.chain, Q)
 
 
-def test_huge_but_finite_q_is_accepted(arm):
+def test_huge_but_finite_angles_are_accepted(arm):
     q = np.full(7, 1e308)
-    K.base_transforms(arm.chain, q)  # the sum overflows; the exact check must not reject it
+    q[5] = 0.1  # the prismatic joint: see test_lengths_that_would_overflow_are_refused
+    assert np.isfinite(K.base_transforms(arm.chain, q)).all()
 
 
 @pytest.mark.parametrize("frame", ["x", "8", 8, -1, True, 2.0])
@@ -135,3 +136,19 @@ def test_chain_is_immutable(arm):
         arm.chain.links[0].transform[0, 0] = 2.0
     with pytest.raises(AttributeError):
         arm.chain.name = "other"  # type: ignore[misc]
+
+
+def test_lengths_that_would_overflow_are_refused(arm):
+    """|p| ≤ Σ|r_j| + Σ|q_j|: bounding both by 1e150 m keeps every result finite."""
+    huge = K.transform_from(np.eye(3), [1e200, 0, 0])
+    with pytest.raises(K.TranslationRangeError, match=r"link 3: translation of 1e\+200 m"):
+        chain_with(huge)
+    big = K.transform_from(np.eye(3), [9e149, 0, 0])
+    with pytest.raises(K.ChainError, match=r"add up to 1.8e\+150 m"):
+        K.Chain(links=(K.Link(big), K.Link(big)))
+    q = arm.q.copy()
+    q[5] = 1e200
+    with pytest.raises(K.ConfigurationError, match=r"prismatic displacement is beyond 1e\+150"):
+        K.jacobian(arm.chain, q)
+    q[5], q[0] = 0.1, 1e200  # a huge angle is still a finite rotation
+    assert np.isfinite(K.jacobian(arm.chain, q)).all()
