@@ -1,0 +1,99 @@
+"""README's curl examples are real: each command runs against the live server and its answer
+matches the output printed under it (numbers to 1e-12; '...' marks a trimmed output)."""
+
+from __future__ import annotations
+
+import json
+import re
+import shlex
+from pathlib import Path
+
+import httpx
+import numpy as np
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def examples() -> list[tuple[str, list[str]]]:
+    """(command, printed output lines) of every ``$ curl`` in README's console blocks."""
+    blocks = re.findall(r"```console\n(.*?)```", README.read_text(), flags=re.S)
+    found = []
+    for block in blocks:
+        lines = block.splitlines()
+        i = 0
+        while i < len(lines):
+            if not lines[i].startswith("$ curl"):
+                i += 1
+                continue
+            command = lines[i][2:]
+            while command.endswith("\\"):
+                i += 1
+                command = command[:-1] + " " + lines[i].strip()
+            i += 1
+            output = []
+            while i < len(lines) and lines[i].strip() and not lines[i].startswith("$ "):
+                output.append(lines[i])
+                i += 1
+            found.append((command, output))
+    return found
+
+
+def run_curl(command: str, base_url: str) -> str:
+    """Run a README curl line (``-s``, ``-X``, ``-H``, ``-d``, an optional ``| head -N``)."""
+    command, _, pipe = command.partition("|")
+    command = command.split("#")[0]
+    words = shlex.split(command)[1:]
+    method, headers, data, url = "GET", {}, None, None
+    while words:
+        word = words.pop(0)
+        if word == "-s":
+            continue
+        if word == "-X":
+            method = words.pop(0)
+        elif word == "-H":
+            key, _, value = words.pop(0).partition(":")
+            headers[key.strip()] = value.strip()
+        elif word == "-d":
+            data = words.pop(0)
+        else:
+            url = word
+    assert url is not None and url.startswith("localhost:8000")
+    response = httpx.request(method, base_url + url.removeprefix("localhost:8000"),
+                             headers=headers, content=data, timeout=30)
+    text = response.text
+    if pipe.strip().startswith("head -"):
+        text = "\n".join(text.splitlines()[: int(pipe.strip().split("-")[1])])
+    return text
+
+
+def same_json(got, expected) -> bool:
+    if isinstance(expected, dict):
+        return isinstance(got, dict) and got.keys() == expected.keys() and all(
+            same_json(got[k], v) for k, v in expected.items())
+    if isinstance(expected, list):
+        return isinstance(got, list) and len(got) == len(expected) and all(
+            same_json(g, e) for g, e in zip(got, expected, strict=True))
+    if isinstance(expected, float) and isinstance(got, int | float):
+        return bool(np.isclose(got, expected, rtol=1e-12, atol=1e-12))
+    return bool(got == expected)
+
+
+def test_readme_has_curl_examples_for_every_endpoint():
+    paths = " ".join(command for command, _ in examples())
+    for path in ("/healthz", "/v1/robots", "/v1/robots/assignment2", "/v1/robots/ur5/urdf",
+                 "/v1/geometry",
+                 "/v1/transform", "/v1/jacobian", "/v1/report"):
+        assert path in paths
+
+
+def test_readme_curl_outputs_are_real(server):
+    for command, printed in examples():
+        answer = run_curl(command, server.url)
+        text = "\n".join(printed)
+        if "..." in text:  # trimmed: the printed part must open the answer
+            head = text.split("...")[0].rstrip(", ")
+            assert answer.startswith(head.split(",\"chain\"")[0]), command
+        elif text.startswith(("{", "[")):
+            assert same_json(json.loads(answer), json.loads(text)), command
+        else:
+            assert answer == text, command
