@@ -29,6 +29,7 @@ from .formats import chain_from_dict, chain_to_dict
 from .forward import (
     Kinematics,
     base_transforms,
+    check_chain_configuration,
     forward_kinematics,
     jacobian,
     link_transforms,
@@ -89,6 +90,7 @@ __all__ = [
     "chain_from_urdf",
     "chain_to_dict",
     "chain_to_urdf",
+    "check_chain_configuration",
     "check_configuration",
     "check_transform",
     "dh_transform",

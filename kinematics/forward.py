@@ -35,6 +35,7 @@ __all__ = [
     "SOA_THRESHOLD",
     "Kinematics",
     "base_transforms",
+    "check_chain_configuration",
     "forward_kinematics",
     "jacobian",
     "link_transforms",
@@ -116,8 +117,7 @@ def forward_kinematics(
     Asking for the Jacobian here, rather than later from the result, lets large batches
     compute it in the same pass as the poses.
     """
-    q_arr = check_configuration(q, chain.dof)
-    _check_displacements(chain, q_arr)
+    q_arr = check_chain_configuration(chain, q)
     frame = None if jacobian_of is None else chain.frame_index(jacobian_of)
     jacobians: dict[int, Jacobian] = {}
     links = None
@@ -133,21 +133,23 @@ def forward_kinematics(
                       _links=links)
 
 
-def _check_displacements(chain: Chain, q: FloatArray) -> None:
-    """Prismatic displacements beyond MAX_LENGTH would overflow the results: refuse them."""
+def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
+    """q checked for ``chain``: shape ``(dof,)`` or ``(N, dof)``, finite, and prismatic
+    displacements within :data:`~kinematics.validation.MAX_LENGTH` (beyond it the results
+    would overflow float64). Returns float64."""
+    q_arr = check_configuration(q, chain.dof)
     columns = chain.memo("prismatic_columns", lambda c: [
         col for col, link in enumerate(c.moving_links)
         if c.joint_types[link - 1] is JointType.PRISMATIC])
-    if columns and np.abs(q[..., columns]).max() > MAX_LENGTH:
+    if columns and np.abs(q_arr[..., columns]).max() > MAX_LENGTH:
         raise ConfigurationError(f"q: a prismatic displacement is beyond {MAX_LENGTH:g} m, "
                                  "where results would overflow float64")
+    return q_arr
 
 
 def link_transforms(chain: Chain, q: ArrayLike) -> Transform:
     """``iTj(q)`` of every link (updateDirectGeometry), shape ``(..., n, 4, 4)``."""
-    q_arr = check_configuration(q, chain.dof)
-    _check_displacements(chain, q_arr)
-    return _stacked.link_transforms(chain, q_arr)
+    return _stacked.link_transforms(chain, check_chain_configuration(chain, q))
 
 
 def base_transforms(chain: Chain, q: ArrayLike) -> Transform:

@@ -6,8 +6,7 @@ import numpy as np
 
 from ._types import ArrayLike, Jacobian
 from .chain import Chain
-from .forward import Frame, forward_kinematics
-from .validation import check_configuration
+from .forward import Frame, check_chain_configuration, forward_kinematics
 
 __all__ = ["numerical_jacobian"]
 
@@ -21,7 +20,7 @@ def numerical_jacobian(
     ``dp/dq``, angular rows the axial vector of ``dR/dq · Rᵀ``. All ``2·dof`` perturbed
     configurations go through the forward kinematics as one batch. Shape ``(6, dof)``.
     """
-    q_arr = check_configuration(q, chain.dof)
+    q_arr = check_chain_configuration(chain, q)
     if q_arr.ndim != 1:
         raise ValueError("numerical_jacobian takes one configuration, shape (dof,)")
     k = chain.n_links if frame is None else chain.frame_index(frame)

@@ -70,7 +70,8 @@ def check_transform(T: ArrayLike, *, link: int | None = None) -> Transform:
 
 
 def check_configuration(q: ArrayLike, dof: int) -> FloatArray:
-    """Return q as float64, shape ``(dof,)`` or ``(N, dof)``; radians and metres.
+    """Return q as float64, shape ``(dof,)`` or ``(N, dof)``; radians and metres (for a
+    known chain, :func:`kinematics.check_chain_configuration` also bounds displacements).
 
     Raises :class:`JointCountError` for any other shape and
     :class:`NonFiniteConfigurationError` for NaN or infinity.

@@ -94,7 +94,7 @@ def problem_from(request: ChainRequest, settings: Settings) -> Problem:
                            f" got {len(q)} (setting KINEMATICS_MAX_CONFIGURATIONS)",
                            "too_many_configurations")
     with at("body", "q"):
-        q_arr = K.check_configuration(q, chain.dof)
+        q_arr = K.check_chain_configuration(chain, q)
     return Problem(chain=chain, q=q_arr, robot=name)
 
 

@@ -91,8 +91,15 @@ def _message(error: Mapping[str, Any]) -> str:
     return str(error["msg"])
 
 
+async def _kinematics_error(request: Request, exc: Exception) -> JSONResponse:
+    """A library error that no ``at(...)`` located: still the client's input, so a 422."""
+    assert isinstance(exc, KinematicsError)
+    return JSONResponse(error_body(("body",), str(exc), _type_name(exc)), status_code=422)
+
+
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app``."""
     app.add_exception_handler(RequestError, _request_error)
+    app.add_exception_handler(KinematicsError, _kinematics_error)
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.add_exception_handler(StarletteHTTPException, _http_error)

@@ -91,7 +91,7 @@ def default_pair(chain: K.Chain) -> tuple[int, int]:
 def build_context(request: ReportInput) -> dict[str, Any]:
     """The template context. Matrices are nested lists of floats; text is not yet escaped."""
     chain = request.chain
-    q = K.check_configuration(request.q, chain.dof)
+    q = K.check_chain_configuration(chain, request.q)
     if q.ndim != 1:
         raise K.JointCountError("a report takes one configuration", expected=chain.dof,
                                 got=q.shape)

@@ -199,3 +199,15 @@ def test_default_body_limit_is_32_mb(client):
     r = client.post("/v1/geometry", content=b'{"robot": "assignment2"' + filler + b"}",
                     headers={"content-type": "application/json"})
     assert r.status_code == 413
+
+
+def test_prismatic_displacement_that_would_overflow(client):
+    q = list(Q)
+    q[5] = 1e200
+    error = only_error(client.post("/v1/jacobian", json={"chain": CHAIN, "q": q}))
+    assert error["loc"] == ["body", "q"] and "beyond 1e+150 m" in error["msg"]
+    huge = [[1, 0, 0, 1e200], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    error = only_error(client.post("/v1/jacobian", json={"chain": with_link(0, transform=huge),
+                                                        "q": Q}))
+    assert error["loc"] == ["body", "chain", "links", 0, "transform"]
+    assert error["type"] == "translation_range"
