@@ -138,6 +138,8 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     displacements within :data:`~kinematics.validation.MAX_LENGTH` (beyond it the results
     would overflow float64). Returns float64."""
     q_arr = check_configuration(q, chain.dof)
+    if q_arr.size and np.abs(q_arr).max() <= MAX_LENGTH:  # the common case, in two calls
+        return q_arr
     columns = chain.memo("prismatic_columns", lambda c: [
         col for col, link in enumerate(c.moving_links)
         if c.joint_types[link - 1] is JointType.PRISMATIC])
