@@ -102,6 +102,7 @@ def test_readme_curl_outputs_are_real(server):
 def test_readme_library_example_runs(capsys):
     """The first Python block of README runs as written and prints the assignment's bTe."""
     block = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)[0]
-    exec(compile(block, "README.md", "exec"), {})
+    with np.printoptions():  # the example sets print options: keep them to this test
+        exec(compile(block, "README.md", "exec"), {})
     printed = capsys.readouterr().out
     assert "-0.7039" in printed and "0.5155" in printed
