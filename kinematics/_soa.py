@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._types import FloatArray, Jacobian, Transform
-from .chain import Chain, JointType
+from .chain import Chain
 
 CHUNK_BYTES = 2 * 1024 * 1024
 """Size of a chunk's frame buffer: small enough to stay in a core's cache."""
@@ -105,12 +105,12 @@ def _jacobian(chain: Chain, F: FloatArray, frame: int, J: FloatArray) -> FloatAr
     B = F.shape[-1]
     p_k = F[frame, :3, 3]
     r, tmp = np.empty((3, B)), np.empty(B)
-    for link in chain.moving_links:
+    prismatic = set(chain.prismatic_columns)
+    for col, link in enumerate(chain.moving_links):
         if link > frame:
             break
-        col = chain.moving_links.index(link)
         z = F[link, :3, 2]
-        if chain.joint_types[link - 1] is JointType.PRISMATIC:
+        if col in prismatic:
             J[3:, col] = z
             continue
         J[:3, col] = z
@@ -133,12 +133,12 @@ def _build_plan(chain: Chain) -> _Plan:
     column = [-1] * chain.n_links
     for col, link in enumerate(chain.moving_links):
         column[link - 1] = col
-    revolute = [k for k, jt in enumerate(chain.joint_types) if jt is JointType.REVOLUTE]
+    revolute_columns = [col for col in range(chain.dof) if col not in chain.prismatic_columns]
     trig_row = [-1] * chain.n_links
-    for row, k in enumerate(revolute):
-        trig_row[k] = row
+    for row, col in enumerate(revolute_columns):
+        trig_row[chain.moving_links[col] - 1] = row
     zero_transposed = np.ascontiguousarray(chain.zero_transforms.transpose(0, 2, 1))
-    return _Plan(zero_transposed, [column[k] for k in revolute], trig_row, column)
+    return _Plan(zero_transposed, revolute_columns, trig_row, column)
 
 
 def _plan(chain: Chain) -> _Plan:

@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._types import FloatArray, Jacobian, Transform
-from .chain import Chain, JointType
+from .chain import Chain
 
 _IDENTITY = np.eye(4)
 
@@ -48,13 +48,12 @@ def _build_plan(chain: Chain) -> _Plan:
     basis[:, :, 3, 3] = T0[:, :, 2]
     theta_select = np.zeros((dof, n))
     d_select = np.zeros((dof, n))
+    revolute_mask = np.ones((dof, 1), dtype=bool)
+    revolute_mask[list(chain.prismatic_columns)] = False
     for col, link in enumerate(chain.moving_links):
-        target = theta_select if chain.joint_types[link - 1] is JointType.REVOLUTE else d_select
+        target = theta_select if revolute_mask[col, 0] else d_select
         target[col, link - 1] = 1.0
     joints_up_to = [sum(1 for j in chain.moving_links if j <= k) for k in range(n + 1)]
-    revolute_mask = np.array(
-        [[chain.joint_types[j - 1] is JointType.REVOLUTE] for j in chain.moving_links], dtype=bool
-    ).reshape(dof, 1)
     return _Plan(
         basis.reshape(n, 16, 4),
         theta_select,

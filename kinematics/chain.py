@@ -203,6 +203,12 @@ class Chain:
         """1-based indices of the links whose joint moves (one per entry of q)."""
         return tuple(j for j, jt in enumerate(self.joint_types, start=1) if jt.is_moving)
 
+    @cached_property
+    def prismatic_columns(self) -> tuple[int, ...]:
+        """Entries of q that belong to prismatic joints (metres); the others are radians."""
+        return tuple(col for col, j in enumerate(self.moving_links)
+                     if self.joint_types[j - 1] is JointType.PRISMATIC)
+
     @property
     def dof(self) -> int:
         """Number of moving joints: the length of q."""

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import _soa, _stacked
 from ._types import ArrayLike, FloatArray, Jacobian, Transform
-from .chain import Chain, JointType
+from .chain import Chain
 from .conventions import Reference, RowOrder, express_jacobian
 from .exceptions import ConfigurationError
 from .transforms import invert_transform
@@ -140,9 +140,7 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     q_arr = check_configuration(q, chain.dof)
     if q_arr.size and np.abs(q_arr).max() <= MAX_LENGTH:  # the common case, in two calls
         return q_arr
-    columns = chain.memo("prismatic_columns", lambda c: [
-        col for col, link in enumerate(c.moving_links)
-        if c.joint_types[link - 1] is JointType.PRISMATIC])
+    columns = list(chain.prismatic_columns)
     if columns and np.abs(q_arr[..., columns]).max() > MAX_LENGTH:
         raise ConfigurationError(f"q: a prismatic displacement is beyond {MAX_LENGTH:g} m, "
                                  "where results would overflow float64")

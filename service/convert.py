@@ -121,7 +121,3 @@ def jacobian_result(
         result["pose"] = np.ascontiguousarray(kin.pose(frame))
     return result
 
-
-def chain_spec(chain: K.Chain) -> dict[str, Any]:
-    """A library chain as the course-form JSON of ChainSpec."""
-    return K.chain_to_dict(chain)

@@ -7,7 +7,6 @@ from fastapi.responses import Response
 
 import kinematics as K
 
-from ..convert import chain_spec
 from ..errors import RequestError
 from ..schemas import ErrorResponse, RobotDetail, RobotSummary
 
@@ -39,7 +38,7 @@ async def get_robot(name: str) -> RobotDetail:
     """The robot's chain in course form (usable as a request's `chain`) and its default q."""
     robot = _robot(name)
     return RobotDetail.model_validate(
-        {**_summary(robot), "chain": chain_spec(robot.chain), "q": robot.q.tolist()}
+        {**_summary(robot), "chain": K.chain_to_dict(robot.chain), "q": robot.q.tolist()}
     )
 
 
