@@ -191,17 +191,29 @@ def test_tikz_and_svg_draw_the_same_figure(context):
 
 
 def test_figure_is_a_projection_of_the_frame_origins(context):
-    """The 2-D origins are an orthographic projection of bTk's origins: distances between
-    consecutive origins never grow, and a segment along the view direction would vanish."""
-    from service.reports.figure import projection
-    P = projection()
-    np.testing.assert_allclose(P @ P.T, np.eye(2), atol=1e-12)
+    """Without the code's own projection: the 2-D axis arrows fit one linear map M of the
+    frames' 3-D axes (from bTk), M has orthogonal rows of equal length (an orthographic view),
+    the 2-D origins are the same map of the 3-D origins, and the base's z axis points up."""
     poses = K.base_transforms(ARM.chain, ARM.q)
-    origins3 = poses[:, :3, 3]
-    pts = np.array([(x, y) for x, y, _ in context["figure"].origins])
-    scale = np.linalg.norm(pts[-1] - pts[0]) / np.linalg.norm((origins3[-1] - origins3[0]) @ P.T)
-    expected = (origins3 - origins3[0]) @ P.T * scale + pts[0]
-    np.testing.assert_allclose(pts, expected, atol=5e-3)
+    figure = context["figure"]
+    directions, arrows2 = [], []
+    for arrow in figure.arrows:
+        k = ARM.chain.frame_names.index(arrow.label[1:])
+        directions.append(poses[k, :3, "xyz".index(arrow.label[0])])
+        arrows2.append((arrow.x1 - arrow.x0, arrow.y1 - arrow.y0))
+    D, V = np.array(directions), np.array(arrows2)
+    Mt, *_ = np.linalg.lstsq(D, V, rcond=None)  # V ≈ D @ Mᵀ
+    np.testing.assert_allclose(D @ Mt, V, atol=5e-3)  # coordinates are rounded to 1e-3
+    MMt = Mt.T @ Mt
+    scale2 = np.trace(MMt) / 2
+    np.testing.assert_allclose(MMt, scale2 * np.eye(2), atol=2e-3 * scale2)
+    pts = np.array([(x, y) for x, y, _ in figure.origins])
+    projected = poses[:, :3, 3] @ Mt  # origins through the same map, up to a scale and shift
+    X = np.column_stack([projected.ravel(), np.tile(np.eye(2), (len(pts), 1))])
+    coef, *_ = np.linalg.lstsq(X, pts.ravel(), rcond=None)
+    np.testing.assert_allclose(X @ coef, pts.ravel(), atol=5e-3)
+    z_base = next(a for a in figure.arrows if a.label == "zb")
+    assert z_base.y1 > z_base.y0 and abs(z_base.x1 - z_base.x0) < 1e-3
 
 
 def tool_chain(n_links: int) -> K.Chain:
