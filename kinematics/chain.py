@@ -7,9 +7,10 @@ Link ``j`` holds ``iTj_0``, the pose of frame ``j`` in frame ``j-1`` when every 
 
 from __future__ import annotations
 
+import math
 import operator
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import astuple, dataclass, field
 from enum import StrEnum
 from functools import cached_property
 from typing import Any, TypeVar
@@ -18,13 +19,14 @@ import numpy as np
 
 from ._types import ArrayLike, Transform
 from .exceptions import (
-    ChainError,
     EmptyChainError,
     FrameNameError,
+    JointLimitsError,
     JointTypeError,
     UnknownFrameError,
+    shown,
 )
-from .validation import MAX_LENGTH, check_transform
+from .validation import check_transforms
 
 __all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointLimits", "JointType", "Link"]
 
@@ -65,7 +67,8 @@ class JointType(StrEnum):
                 and int(value) in (0, 1):
             return (cls.REVOLUTE, cls.PRISMATIC)[int(value)]
         raise JointTypeError(
-            f"unknown joint type {value!r}; expected 'revolute' (0), 'prismatic' (1) or 'fixed'"
+            f"unknown joint type {shown(value)}; expected 'revolute' (0), 'prismatic' (1) or "
+            "'fixed'"
         )
 
 
@@ -98,10 +101,34 @@ class Link:
     limits: JointLimits | None = None
 
 
-def _check_name(name: object, where: str) -> str:
+def _link(transform: Transform, joint: JointType, name: str | None,
+          limits: JointLimits | None) -> Link:
+    """A Link of checked parts, built without the dataclass's per-field ``__setattr__``."""
+    link = object.__new__(Link)
+    link.__dict__.update(transform=transform, joint=joint, name=name, limits=limits)
+    return link
+
+
+def _check_name(name: object, where: str, link: int | None = None) -> str:
     if not isinstance(name, str) or not name.strip():
-        raise FrameNameError(f"{where}: frame name must be a non-empty string, got {name!r}")
+        raise FrameNameError(f"{where}: frame name must be a non-empty string, got "
+                             f"{shown(name)}", link=link)
     return name
+
+
+def _check_limits(limits: object, j: int) -> JointLimits:
+    if not isinstance(limits, JointLimits):
+        raise JointLimitsError(f"link {j}: limits must be JointLimits, got "
+                               f"{type(limits).__name__}", link=j)
+    values = astuple(limits)
+    if not all(v is None or (isinstance(v, int | float) and not isinstance(v, bool)
+                             and math.isfinite(v)) for v in values):
+        raise JointLimitsError(f"link {j}: joint limits must be finite numbers, got "
+                               f"{shown(limits)}", link=j)
+    if limits.lower is not None and limits.upper is not None and limits.lower > limits.upper:
+        raise JointLimitsError(f"link {j}: lower limit {limits.lower} is above upper limit "
+                               f"{limits.upper}", link=j)
+    return limits
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,33 +155,37 @@ class Chain:
         links = tuple(self.links)
         if not links:
             raise EmptyChainError("a chain needs at least one link")
-        normalized = []
         for j, link in enumerate(links, start=1):
             if not isinstance(link, Link):
                 raise TypeError(f"link {j}: expected a Link, got {type(link).__name__}")
-            T = check_transform(link.transform, link=j)
-            T.setflags(write=False)
-            try:
-                joint = JointType.parse(link.joint)
-            except JointTypeError as exc:
-                raise JointTypeError(f"link {j}: {exc}") from None
-            name = None if link.name is None else _check_name(link.name, f"link {j}")
-            normalized.append(Link(transform=T, joint=joint, name=name, limits=link.limits))
+        stack = check_transforms([link.transform for link in links])  # all links at once
+        normalized = []
+        for j, link in enumerate(links, start=1):
+            joint = link.joint
+            if type(joint) is not JointType:
+                try:
+                    joint = JointType.parse(joint)
+                except JointTypeError as exc:
+                    raise JointTypeError(f"link {j}: {exc}", link=j) from None
+            if link.name is not None:
+                _check_name(link.name, f"link {j}", link=j)
+            limits = link.limits
+            if limits is not None:
+                if joint is JointType.FIXED:
+                    raise JointLimitsError(f"link {j}: a fixed joint has no limits", link=j)
+                _check_limits(limits, j)
+            normalized.append(_link(stack[j - 1], joint, link.name, limits))
         object.__setattr__(self, "links", tuple(normalized))
-        reach = sum(float(np.abs(link.transform[:3, 3]).sum()) for link in normalized)
-        if reach > MAX_LENGTH:
-            raise ChainError(f"the links' translations add up to {reach:.3g} m, beyond "
-                             f"{MAX_LENGTH:g} m, where results would overflow float64")
+        self._memo["zero_transforms"] = stack
         if self.name is not None and not isinstance(self.name, str):
-            raise FrameNameError(f"chain name must be a string, got {self.name!r}")
+            raise FrameNameError(f"chain name must be a string, got {shown(self.name)}")
         _check_name(self.base_name, "base frame")
         seen: dict[str, int] = {}
         for index, frame in enumerate(self.frame_names):
             if frame in seen:
                 raise FrameNameError(
-                    f"frame name {frame!r} is used by frame {seen[frame]} and frame {index};"
-                    " names must be unique"
-                )
+                    f"frame name {shown(frame)} is used by frame {seen[frame]} and frame {index};"
+                    " names must be unique", link=index or None)
             seen[frame] = index
 
     @classmethod
@@ -253,11 +284,10 @@ class Chain:
                 return index
         raise UnknownFrameError(frame, self.frame_aliases)
 
-    @cached_property
+    @property
     def zero_transforms(self) -> Transform:
         """``iTj_0`` of every link, shape (n, 4, 4), read-only."""
-        stack = np.stack([link.transform for link in self.links])
-        stack.setflags(write=False)
+        stack: Transform = self._memo["zero_transforms"]
         return stack
 
     def memo(self, key: str, build: Callable[[Chain], _T]) -> _T:

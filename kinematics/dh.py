@@ -23,13 +23,10 @@ import numpy as np
 
 from ._types import Transform
 from .chain import Chain, JointType, Link
-from .exceptions import ChainError, JointTypeError
+from .exceptions import ChainError, DHFormatError, JointTypeError, shown
+from .validation import MAX_LENGTH
 
 __all__ = ["DHConvention", "DHFormatError", "DHRow", "chain_from_dh", "dh_transform"]
-
-
-class DHFormatError(ChainError):
-    """A DH table is malformed: a field is missing or not a finite number."""
 
 
 class DHConvention(StrEnum):
@@ -53,24 +50,33 @@ class DHRow:
     @classmethod
     def from_mapping(cls, row: Mapping[str, Any], index: int) -> DHRow:
         """Read ``{"a", "alpha", "d", "theta", "joint"}``; ``joint`` defaults to revolute."""
+        where = ("dh", "rows", index - 1)
         if not isinstance(row, Mapping):
-            raise DHFormatError(f"DH row {index}: expected an object with a, alpha, d, theta")
+            raise DHFormatError(f"DH row {index}: expected an object with a, alpha, d, theta",
+                                location=where)
         missing = [key for key in ("a", "alpha", "d", "theta") if key not in row]
         if missing:
-            raise DHFormatError(f"DH row {index}: missing {', '.join(missing)}")
+            raise DHFormatError(f"DH row {index}: missing {', '.join(missing)}",
+                                location=(*where, missing[0]))
         values = {}
         for key in ("a", "alpha", "d", "theta"):
             value = row[key]
             if isinstance(value, bool) or not isinstance(value, int | float) \
-                    or not np.isfinite(value):
-                raise DHFormatError(f"DH row {index}: {key} must be a finite number, got {value!r}")
+                    or not np.isfinite(value) or abs(value) > MAX_LENGTH:
+                raise DHFormatError(f"DH row {index}: {key} must be a finite number of at most "
+                                    f"{MAX_LENGTH:g}, got {shown(value)}", location=(*where, key))
             values[key] = float(value)
+        message = None
         try:
             joint = JointType.parse(row.get("joint", JointType.REVOLUTE))
+            if joint is JointType.FIXED:
+                message = f"DH row {index}: a DH row's joint is revolute or prismatic"
         except JointTypeError as exc:
-            raise JointTypeError(f"DH row {index}: {exc}") from None
-        if joint is JointType.FIXED:
-            raise JointTypeError(f"DH row {index}: a DH row's joint is revolute or prismatic")
+            message = f"DH row {index}: {exc}"
+        if message is not None:
+            error = JointTypeError(message)
+            error.location = (*where, "joint")
+            raise error
         return cls(joint=joint, **values)
 
 
@@ -115,12 +121,12 @@ def chain_from_dh(
     try:
         convention = DHConvention(convention)
     except ValueError:
-        raise DHFormatError(f"unknown DH convention {convention!r}; use 'standard' or "
-                            "'modified'") from None
+        raise DHFormatError(f"unknown DH convention {shown(convention)}; use 'standard' or "
+                            "'modified'", location=("dh", "convention")) from None
     table: Sequence[DHRow] = [row if isinstance(row, DHRow) else DHRow.from_mapping(row, i)
                               for i, row in enumerate(rows, start=1)]
     if not table:
-        raise DHFormatError("a DH table needs at least one row")
+        raise DHFormatError("a DH table needs at least one row", location=("dh", "rows"))
     links: list[Link] = []
     for i, row in enumerate(table, start=1):
         if convention is DHConvention.MODIFIED:
@@ -137,4 +143,15 @@ def chain_from_dh(
                               name=str(i)))
     if tool is not None:
         links.append(Link(tool, JointType.FIXED, name="t"))
-    return Chain(links=tuple(links), name=name, base_name="0")
+    try:
+        return Chain(links=tuple(links), name=name, base_name="0")
+    except ChainError as exc:  # place it at the row (or the tool) the link came from
+        link = getattr(exc, "link", None)
+        if link is None:
+            raise
+        per_row = 1 if convention is DHConvention.MODIFIED else 2
+        if tool is not None and link == len(links):
+            exc.location = ("tool", *exc.location[3:])
+        else:
+            exc.location = ("dh", "rows", (link - 1) // per_row)
+        raise

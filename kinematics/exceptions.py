@@ -12,14 +12,23 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     │   │   ├── ImproperRotationError    rotation block not orthonormal or det != +1
     │   │   └── TranslationRangeError    translation so large that results would overflow
     │   ├── JointTypeError         unknown joint type
+    │   ├── JointLimitsError       joint limits that are not finite numbers
     │   ├── FrameNameError         empty, duplicated or reserved frame name
-    │   └── EmptyChainError        a chain with no links
+    │   ├── EmptyChainError        a chain with no links
+    │   ├── DHFormatError          a DH table is malformed
+    │   └── URDFError              a URDF is malformed or not a usable serial chain
+    │       └── UnsupportedJointError  floating, planar or mimic joints
     ├── ConfigurationError         q is wrong
     │   ├── JointCountError        q has the wrong shape or number of joints
     │   └── NonFiniteConfigurationError  NaN or infinity in q
-    └── UnknownFrameError          a frame name or index the chain does not have
+    ├── UnknownFrameError          a frame name or index the chain does not have
+    └── UnknownRobotError          no built-in robot of that name
 
 Messages name the offending link, field or frame, so they can be shown to a user as they are.
+Each error also says where it is, as data: ``location`` is the path of the offending field in
+the chain's description (``("links", 3, "transform")``, ``("dh", "rows", 2, "a")``,
+``("tool",)``, ``("urdf",)``; empty when it is the whole input), and ``code`` is a stable
+snake-case name of the problem (``"improper_rotation"``).
 """
 
 from __future__ import annotations
@@ -30,27 +39,65 @@ __all__ = [
     "BottomRowError",
     "ChainError",
     "ConfigurationError",
+    "DHFormatError",
     "EmptyChainError",
     "FrameNameError",
     "ImproperRotationError",
     "InvalidTransformError",
     "JointCountError",
+    "JointLimitsError",
     "JointTypeError",
     "KinematicsError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
     "TransformShapeError",
     "TranslationRangeError",
+    "URDFError",
     "UnknownFrameError",
+    "UnknownRobotError",
+    "UnsupportedJointError",
+    "listed",
+    "shown",
 ]
+
+Location = tuple[str | int, ...]
+
+SHOWN_CHARACTERS = 64
+"""How much of a user-given name an error message repeats."""
+
+
+def shown(value: object) -> str:
+    """``repr(value)``, cut to :data:`SHOWN_CHARACTERS` characters: names echoed in messages."""
+    text = repr(value)
+    return text if len(text) <= SHOWN_CHARACTERS else text[:SHOWN_CHARACTERS - 1] + "…"
+
+
+def listed(names: Sequence[str], most: int = 40) -> str:
+    """``names`` joined by commas, the middle left out past ``most`` of them."""
+    if len(names) <= most:
+        return ", ".join(names)
+    return ", ".join([*names[:most - 10], f"… ({len(names) - most + 1} more)", *names[-9:]])
 
 
 class KinematicsError(ValueError):
     """Root of every error the kinematics package raises on bad input."""
 
+    code = "kinematics_error"
+
+    def __init__(self, message: str, *, location: Location = ()) -> None:
+        super().__init__(message)
+        self.location = tuple(location)
+
+    def at(self, *prefix: str | int) -> KinematicsError:
+        """The same error placed under ``prefix`` (e.g. a DH row for a derived link)."""
+        self.location = (*prefix, *self.location)
+        return self
+
 
 class ChainError(KinematicsError):
     """The chain definition is invalid."""
+
+    code = "invalid_chain"
 
 
 class InvalidTransformError(ChainError):
@@ -59,49 +106,116 @@ class InvalidTransformError(ChainError):
     ``link`` is the 1-based index of the link (frame ``link`` relative to ``link - 1``).
     """
 
+    code = "invalid_transform"
+
     def __init__(self, message: str, *, link: int | None = None) -> None:
-        super().__init__(message)
+        super().__init__(message, location=() if link is None else ("links", link - 1,
+                                                                      "transform"))
         self.link = link
 
 
 class TransformShapeError(InvalidTransformError):
     """The transform is not a 4x4 matrix."""
 
+    code = "transform_shape"
+
 
 class NonFiniteTransformError(InvalidTransformError):
     """The transform holds NaN or infinity."""
+
+    code = "non_finite_transform"
 
 
 class BottomRowError(InvalidTransformError):
     """The last row of the transform is not ``[0, 0, 0, 1]``."""
 
+    code = "bottom_row"
+
 
 class ImproperRotationError(InvalidTransformError):
     """The rotation block is not orthonormal, or its determinant is not +1."""
+
+    code = "improper_rotation"
 
 
 class TranslationRangeError(InvalidTransformError):
     """The translation is so large that poses or Jacobians would overflow float64."""
 
+    code = "translation_range"
 
-class JointTypeError(ChainError):
+
+class _LinkFieldError(ChainError):
+    """An error in one field of link ``link`` (1-based) of a course-form chain."""
+
+    field = ""
+
+    def __init__(self, message: str, *, link: int | None = None) -> None:
+        super().__init__(message, location=() if link is None else ("links", link - 1,
+                                                                      self.field))
+        self.link = link
+
+
+class JointTypeError(_LinkFieldError):
     """The joint type is not one of revolute (0), prismatic (1) or fixed."""
 
+    code = "joint_type"
+    field = "joint"
 
-class FrameNameError(ChainError):
+
+class JointLimitsError(_LinkFieldError):
+    """Joint limits that are not finite numbers, or lower above upper."""
+
+    code = "joint_limits"
+    field = "limits"
+
+
+class FrameNameError(_LinkFieldError):
     """A frame name is empty, duplicated or otherwise unusable."""
+
+    code = "frame_name"
+    field = "name"
 
 
 class EmptyChainError(ChainError):
     """The chain has no links."""
 
+    code = "empty_chain"
+
+
+class DHFormatError(ChainError):
+    """A DH table is malformed: a field is missing or not a finite number."""
+
+    code = "dh_format"
+
+
+class URDFError(ChainError):
+    """The URDF is malformed, or does not describe a usable serial chain. ``line`` is the
+    line of the URDF at fault, where known."""
+
+    code = "urdf"
+
+    def __init__(self, message: str, *, line: int | None = None) -> None:
+        super().__init__(message if line is None else f"line {line}: {message}",
+                         location=("urdf",))
+        self.line = line
+
+
+class UnsupportedJointError(URDFError):
+    """A floating, planar or mimic joint: not a one-degree-of-freedom serial joint."""
+
+    code = "unsupported_joint"
+
 
 class ConfigurationError(KinematicsError):
     """The joint configuration q is invalid."""
 
+    code = "invalid_configuration"
+
 
 class JointCountError(ConfigurationError):
     """q does not have shape ``(dof,)`` or ``(N, dof)``."""
+
+    code = "joint_count"
 
     def __init__(self, message: str, *, expected: int, got: tuple[int, ...]) -> None:
         super().__init__(message)
@@ -112,11 +226,26 @@ class JointCountError(ConfigurationError):
 class NonFiniteConfigurationError(ConfigurationError):
     """q holds NaN or infinity."""
 
+    code = "non_finite_configuration"
+
 
 class UnknownFrameError(KinematicsError):
     """The chain has no frame of that name or index."""
 
+    code = "unknown_frame"
+
     def __init__(self, frame: object, valid: Sequence[str]) -> None:
-        super().__init__(f"unknown frame {frame!r}; valid frames are: {', '.join(valid)}")
+        super().__init__(f"unknown frame {shown(frame)}; valid frames are: {listed(valid)}")
         self.frame = frame
+        self.valid = tuple(valid)
+
+
+class UnknownRobotError(KinematicsError):
+    """No built-in robot has that name."""
+
+    code = "unknown_robot"
+
+    def __init__(self, name: str, valid: Sequence[str]) -> None:
+        super().__init__(f"unknown robot {shown(name)}; built-in robots are: {', '.join(valid)}")
+        self.name = name
         self.valid = tuple(valid)

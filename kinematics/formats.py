@@ -7,11 +7,11 @@ Course form: ``{"name": str | None, "base_name": "b", "links": [{"transform": 4x
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from typing import Any
 
 from .chain import Chain, JointLimits, Link
-from .exceptions import ChainError
+from .exceptions import ChainError, JointLimitsError, shown
 
 __all__ = ["chain_from_dict", "chain_to_dict"]
 
@@ -29,6 +29,19 @@ def chain_to_dict(chain: Chain) -> dict[str, Any]:
     return {"name": chain.name, "base_name": chain.base_name, "links": links}
 
 
+_LIMIT_KEYS = frozenset(field.name for field in fields(JointLimits))
+
+
+def _limits(data: object, j: int) -> JointLimits | None:
+    """Joint limits from ``{"lower", "upper", "velocity", "effort"}`` (any may be absent)."""
+    if data is None:
+        return None
+    if not isinstance(data, Mapping) or not set(data) <= _LIMIT_KEYS:
+        raise JointLimitsError(f"link {j}: limits must be an object with keys among "
+                               f"{', '.join(sorted(_LIMIT_KEYS))}, got {shown(data)}", link=j)
+    return JointLimits(**data)
+
+
 def chain_from_dict(data: Mapping[str, Any]) -> Chain:
     """Build a chain from its course form; raises a :class:`ChainError` subclass."""
     if not isinstance(data, Mapping):
@@ -40,8 +53,6 @@ def chain_from_dict(data: Mapping[str, Any]) -> Chain:
     for j, item in enumerate(links_data, start=1):
         if not isinstance(item, Mapping) or "transform" not in item:
             raise ChainError(f"link {j}: expected an object with a 'transform'")
-        limits = item.get("limits")
         links.append(Link(transform=item["transform"], joint=item.get("joint", "revolute"),
-                          name=item.get("name"),
-                          limits=None if limits is None else JointLimits(**limits)))
+                          name=item.get("name"), limits=_limits(item.get("limits"), j)))
     return Chain(links=tuple(links), name=data.get("name"), base_name=data.get("base_name", "b"))

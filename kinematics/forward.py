@@ -18,12 +18,9 @@ course method                          library call
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
-
 import numpy as np
 
-from . import _soa, _stacked
+from . import _kernel
 from ._types import ArrayLike, FloatArray, Jacobian, Transform
 from .chain import Chain
 from .conventions import Reference, RowOrder, express_jacobian
@@ -32,49 +29,54 @@ from .transforms import invert_transform
 from .validation import MAX_LENGTH, check_configuration
 
 __all__ = [
-    "SOA_THRESHOLD",
     "Kinematics",
     "base_transforms",
     "check_chain_configuration",
     "forward_kinematics",
+    "frame_poses",
     "jacobian",
     "link_transforms",
     "transform",
     "transform_wrt_base",
 ]
 
-SOA_THRESHOLD = 64
-"""Batches of at least this many configurations take the structure-of-arrays path (the
-measured crossover with the stacked path for a 7-link arm: both take about 130 us at 64)."""
-
 Frame = str | int
 
 
-@dataclass(frozen=True, eq=False)
+def _read_only(array: np.ndarray | None) -> np.ndarray:
+    """``array`` made read-only; None (an output not asked for) as an empty array."""
+    if array is None:
+        return _NOTHING
+    array.setflags(write=False)
+    return array
+
+
 class Kinematics:
     """Poses of every frame of ``chain`` at ``q``, and the Jacobians asked of them.
 
     Build it with :func:`forward_kinematics`. ``base_transforms[..., k, :, :]`` is ``bTk``;
-    index 0 is the base (identity).
+    index 0 is the base (identity). Every array it hands out is read-only or a fresh copy.
     """
 
-    chain: Chain
-    q: FloatArray
-    base_transforms: Transform
-    _jacobians: dict[int, Jacobian]
-    _links: Transform | None = None
+    __slots__ = ("_jacobians", "_links", "base_transforms", "chain", "q")
+
+    def __init__(self, chain: Chain, q: FloatArray, base_transforms: Transform,
+                 jacobians: dict[int, Jacobian]) -> None:
+        self.chain, self.q, self.base_transforms = chain, q, base_transforms
+        self._jacobians = jacobians
+        self._links: Transform | None = None
 
     @property
     def is_batch(self) -> bool:
         """True when q was a batch ``(N, dof)``."""
         return self.q.ndim == 2
 
-    @cached_property
+    @property
     def link_transforms(self) -> Transform:
         """``iTj(q)`` of every link j = 1..n, shape ``(..., n, 4, 4)``."""
-        if self._links is not None:
-            return self._links
-        return _stacked.link_transforms(self.chain, self.q)
+        if self._links is None:
+            self._links = _compute(self.chain, self.q, links=True)[2]
+        return self._links
 
     def pose(self, frame: Frame) -> Transform:
         """``bTk``: pose of ``frame`` in the base frame, shape ``(..., 4, 4)``."""
@@ -101,12 +103,30 @@ class Kinematics:
         k = self.chain.n_links if frame is None else self.chain.frame_index(frame)
         J = self._jacobians.get(k)
         if J is None:
-            J = _stacked.jacobian_from_poses(self.chain, self.base_transforms, k)
-            J.setflags(write=False)  # cached and handed out as is: read-only
-            self._jacobians[k] = J
-        if reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST:
+            J = self._jacobians[k] = _compute(self.chain, self.q, jacobian_of=k)[1]
+        if (reference is Reference.BASE and rows is RowOrder.ANGULAR_FIRST) or \
+                (reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST):
             return J
         return express_jacobian(J, self.base_transforms[..., k, :, :], reference, rows)
+
+
+def _compute(
+    chain: Chain, q: FloatArray, *, frames: tuple[int, ...] = (), jacobian_of: int | None = None,
+    links: bool = False,
+) -> tuple[Transform, Jacobian, Transform]:
+    """The kernel on a checked q of shape ``(dof,)`` or ``(N, dof)``: read-only poses,
+    Jacobian and link transforms with the batch axis only where q has one (an output not
+    asked for is returned as an empty array)."""
+    poses, J, L = _kernel.forward(chain, q, frames=frames, jacobian_of=jacobian_of, links=links)
+    return _read_only(poses), _read_only(J), _read_only(L)
+
+
+_NOTHING = np.empty((0, 0, 0))
+_NOTHING.setflags(write=False)
+
+
+def _all_frames(chain: Chain) -> tuple[int, ...]:
+    return chain.memo("all_frames", lambda c: tuple(range(c.n_links + 1)))
 
 
 def forward_kinematics(
@@ -114,42 +134,49 @@ def forward_kinematics(
 ) -> Kinematics:
     """Poses of every frame at q in one pass, plus the Jacobian of ``jacobian_of`` if given.
 
-    Asking for the Jacobian here, rather than later from the result, lets large batches
-    compute it in the same pass as the poses.
+    Asking for the Jacobian here, rather than later from the result, computes it in the same
+    pass as the poses.
     """
     q_arr = check_chain_configuration(chain, q)
     frame = None if jacobian_of is None else chain.frame_index(jacobian_of)
-    jacobians: dict[int, Jacobian] = {}
-    links = None
-    if q_arr.ndim == 2 and q_arr.shape[0] >= SOA_THRESHOLD:
-        poses, J = _soa.forward(chain, q_arr, jacobian_frame=frame)
-        assert poses is not None
-        if J is not None and frame is not None:
-            J.setflags(write=False)
-            jacobians[frame] = J
-    else:
-        poses, links = _stacked.base_transforms(chain, q_arr)
-    return Kinematics(chain=chain, q=q_arr, base_transforms=poses, _jacobians=jacobians,
-                      _links=links)
+    poses, J, _ = _kernel.forward(chain, q_arr, frames=_all_frames(chain), jacobian_of=frame)
+    assert poses is not None
+    poses.setflags(write=False)
+    if J is None or frame is None:
+        return Kinematics(chain, q_arr, poses, {})
+    J.setflags(write=False)
+    return Kinematics(chain, q_arr, poses, {frame: J})
 
 
 def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     """q checked for ``chain``: shape ``(dof,)`` or ``(N, dof)``, finite, and prismatic
     displacements within :data:`~kinematics.validation.MAX_LENGTH` (beyond it the results
-    would overflow float64). Returns float64."""
-    q_arr = check_configuration(q, chain.dof)
-    if q_arr.size and np.abs(q_arr).max() <= MAX_LENGTH:  # the common case, in two calls
-        return q_arr
-    columns = list(chain.prismatic_columns)
-    if columns and np.abs(q_arr[..., columns]).max() > MAX_LENGTH:
-        raise ConfigurationError(f"q: a prismatic displacement is beyond {MAX_LENGTH:g} m, "
-                                 "where results would overflow float64")
-    return q_arr
+    would overflow float64). Returns float64, C-contiguous, read-only."""
+    if type(q) is np.ndarray and q.dtype is _FLOAT64 and 0 < q.ndim < 3 \
+            and q.shape[-1] == chain.dof and q.size:
+        flags = q.flags  # the common case: one pass over q
+        if flags.c_contiguous and _kernel.max_abs(q) <= MAX_LENGTH:
+            if flags.writeable:
+                q = q.copy()
+                q.setflags(write=False)
+            return q
+    q_arr = np.ascontiguousarray(check_configuration(q, chain.dof))
+    if q_arr.size and not _kernel.max_abs(q_arr) <= MAX_LENGTH:
+        columns = list(chain.prismatic_columns)
+        if columns and np.abs(q_arr[..., columns]).max() > MAX_LENGTH:
+            raise ConfigurationError(f"q: a prismatic displacement is beyond {MAX_LENGTH:g} m, "
+                                     "where results would overflow float64")
+    if q_arr is q:
+        q_arr = q_arr.copy()
+    return _read_only(q_arr)
+
+
+_FLOAT64 = np.dtype(np.float64)
 
 
 def link_transforms(chain: Chain, q: ArrayLike) -> Transform:
     """``iTj(q)`` of every link (updateDirectGeometry), shape ``(..., n, 4, 4)``."""
-    return _stacked.link_transforms(chain, check_chain_configuration(chain, q))
+    return _compute(chain, check_chain_configuration(chain, q), links=True)[2]
 
 
 def base_transforms(chain: Chain, q: ArrayLike) -> Transform:
@@ -157,15 +184,29 @@ def base_transforms(chain: Chain, q: ArrayLike) -> Transform:
     return forward_kinematics(chain, q).base_transforms
 
 
+def frame_poses(chain: Chain, q: ArrayLike, frames: list[Frame] | tuple[Frame, ...]) -> Transform:
+    """``bTk(q)`` of the given frames only, shape ``(..., len(frames), 4, 4)``: the chain is
+    walked only up to the last of them."""
+    q_arr = check_chain_configuration(chain, q)
+    indices = [chain.frame_index(f) for f in frames]
+    unique = tuple(dict.fromkeys(indices))
+    poses = _compute(chain, q_arr, frames=unique)[0]
+    if len(unique) != len(indices):  # repeated frames: computed once, copied
+        poses = _read_only(poses[..., [unique.index(i) for i in indices], :, :])
+    return poses
+
+
 def transform_wrt_base(chain: Chain, q: ArrayLike, frame: Frame) -> Transform:
     """``bTk(q)`` of one frame (getTransformWrtBase), shape ``(..., 4, 4)``."""
-    return forward_kinematics(chain, q).pose(frame)
+    return frame_poses(chain, q, [frame])[..., 0, :, :]
 
 
 def transform(chain: Chain, q: ArrayLike, frame: Frame, *, wrt: Frame = 0) -> Transform:
     """``aTc(q)``: pose of ``frame`` (c) in frame ``wrt`` (a, default the base). ``5T3`` is
-    ``transform(chain, q, "3", wrt="5")``."""
-    return forward_kinematics(chain, q).transform(frame, wrt)
+    ``transform(chain, q, "3", wrt="5")``. Only frames up to the later of the two are
+    computed."""
+    poses = frame_poses(chain, q, [wrt, frame])
+    return invert_transform(poses[..., 0, :, :]) @ poses[..., 1, :, :]
 
 
 def jacobian(
@@ -179,10 +220,11 @@ def jacobian(
     """Geometric Jacobian of ``frame`` (updateJacobian), shape ``(..., 6, dof)``.
 
     See :meth:`Kinematics.jacobian`. The default is the last frame, projected on the base,
-    angular rows first ``[wx wy wz vx vy vz]``.
+    angular rows first ``[wx wy wz vx vy vz]``. Only frames up to ``frame`` are computed.
     """
-    target = chain.n_links if frame is None else chain.frame_index(frame)
-    return forward_kinematics(chain, q, jacobian_of=target).jacobian(
-        target, reference=reference, rows=rows
-    )
-
+    q_arr = check_chain_configuration(chain, q)
+    k = chain.n_links if frame is None else chain.frame_index(frame)
+    if reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST:
+        return _compute(chain, q_arr, jacobian_of=k)[1]
+    poses, J, _ = _compute(chain, q_arr, frames=(k,), jacobian_of=k)
+    return express_jacobian(J, poses[..., 0, :, :], reference, rows)

@@ -6,6 +6,7 @@ import numpy as np
 
 from ._types import ArrayLike, Jacobian
 from .chain import Chain
+from .exceptions import ConfigurationError
 from .forward import Frame, check_chain_configuration, forward_kinematics
 
 __all__ = ["numerical_jacobian"]
@@ -22,7 +23,7 @@ def numerical_jacobian(
     """
     q_arr = check_chain_configuration(chain, q)
     if q_arr.ndim != 1:
-        raise ValueError("numerical_jacobian takes one configuration, shape (dof,)")
+        raise ConfigurationError("numerical_jacobian takes one configuration, shape (dof,)")
     k = chain.n_links if frame is None else chain.frame_index(frame)
     offsets = np.eye(chain.dof) * step
     batch = np.concatenate([q_arr + offsets, q_arr - offsets, q_arr[None]])

@@ -11,7 +11,7 @@ import numpy as np
 from ._types import FloatArray
 from .chain import Chain, JointType
 from .dh import DHConvention, DHRow, chain_from_dh
-from .exceptions import KinematicsError
+from .exceptions import UnknownRobotError
 
 __all__ = [
     "ROBOTS",
@@ -24,15 +24,6 @@ __all__ = [
     "stanford_arm",
     "ur5",
 ]
-
-
-class UnknownRobotError(KinematicsError):
-    """No built-in robot has that name."""
-
-    def __init__(self, name: str, valid: list[str]) -> None:
-        super().__init__(f"unknown robot {name!r}; built-in robots are: {', '.join(valid)}")
-        self.name = name
-        self.valid = tuple(valid)
 
 
 @dataclass(frozen=True, eq=False)

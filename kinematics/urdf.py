@@ -19,11 +19,12 @@ import numpy as np
 
 from ._types import Rotation, Transform
 from .chain import Chain, JointLimits, JointType, Link
-from .exceptions import ChainError
+from .exceptions import ChainError, UnsupportedJointError, URDFError, listed, shown
 from .transforms import rotation_from_ypr, transform_from, ypr_from_rotation
 
 __all__ = [
     "MAX_URDF_BYTES",
+    "MAX_URDF_ELEMENTS",
     "URDFError",
     "UnsupportedJointError",
     "chain_from_urdf",
@@ -32,6 +33,8 @@ __all__ = [
 
 MAX_URDF_BYTES = 8 * 1024 * 1024
 """Largest URDF document read, in bytes (UTF-8)."""
+MAX_URDF_ELEMENTS = 200_000
+"""Most XML elements a URDF document may have."""
 
 _JOINT_TYPES = {
     "revolute": JointType.REVOLUTE,
@@ -41,20 +44,29 @@ _JOINT_TYPES = {
 }
 
 
-class URDFError(ChainError):
-    """The URDF is malformed, or does not describe a usable serial chain."""
+_LINE = "_line"
+"""Attribute under which each parsed element keeps its line number in the URDF."""
 
 
-class UnsupportedJointError(URDFError):
-    """A floating, planar or mimic joint: not a one-degree-of-freedom serial joint."""
-
-
-def _parse_xml(text: str | bytes, max_bytes: int) -> ET.Element:
-    data = text.encode("utf-8") if isinstance(text, str) else text
+def _parse_xml(text: str | bytes, max_bytes: int, max_elements: int) -> ET.Element:
+    if isinstance(text, str):
+        # Text is already decoded: expat must not decode it again by an encoding declaration.
+        data, encoding = text.encode("utf-8"), "utf-8"
+    else:
+        data, encoding = text, None
     if len(data) > max_bytes:
         raise URDFError(f"URDF is {len(data)} bytes; the limit is {max_bytes}")
     builder = ET.TreeBuilder()
-    parser = expat.ParserCreate()
+    parser = expat.ParserCreate(encoding)
+    count = 0
+
+    def start(tag: str, attributes: dict[str, str]) -> None:
+        nonlocal count
+        count += 1
+        if count > max_elements:
+            raise URDFError(f"URDF has more than {max_elements} elements; the limit follows "
+                            "from the most links a chain may have", line=parser.CurrentLineNumber)
+        builder.start(tag, {**attributes, _LINE: str(parser.CurrentLineNumber)})
 
     def refuse_dtd(*_: object) -> int:
         raise URDFError("URDF must not contain a DTD (<!DOCTYPE ...>): entity declarations "
@@ -63,37 +75,51 @@ def _parse_xml(text: str | bytes, max_bytes: int) -> ET.Element:
     parser.StartDoctypeDeclHandler = refuse_dtd
     parser.EntityDeclHandler = refuse_dtd
     parser.ExternalEntityRefHandler = refuse_dtd
-    parser.StartElementHandler = builder.start
+    parser.StartElementHandler = start
     parser.EndElementHandler = builder.end
     try:
         parser.Parse(data, True)
     except expat.ExpatError as exc:
-        raise URDFError(f"malformed XML: {exc}") from None
+        raise URDFError(f"malformed XML: {expat.ErrorString(exc.code)}, column {exc.offset}",
+                        line=exc.lineno) from None
     root = builder.close()
     if root.tag != "robot":
-        raise URDFError(f"the root element must be <robot>, got <{root.tag}>")
+        raise URDFError(f"the root element must be <robot>, got <{shown(root.tag)[1:-1]}>",
+                        line=_line_of(root))
     return root
+
+
+def _line_of(element: ET.Element) -> int | None:
+    line = element.get(_LINE)
+    return None if line is None else int(line)
 
 
 def _floats(element: ET.Element | None, attribute: str, default: str, where: str) -> np.ndarray:
     text = default if element is None else element.get(attribute, default)
+    line = None if element is None else _line_of(element)
     try:
         values = np.array([float(v) for v in text.split()])
     except ValueError:
-        raise URDFError(f"{where}: {attribute}={text!r} is not a list of numbers") from None
-    if values.shape != (3,) or not np.isfinite(values).all():
-        raise URDFError(f"{where}: {attribute}={text!r} must be three finite numbers")
+        raise URDFError(f"{where}: {attribute}={shown(text)} is not a list of numbers",
+                        line=line) from None
+    if values.shape != (3,) or not np.isfinite(values).all() or np.abs(values).max() > 1e150:
+        raise URDFError(f"{where}: {attribute}={shown(text)} must be three finite numbers",
+                        line=line)
     return values
 
 
 def _optional_float(element: ET.Element | None, attribute: str, where: str) -> float | None:
     if element is None or element.get(attribute) is None:
         return None
+    text = element.get(attribute, "")
     try:
-        return float(element.get(attribute, ""))
+        value = float(text)
     except ValueError:
-        value = element.get(attribute)
-        raise URDFError(f"{where}: {attribute}={value!r} is not a number") from None
+        value = float("nan")
+    if not np.isfinite(value):
+        raise URDFError(f"{where}: {attribute}={shown(text)} must be a finite number",
+                        line=_line_of(element))
+    return value
 
 
 def _rotation_onto(axis: np.ndarray) -> Rotation:
@@ -114,22 +140,23 @@ def _rotation_onto(axis: np.ndarray) -> Rotation:
 class _Joint:
     def __init__(self, element: ET.Element) -> None:
         self.name = element.get("name") or "?"
-        where = f"joint {self.name!r}"
+        self.line = line = _line_of(element)
+        where = f"joint {shown(self.name)}"
         self.kind = element.get("type") or ""
         if self.kind in ("floating", "planar"):
             raise UnsupportedJointError(
                 f"{where}: {self.kind} joints have more than one degree of freedom and are not "
-                "supported; use revolute, continuous, prismatic or fixed joints")
+                "supported; use revolute, continuous, prismatic or fixed joints", line=line)
         if self.kind not in _JOINT_TYPES:
-            raise URDFError(f"{where}: unknown joint type {self.kind!r}; expected one of "
-                            f"{', '.join(_JOINT_TYPES)}")
+            raise URDFError(f"{where}: unknown joint type {shown(self.kind)}; expected one of "
+                            f"{', '.join(_JOINT_TYPES)}", line=line)
         if element.find("mimic") is not None:
             raise UnsupportedJointError(
                 f"{where}: mimic joints are not supported (a mimic joint is not an independent "
-                "coordinate of q); replace it by a joint of its own")
+                "coordinate of q); replace it by a joint of its own", line=line)
         parent, child = element.find("parent"), element.find("child")
         if parent is None or child is None or not parent.get("link") or not child.get("link"):
-            raise URDFError(f"{where}: needs <parent link=...> and <child link=...>")
+            raise URDFError(f"{where}: needs <parent link=...> and <child link=...>", line=line)
         self.parent, self.child = parent.get("link", ""), child.get("link", "")
         origin = element.find("origin")
         xyz = _floats(origin, "xyz", "0 0 0", where)
@@ -138,7 +165,7 @@ class _Joint:
         axis = _floats(element.find("axis"), "xyz", "1 0 0", where)
         norm = float(np.linalg.norm(axis))
         if _JOINT_TYPES[self.kind].is_moving and norm < 1e-12:
-            raise URDFError(f"{where}: the axis must not be zero")
+            raise URDFError(f"{where}: the axis must not be zero", line=line)
         self.axis = axis / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
         limit = element.find("limit")
         self.limits = None
@@ -149,6 +176,10 @@ class _Joint:
                 velocity=_optional_float(limit, "velocity", where),
                 effort=_optional_float(limit, "effort", where),
             )
+            lower, upper = self.limits.lower, self.limits.upper
+            if lower is not None and upper is not None and lower > upper:
+                raise URDFError(f"{where}: lower limit {lower} is above upper limit {upper}",
+                                line=_line_of(limit))
 
     def links(self) -> list[Link]:
         joint = _JOINT_TYPES[self.kind]
@@ -170,14 +201,25 @@ def chain_from_urdf(
     base: str | None = None,
     tip: str | None = None,
     max_bytes: int = MAX_URDF_BYTES,
+    max_elements: int = MAX_URDF_ELEMENTS,
+    max_links: int | None = None,
 ) -> Chain:
     """The serial chain of a URDF from link ``base`` (default: the root) to ``tip`` (default:
     the only leaf below the base). Raises :class:`URDFError` with a message that says what is
-    wrong (and lists the choices where a link is unknown or the tip ambiguous)."""
-    robot = _parse_xml(text, max_bytes)
-    links = [link.get("name", "") for link in robot.findall("link")]
+    wrong, and on which line (and lists the choices where a link is unknown or the tip
+    ambiguous). The document may have at most ``max_bytes`` bytes and ``max_elements``
+    elements, and the chain ``max_links`` links (counted before any is built)."""
+    robot = _parse_xml(text, max_bytes, max_elements)
+    link_elements = robot.findall("link")
+    links = [link.get("name", "") for link in link_elements]
     if not links:
-        raise URDFError("the URDF has no <link>")
+        raise URDFError("the URDF has no <link>", line=_line_of(robot))
+    first_line: dict[str, int | None] = {}
+    for element, name in zip(link_elements, links, strict=True):
+        if name in first_line:
+            raise URDFError(f"link name {shown(name)} is defined twice (first on line "
+                            f"{first_line[name]})", line=_line_of(element))
+        first_line[name] = _line_of(element)
     link_set = set(links)
     joints = [_Joint(element) for element in robot.findall("joint")]
     parent_joint: dict[str, _Joint] = {}
@@ -185,10 +227,12 @@ def chain_from_urdf(
     for joint in joints:
         for role, link in (("parent", joint.parent), ("child", joint.child)):
             if link not in link_set:
-                raise URDFError(f"joint {joint.name!r}: {role} link {link!r} is not defined")
+                raise URDFError(f"joint {shown(joint.name)}: {role} link {shown(link)} is not "
+                                "defined", line=joint.line)
         if joint.child in parent_joint:
-            raise URDFError(f"link {joint.child!r} is the child of joints "
-                            f"{parent_joint[joint.child].name!r} and {joint.name!r}")
+            raise URDFError(f"link {shown(joint.child)} is the child of joints "
+                            f"{shown(parent_joint[joint.child].name)} and {shown(joint.name)}",
+                            line=joint.line)
         parent_joint[joint.child] = joint
         children[joint.parent].append(joint.child)
     roots = [name for name in links if name not in parent_joint]
@@ -199,13 +243,13 @@ def chain_from_urdf(
         stack.extend(children[name])
     if len(reached) < len(links):
         looped = [name for name in links if name not in reached]
-        raise URDFError(f"the joints form a cycle through links {', '.join(looped)}")
+        raise URDFError(f"the joints form a cycle through links {listed(looped)}")
     if base is None:
         if len(roots) != 1:
-            raise URDFError(f"several root links ({', '.join(roots)}); choose the base")
+            raise URDFError(f"several root links ({listed(roots)}); choose the base")
         base = roots[0]
     elif base not in link_set:
-        raise URDFError(f"unknown base link {base!r}; links are: {', '.join(links)}")
+        raise URDFError(f"unknown base link {shown(base)}; links are: {listed(links)}")
     if tip is None:
         leaves, stack = [], [base]
         while stack:
@@ -214,23 +258,30 @@ def chain_from_urdf(
             if not children[name]:
                 leaves.append(name)
         if len(leaves) != 1:
-            raise URDFError(f"link {base!r} has several leaves below it ({', '.join(leaves)});"
-                            " choose the tip")
+            raise URDFError(f"link {shown(base)} has several leaves below it "
+                            f"({listed(leaves)}); choose the tip")
         tip = leaves[0]
     elif tip not in link_set:
-        raise URDFError(f"unknown tip link {tip!r}; links are: {', '.join(links)}")
+        raise URDFError(f"unknown tip link {shown(tip)}; links are: {listed(links)}")
     path: list[_Joint] = []
     name = tip
     while name != base:
         step = parent_joint.get(name)
         if step is None:
-            raise URDFError(f"link {tip!r} is not below link {base!r}")
+            raise URDFError(f"link {shown(tip)} is not below link {shown(base)}")
         path.append(step)
         name = step.parent
     if not path:
-        raise URDFError(f"the chain from {base!r} to {tip!r} has no joint")
+        raise URDFError(f"the chain from {shown(base)} to {shown(tip)} has no joint")
+    if max_links is not None and len(path) > max_links:
+        raise URDFError(f"the chain from {shown(base)} to {shown(tip)} has {len(path)} joints; "
+                        f"the limit is {max_links} links")
     chain_links = [link for joint in reversed(path) for link in joint.links()]
-    return Chain(links=tuple(chain_links), name=robot.get("name"), base_name=base)
+    try:
+        return Chain(links=tuple(chain_links), name=robot.get("name"), base_name=base)
+    except ChainError as exc:  # a problem of the document, wherever the chain found it
+        exc.location = ("urdf",)
+        raise
 
 
 def _numbers(values: np.ndarray) -> str:

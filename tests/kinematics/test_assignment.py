@@ -26,7 +26,7 @@ def test_5T3_matches_section_2_3_2(arm):
 
 
 def test_5T3_in_a_batch(arm):
-    q = np.stack([arm.q] * (K.forward.SOA_THRESHOLD + 3))
+    q = np.stack([arm.q] * (K._kernel.CHUNK + 3))
     T = K.forward_kinematics(arm.chain, q).transform("3", wrt="5")
     np.testing.assert_allclose(T, np.broadcast_to(PRINTED_5T3, T.shape), atol=TOL)
 

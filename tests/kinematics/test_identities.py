@@ -43,7 +43,7 @@ def test_base_transforms_are_the_product_of_link_transforms(rng):
         np.testing.assert_allclose(K.transform_wrt_base(chain, q, k), product, atol=1e-12)
 
 
-@pytest.mark.parametrize("size", [1, 7, K.forward.SOA_THRESHOLD + 1, 2 * 4096 + 5])
+@pytest.mark.parametrize("size", [1, 7, K._kernel.CHUNK + 1, 2 * 4096 + 5])
 def test_batch_equals_one_at_a_time(rng, size):
     for n_links in (1, 5, 17):
         chain = random_chain(rng, n_links)

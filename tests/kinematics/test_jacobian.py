@@ -68,7 +68,7 @@ def test_linear_first_swaps_the_blocks(arm):
     assert K.row_labels() == ("wx", "wy", "wz", "vx", "vy", "vz")
 
 
-@pytest.mark.parametrize("size", [5, K.forward.SOA_THRESHOLD, 4099])
+@pytest.mark.parametrize("size", [5, K._kernel.CHUNK, K._kernel.CHUNK + 1, 4099])
 def test_batch_jacobian_matches_finite_differences(rng, size):
     chain = random_chain(rng, 9)
     Q = random_q(rng, chain, size)

@@ -1,0 +1,305 @@
+"""The compiled kernel: every pose, link transform and Jacobian goes through :func:`forward`.
+
+It is the textbook loop over links, compiled by numba, one configuration at a time, writing
+straight into the public layouts ``(N, m, 4, 4)`` and ``(N, 6, dof)``. For link j with
+``iTj_0 = [A | a]`` the running pose ``bT(j-1) = [R | p]`` becomes
+
+- ``R ← R·A``, ``p ← R·a + p`` (the constant transform),
+- revolute: ``x ← c·x + s·y``, ``y ← c·y − s·x`` (x, y the columns of R; ``·Rz(q)``),
+- prismatic: ``p ← p + q·z`` (``·Tz(q)``),
+
+and the Jacobian column of a moving joint j ≤ k is ``[z_j ; z_j × (p_k − p_j)]`` (revolute)
+or ``[0 ; z_j]`` (prismatic), base axes, angular rows first.
+
+Only what is asked is computed and stored: the loop stops at the last frame needed, and poses
+are written only for the frames selected. Batches are split into chunks; with
+``threads > 1`` the chunks run in parallel (numba ``prange``, the GIL released).
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+
+from ._compiled import compiled
+from ._types import FloatArray, Jacobian, Transform
+from .chain import Chain, JointType
+
+__all__ = ["CHUNK", "Plan", "forward", "max_abs", "plan", "set_threads", "warm_up"]
+
+CHUNK = 256
+"""Configurations per chunk: the unit of work a thread takes."""
+
+REVOLUTE, PRISMATIC, FIXED = 0, 1, 2
+_KIND = {JointType.REVOLUTE: REVOLUTE, JointType.PRISMATIC: PRISMATIC, JointType.FIXED: FIXED}
+
+
+
+
+@compiled(inline=True)
+def _configuration(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: FloatArray,
+                   last: int, slot: np.ndarray, poses: FloatArray, jac_frame: int,
+                   J: FloatArray, links: FloatArray, want_links: bool, axes: FloatArray,
+                   origins: FloatArray) -> None:  # pragma: no cover (compiled)
+    """One configuration ``q`` (dof,): ``poses[slot[k]]`` for frames k with ``slot[k] >= 0``,
+    ``J`` (6, dof) when ``jac_frame >= 0`` (arriving zeroed) and ``links`` (n, 4, 4) when
+    ``want_links``. Frames beyond ``last`` are not visited; ``axes`` and ``origins`` (dof, 3)
+    are scratch. The running pose ``[R | p]`` lives in scalars (registers)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    p0 = p1 = p2 = 0.0
+    k0 = k1 = k2 = 0.0  # origin of the Jacobian's frame
+    if slot[0] >= 0:
+        _store(poses[slot[0]], r00, r01, r02, r10, r11, r12, r20, r21, r22, p0, p1, p2)
+    for j in range(zero.shape[0] if want_links else last):
+        col = column[j]
+        qj = cq = sq = 0.0
+        if col >= 0:
+            qj = q[col]
+            if kind[j] == REVOLUTE:
+                cq, sq = np.cos(qj), np.sin(qj)
+        if want_links:
+            _link(links[j], zero[j], kind[j], qj, cq, sq)
+        if j >= last:
+            continue
+        a00, a01, a02, a03 = zero[j, 0, 0], zero[j, 0, 1], zero[j, 0, 2], zero[j, 0, 3]
+        a10, a11, a12, a13 = zero[j, 1, 0], zero[j, 1, 1], zero[j, 1, 2], zero[j, 1, 3]
+        a20, a21, a22, a23 = zero[j, 2, 0], zero[j, 2, 1], zero[j, 2, 2], zero[j, 2, 3]
+        # p ← R·a + p, then R ← R·A
+        p0, p1, p2 = (r00 * a03 + r01 * a13 + r02 * a23 + p0,
+                      r10 * a03 + r11 * a13 + r12 * a23 + p1,
+                      r20 * a03 + r21 * a13 + r22 * a23 + p2)
+        r00, r01, r02 = (r00 * a00 + r01 * a10 + r02 * a20, r00 * a01 + r01 * a11 + r02 * a21,
+                         r00 * a02 + r01 * a12 + r02 * a22)
+        r10, r11, r12 = (r10 * a00 + r11 * a10 + r12 * a20, r10 * a01 + r11 * a11 + r12 * a21,
+                         r10 * a02 + r11 * a12 + r12 * a22)
+        r20, r21, r22 = (r20 * a00 + r21 * a10 + r22 * a20, r20 * a01 + r21 * a11 + r22 * a21,
+                         r20 * a02 + r21 * a12 + r22 * a22)
+        if kind[j] == REVOLUTE:  # · Rz(q): x ← c·x + s·y, y ← c·y − s·x
+            r00, r01 = cq * r00 + sq * r01, cq * r01 - sq * r00
+            r10, r11 = cq * r10 + sq * r11, cq * r11 - sq * r10
+            r20, r21 = cq * r20 + sq * r21, cq * r21 - sq * r20
+        elif kind[j] == PRISMATIC:  # · Tz(q): p ← p + q·z
+            p0, p1, p2 = p0 + qj * r02, p1 + qj * r12, p2 + qj * r22
+        if col >= 0 and j < jac_frame:
+            axes[col, 0], axes[col, 1], axes[col, 2] = r02, r12, r22
+            origins[col, 0], origins[col, 1], origins[col, 2] = p0, p1, p2
+        if j + 1 == jac_frame:
+            k0, k1, k2 = p0, p1, p2
+        if slot[j + 1] >= 0:
+            _store(poses[slot[j + 1]], r00, r01, r02, r10, r11, r12, r20, r21, r22, p0, p1, p2)
+    if jac_frame >= 0:
+        _jacobian(J, kind, column, jac_frame, axes, origins, k0, k1, k2)
+
+
+def _one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: FloatArray, last: int,
+         slot: np.ndarray, poses: FloatArray, jac_frame: int, J: FloatArray,
+         links: FloatArray) -> None:  # pragma: no cover (compiled)
+    """One configuration: q (dof,), poses (m, 4, 4), J (6, dof), links (n, 4, 4) or empty."""
+    dof = q.shape[0]
+    _configuration(zero, kind, column, q, last, slot, poses, jac_frame, J, links,
+                   links.shape[0] == zero.shape[0], np.empty((dof, 3)), np.empty((dof, 3)))
+
+
+def _batch(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: FloatArray, last: int,
+           slot: np.ndarray, poses: FloatArray, jac_frame: int, J: FloatArray,
+           links: FloatArray) -> None:  # pragma: no cover (compiled)
+    """A batch, chunk by chunk: q (N, dof), poses (N, m, 4, 4), J (N, 6, dof), links
+    (N, n, 4, 4); an output not asked for is a never-written dummy with a batch axis of 1."""
+    N, dof = q.shape
+    n = zero.shape[0]
+    want_links = links.shape[1] == n
+    n_chunks = (N + CHUNK - 1) // CHUNK
+    for chunk in numba.prange(n_chunks):
+        axes, origins = np.empty((dof, 3)), np.empty((dof, 3))
+        for i in range(chunk * CHUNK, min(N, (chunk + 1) * CHUNK)):
+            _configuration(zero, kind, column, q[i], last, slot,
+                           poses[i if poses.shape[0] == N else 0], jac_frame,
+                           J[i if J.shape[0] == N else 0],
+                           links[i if want_links else 0], want_links, axes, origins)
+
+
+@compiled(inline=True)
+def _store(out: FloatArray, r00: float, r01: float, r02: float, r10: float, r11: float,
+           r12: float, r20: float, r21: float, r22: float, p0: float, p1: float,
+           p2: float) -> None:  # pragma: no cover
+    """Write ``[R | p; 0 0 0 1]`` into the 4x4 ``out``."""
+    out[0, 0], out[0, 1], out[0, 2], out[0, 3] = r00, r01, r02, p0
+    out[1, 0], out[1, 1], out[1, 2], out[1, 3] = r10, r11, r12, p1
+    out[2, 0], out[2, 1], out[2, 2], out[2, 3] = r20, r21, r22, p2
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@compiled(inline=True)
+def _link(out: FloatArray, A: FloatArray, kind: int, qj: float, cq: float,
+          sq: float) -> None:  # pragma: no cover
+    """``iTj(q) = iTj_0 · Rz(q)`` / ``· Tz(q)`` / ``iTj_0`` into the 4x4 ``out``; ``cq``,
+    ``sq`` are cos q and sin q."""
+    for r in range(4):
+        for c in range(4):
+            out[r, c] = A[r, c]
+    if kind == REVOLUTE:
+        for r in range(3):
+            x, y = A[r, 0], A[r, 1]
+            out[r, 0] = cq * x + sq * y
+            out[r, 1] = cq * y - sq * x
+    elif kind == PRISMATIC:
+        for r in range(3):
+            out[r, 3] += qj * A[r, 2]
+
+
+@compiled(inline=True)
+def _jacobian(J: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
+              axes: FloatArray, origins: FloatArray, k0: float, k1: float,
+              k2: float) -> None:  # pragma: no cover
+    """Columns of the moving joints j ≤ ``frame`` (links 0..frame-1 in 0-based terms);
+    ``(k0, k1, k2)`` is the origin of ``frame``."""
+    for j in range(frame):
+        col = column[j]
+        if col < 0:
+            continue
+        z0, z1, z2 = axes[col, 0], axes[col, 1], axes[col, 2]
+        if kind[j] == PRISMATIC:
+            J[3, col], J[4, col], J[5, col] = z0, z1, z2
+            continue
+        r0, r1, r2 = k0 - origins[col, 0], k1 - origins[col, 1], k2 - origins[col, 2]
+        J[0, col], J[1, col], J[2, col] = z0, z1, z2
+        J[3, col] = z1 * r2 - z2 * r1
+        J[4, col] = z2 * r0 - z0 * r2
+        J[5, col] = z0 * r1 - z1 * r0
+
+
+_single = compiled()(_one)
+_serial = compiled()(_batch)
+_parallel = compiled(parallel=True)(_batch)
+
+_threads = 1
+
+
+def set_threads(count: int) -> None:
+    """Use ``count`` threads for batches larger than one chunk (1: serial, the default)."""
+    global _threads
+    if count < 1:
+        raise ValueError(f"threads must be at least 1, got {count}")
+    _threads = count
+
+
+class Plan(NamedTuple):
+    """What the kernel reads of a chain, computed once per chain."""
+
+    zero: FloatArray  # (n, 4, 4) iTj_0, C-contiguous
+    kind: np.ndarray  # (n,) int64: REVOLUTE, PRISMATIC or FIXED
+    column: np.ndarray  # (n,) int64: column of q of link j's joint, -1 for a fixed link
+    selections: dict[tuple[int, ...], tuple[np.ndarray, int, int]]  # frames -> _selection
+
+
+_SELECTIONS_KEPT = 32
+"""Frame selections remembered per chain (each is one small array)."""
+
+
+def _build_plan(chain: Chain) -> Plan:
+    kind = np.array([_KIND[t] for t in chain.joint_types], dtype=np.int64)
+    column = np.full(chain.n_links, -1, dtype=np.int64)
+    column[np.array(chain.moving_links, dtype=np.int64) - 1] = np.arange(chain.dof)
+    return Plan(np.ascontiguousarray(chain.zero_transforms), kind, column, {})
+
+
+def plan(chain: Chain) -> Plan:
+    """The chain's kernel plan (cached on the chain)."""
+    return chain.memo("kernel_plan", _build_plan)
+
+
+def _selection(p: Plan, n: int, frames: tuple[int, ...]) -> tuple[np.ndarray, int, int]:
+    """``slot[k]``: where frame k's pose goes (-1: not stored), how many are stored, and the
+    last of them."""
+    found = p.selections.get(frames)
+    if found is None:
+        slot = np.full(n + 1, -1, dtype=np.int64)
+        slot[list(frames)] = np.arange(len(frames))
+        found = (slot, len(frames), max(frames, default=0))
+        if len(p.selections) < _SELECTIONS_KEPT:
+            p.selections[frames] = found
+    return found
+
+
+_NO_POSES = np.empty((1, 0, 4, 4))  # the dummies of outputs not asked for (never written)
+_NO_JACOBIAN = np.empty((1, 6, 0))
+_NO_LINKS = np.empty((0, 4, 4))
+
+
+def forward(
+    chain: Chain,
+    q: FloatArray,
+    *,
+    frames: tuple[int, ...] = (),
+    jacobian_of: int | None = None,
+    links: bool = False,
+) -> tuple[Transform | None, Jacobian | None, Transform | None]:
+    """Poses ``bTk`` of ``frames`` ``(..., len(frames), 4, 4)``, the Jacobian of frame
+    ``jacobian_of`` ``(..., 6, dof)`` (base axes, angular first) and the link transforms
+    ``iTj(q)`` ``(..., n, 4, 4)`` (if ``links``), for a checked, C-contiguous float64 q of
+    shape ``(dof,)`` or ``(N, dof)``.
+
+    Frame indices are 0..n, already checked and distinct. Nothing beyond the last frame
+    asked is computed; what is not asked for is returned as None.
+    """
+    p = plan(chain)
+    n = chain.n_links
+    slot, count, last = _selection(p, n, frames)
+    jac = -1 if jacobian_of is None else jacobian_of
+    if jac > last:
+        last = jac
+    if q.ndim == 1:
+        poses = np.empty((count, 4, 4))
+        J = np.zeros((6, chain.dof))
+        L = np.empty((n, 4, 4)) if links else _NO_LINKS
+        _single(p.zero, p.kind, p.column, q, last, slot, poses, jac, J, L)
+    else:
+        N = q.shape[0]
+        poses = np.empty((N, count, 4, 4)) if count else _NO_POSES
+        J = np.zeros((N, 6, chain.dof)) if jac >= 0 else _NO_JACOBIAN
+        L = np.empty((N, n, 4, 4)) if links else _NO_POSES
+        kernel = _serial
+        if _threads > 1 and N > CHUNK:
+            kernel = _parallel
+            numba.set_num_threads(min(_threads, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
+        kernel(p.zero, p.kind, p.column, q, last, slot, poses, jac, J, L)
+    return (poses if count else None), (J if jac >= 0 else None), (L if links else None)
+
+
+@compiled()
+def max_abs(values: FloatArray) -> float:  # pragma: no cover (compiled)
+    """Largest ``|v|`` of a C-contiguous array, NaN if any entry is NaN (0 when empty)."""
+    flat = values.ravel()
+    top = 0.0
+    for v in flat:
+        a = abs(v)
+        if not a <= top:  # true for a NaN too: it then stays
+            top = a
+            if a != a:
+                return a
+    return top
+
+
+def warm_up(parallel: bool = False) -> None:
+    """Compile (or load from the cache) every kernel variant a request can reach."""
+    from .robots import assignment_arm
+
+    robot = assignment_arm()
+    chain, q = robot.chain, np.ascontiguousarray(robot.q[None, :])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", numba.NumbaWarning)
+        every = tuple(range(chain.n_links + 1))
+        for qs in (q, q[0]):
+            forward(chain, qs, frames=every, jacobian_of=chain.n_links, links=True)
+            forward(chain, qs, frames=(1,))
+            max_abs(qs)
+        if parallel:
+            p = plan(chain)
+            args: tuple[Any, ...] = (p.zero, p.kind, p.column, q, 7,
+                                     np.zeros(8, dtype=np.int64),
+                                     np.empty((1, 8, 4, 4)), 7, np.zeros((1, 6, 7)),
+                                     np.empty((1, 7, 4, 4)))
+            _parallel(*args)
