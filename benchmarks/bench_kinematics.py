@@ -4,14 +4,14 @@ Each figure is one call that computes the base pose of every frame and the end-e
 Jacobian, with results in their public layout (``(N, 8, 4, 4)`` and ``(N, 6, 7)``). Baselines
 measured in the same run:
 
-- a textbook loop (what one writes by hand: ``T = T @ T0 @ Rz(q)`` per link, ``np.cross`` per
-  column), for one configuration;
-- the stacked path (``(N, n + 1, 4, 4)`` matmuls) forced on the whole batch, for batches.
-
-With Pinocchio installed (the test extra has it), the same run also times Pinocchio on every
-built-in robot — per call (all frame placements + the end-effector Jacobian), and a Python loop
-over a batch, which is how Pinocchio does batches from Python — and how both scale with the
-number of joints (7, 14, 28, 56).
+- a textbook numpy loop (``T = T @ T0 @ Rz(q)`` per link, ``np.cross`` per column), for one
+  configuration;
+- Pinocchio (the test extra has it) per call, with its frames and Jacobian copied out to
+  numpy, and in a Python loop over a batch (how Pinocchio does batches from Python), on every
+  built-in robot and on chains of 7, 14, 28 and 56 joints;
+- building a chain: the former link-by-link validation (``check_transform`` per link);
+- two threads against one on a batch of 100,000;
+- a fresh process's first answer (import, load the compiled code, compute).
 
 Run: ``python benchmarks/bench_kinematics.py [--quick]``. Single-threaded BLAS; best of
 several repeats, since these machines are noisy.
@@ -29,7 +29,11 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np
 
 import kinematics as K
-from kinematics import _stacked
+import subprocess
+import sys
+import time
+
+from kinematics import _kernel
 
 
 def textbook(chain: K.Chain, q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
@@ -69,8 +73,7 @@ def main() -> None:
     chain, q = robot.chain, robot.q
 
     def ours_single() -> None:
-        kin = K.forward_kinematics(chain, q, jacobian_of="e")
-        kin.jacobian()
+        K.forward_kinematics(chain, q, jacobian_of="e").jacobian()
 
     n = max(int(20000 * scale), 200)
     t_ours = best(ours_single, n, 7)
@@ -86,16 +89,55 @@ def main() -> None:
         def ours_batch(Q: np.ndarray = Q) -> None:
             K.forward_kinematics(chain, Q, jacobian_of="e").jacobian()
 
-        def stacked_batch(Q: np.ndarray = Q) -> None:
-            _stacked.jacobian_from_poses(chain, _stacked.base_transforms(chain, Q)[0], 7)
-
         number = 20 if size == 1_000 else 3
         repeat = max(int(7 * scale), 2)
         t_b = best(ours_batch, number, repeat)
-        t_s = best(stacked_batch, number, repeat)
-        print(f"  batch of {size:>7,}: {t_b / size * 1e6:8.3f} us/config"
-              f"   stacked 4x4 path {t_s / size * 1e6:8.3f} us/config   speed-up x{t_s / t_b:.1f}")
+        _kernel.set_threads(2)
+        t_2 = best(ours_batch, number, repeat)
+        _kernel.set_threads(1)
+        t_floor = best(lambda size=size: output_floor(size, chain), number, repeat)
+        print(f"  batch of {size:>7,}: {t_b / size * 1e6:8.3f} us/config, 1 thread"
+              f"   {t_2 / size * 1e6:8.3f} us/config, 2 threads (x{t_b / t_2:.2f});"
+              f" floor (allocating and writing the output once) {t_floor / size * 1e6:.3f}")
+    construction_section(chain, scale)
+    cold_start_section()
     pinocchio_section(scale)
+
+
+def output_floor(size: int, chain: K.Chain) -> None:
+    """Allocate and write once the arrays a batch answer fills: the memory floor."""
+    np.empty((size, chain.n_links + 1, 4, 4)).fill(1.0)
+    np.empty((size, 6, chain.dof)).fill(1.0)
+
+
+def construction_section(chain: K.Chain, scale: float) -> None:
+    """Building (validating) a chain, against the former one-link-at-a-time checks."""
+    arrays = [np.array(T) for T in chain.zero_transforms]
+    lists = [T.tolist() for T in arrays]
+    types = list(chain.joint_types)
+    number = max(int(5000 * scale), 200)
+    t_arrays = best(lambda: K.Chain.from_transforms(arrays, types), number, 5)
+    t_lists = best(lambda: K.Chain.from_transforms(lists, types), number, 5)
+    t_each = best(lambda: [K.check_transform(T, link=j) for j, T in enumerate(lists)], number, 5)
+    print(f"\nbuilding the 7-link chain: {t_arrays * 1e6:7.1f} us from arrays,"
+          f" {t_lists * 1e6:7.1f} us from nested lists; the link-by-link checks alone:"
+          f" {t_each * 1e6:7.1f} us")
+
+
+def cold_start_section() -> None:
+    """A fresh process: import, load (or compile) the kernels, first answer."""
+    code = ("import time; t = time.perf_counter(); import kinematics as K; r = K.assignment_arm();"
+            " K.forward_kinematics(r.chain, r.q, jacobian_of='e').jacobian();"
+            " print(time.perf_counter() - t)")
+    runs = []
+    for _ in range(3):
+        start = time.perf_counter()
+        inner = float(subprocess.run([sys.executable, "-c", code], capture_output=True,
+                                     text=True, check=True).stdout)
+        runs.append((time.perf_counter() - start, inner))
+    wall, inner = min(runs)
+    print(f"fresh process, first answer: {inner:.2f} s after start of import"
+          f" ({wall:.2f} s including the interpreter's own start)")
 
 
 def pinocchio_section(scale: float) -> None:
@@ -117,10 +159,16 @@ def pinocchio_section(scale: float) -> None:
         q_pin = pin.integrate(model, neutral, q)  # continuous joints take (cos, sin)
         Q_pin = [pin.integrate(model, neutral, qi) for qi in Q[:loop]]
 
+        frame_ids = [model.getFrameId(name) for name in chain.frame_names]
+
         def pin_call(qp: np.ndarray) -> None:
             pin.computeJointJacobians(model, data, qp)  # forward kinematics + joint Jacobians
             pin.updateFramePlacements(model, data)
             pin.getFrameJacobian(model, data, tip, pin.LOCAL_WORLD_ALIGNED)
+
+        def pin_call_copied(qp: np.ndarray) -> None:  # what a caller of ours gets: arrays
+            pin_call(qp)
+            np.array([data.oMf[i].homogeneous for i in frame_ids])
 
         def pin_loop() -> None:
             for qp in Q_pin:
@@ -129,32 +177,35 @@ def pinocchio_section(scale: float) -> None:
         def ours(q_or_Q: np.ndarray) -> None:
             K.forward_kinematics(chain, q_or_Q, jacobian_of=chain.n_links).jacobian()
 
-        return [best(lambda: ours(q), number, 5), best(lambda: pin_call(q_pin), number, 5),
+        return [best(lambda: ours(q), number, 5),
+                best(lambda: pin_call_copied(q_pin), number, 5),
                 best(lambda: ours(Q), 3, 3) / len(Q), best(pin_loop, 1, 3) / loop]
 
     def row(label: object, t: list[float]) -> str:
         return (f"  {label!s:<12}{t[0] * 1e6:10.2f}us{t[1] * 1e6:10.2f}us{t[1] / t[0]:8.2f}"
                 f"{t[2] * 1e6:12.3f}us{t[3] * 1e6:10.3f}us{t[3] / t[2]:8.2f}")
 
-    header = (f"  {{:<12}}{'ours/call':>12}{'pin/call':>12}{'ratio':>8}"
+    header = (f"  {{:<12}}{'ours/call':>12}{'pin+copy':>12}{'ratio':>8}"
               f"{'ours/config':>14}{'pin loop':>12}{'ratio':>8}")
     rng = np.random.default_rng(1)
     print(f"\nagainst Pinocchio {pin.__version__} (same robots, same run; ratio > 1: ours "
-          "faster); batches of 1,000, per configuration")
+          "faster); per call with its frames copied out to numpy; batches of 1,000, per "
+          "configuration")
     print(header.format("robot"))
     for name in K.ROBOTS:
         robot = K.get_robot(name)
         Q = rng.uniform(-np.pi, np.pi, size=(1_000, robot.chain.dof))
         print(row(name, compare(robot.chain, np.asarray(robot.q, dtype=float), Q, 1_000)))
     print("\n  scaling with the number of joints (random revolute chains; our batch of 10,000,"
-          " Pinocchio's loop over 1,000)")
+          " Pinocchio's loop over 1,000); floor: allocating and writing our output once")
     print(header.format("joints"))
     for n in (7, 14, 28, 56):
         transforms = [K.transform_from(K.rotation_x(a), [0.05, 0.0, 0.1])
                       for a in rng.uniform(-np.pi, np.pi, size=n)]
         chain = K.Chain.from_transforms(transforms, ["revolute"] * n)
         Q = rng.uniform(-np.pi, np.pi, size=(10_000, n))
-        print(row(n, compare(chain, Q[0], Q, 1_000)))
+        t_floor = best(lambda chain=chain: output_floor(10_000, chain), 3, 3) / 10_000
+        print(row(n, compare(chain, Q[0], Q, 1_000)) + f"   floor {t_floor * 1e6:.3f}us")
 
 
 if __name__ == "__main__":

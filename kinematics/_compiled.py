@@ -29,9 +29,14 @@ _F = TypeVar("_F", bound=Callable[..., Any])
 
 def compiled(*, inline: bool = False, parallel: bool = False) -> Callable[[_F], _F]:
     """numba's ``njit`` as this package uses it: cached where it can be, GIL released,
-    numpy's floating-point semantics (no ZeroDivisionError), no bounds checks."""
+    numpy's floating-point semantics (no ZeroDivisionError), no bounds checks.
+
+    A ``parallel`` variant is never cached: numba's cache keys a function by its name and
+    signature, not by its flags, so it would load the serial variant of the same function.
+    """
     def wrap(function: _F) -> _F:
-        return cast(_F, numba.njit(function, cache=CACHE, nogil=True, error_model="numpy",
+        return cast(_F, numba.njit(function, cache=CACHE and not parallel, nogil=True,
+                                   error_model="numpy",
                                    boundscheck=False, parallel=parallel,
                                    inline="always" if inline else "never"))
     return wrap

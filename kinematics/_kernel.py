@@ -45,7 +45,7 @@ def _configuration(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: Fl
                    J: FloatArray, links: FloatArray, want_links: bool, axes: FloatArray,
                    origins: FloatArray) -> None:  # pragma: no cover (compiled)
     """One configuration ``q`` (dof,): ``poses[slot[k]]`` for frames k with ``slot[k] >= 0``,
-    ``J`` (6, dof) when ``jac_frame >= 0`` (arriving zeroed) and ``links`` (n, 4, 4) when
+    ``J`` (6, dof) when ``jac_frame >= 0`` (every entry written) and ``links`` (n, 4, 4) when
     ``want_links``. Frames beyond ``last`` are not visited; ``axes`` and ``origins`` (dof, 3)
     are scratch. The running pose ``[R | p]`` lives in scalars (registers)."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
@@ -154,14 +154,20 @@ def _link(out: FloatArray, A: FloatArray, kind: int, qj: float, cq: float,
 def _jacobian(J: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
               axes: FloatArray, origins: FloatArray, k0: float, k1: float,
               k2: float) -> None:  # pragma: no cover
-    """Columns of the moving joints j ≤ ``frame`` (links 0..frame-1 in 0-based terms);
-    ``(k0, k1, k2)`` is the origin of ``frame``."""
-    for j in range(frame):
+    """Every column of ``J`` (6, dof): the moving joints j ≤ ``frame`` (links 0..frame-1 in
+    0-based terms) from their axes and origins, zero for the later ones; ``(k0, k1, k2)`` is
+    the origin of ``frame``."""
+    for j in range(kind.shape[0]):
         col = column[j]
         if col < 0:
             continue
+        if j >= frame:
+            for r in range(6):
+                J[r, col] = 0.0
+            continue
         z0, z1, z2 = axes[col, 0], axes[col, 1], axes[col, 2]
         if kind[j] == PRISMATIC:
+            J[0, col] = J[1, col] = J[2, col] = 0.0
             J[3, col], J[4, col], J[5, col] = z0, z1, z2
             continue
         r0, r1, r2 = k0 - origins[col, 0], k1 - origins[col, 1], k2 - origins[col, 2]
@@ -253,13 +259,13 @@ def forward(
         last = jac
     if q.ndim == 1:
         poses = np.empty((count, 4, 4))
-        J = np.zeros((6, chain.dof))
+        J = np.empty((6, chain.dof))
         L = np.empty((n, 4, 4)) if links else _NO_LINKS
         _single(p.zero, p.kind, p.column, q, last, slot, poses, jac, J, L)
     else:
         N = q.shape[0]
         poses = np.empty((N, count, 4, 4)) if count else _NO_POSES
-        J = np.zeros((N, 6, chain.dof)) if jac >= 0 else _NO_JACOBIAN
+        J = np.empty((N, 6, chain.dof)) if jac >= 0 else _NO_JACOBIAN
         L = np.empty((N, n, 4, 4)) if links else _NO_POSES
         kernel = _serial
         if _threads > 1 and N > CHUNK:

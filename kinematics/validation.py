@@ -82,44 +82,48 @@ def check_transforms(transforms: list[ArrayLike]) -> Transform:
         for j, T in enumerate(transforms, start=1):  # raises for the link at fault
             check_transform(T, link=j)
         raise TransformShapeError("transforms: expected a list of 4x4 matrices")
-    bad = _first_bad_transform(stack, ROTATION_TOLERANCE, MAX_LENGTH)
+    bad, reach = _check_stack(stack, ROTATION_TOLERANCE, MAX_LENGTH)
     if bad >= 0:
         check_transform(stack[bad], link=bad + 1)
-    reach = float(np.abs(stack[:, :3, 3]).sum())
     if reach > MAX_LENGTH:
         raise TranslationRangeError(f"the links' translations add up to {reach:.3g} m, beyond "
                                     f"{MAX_LENGTH:g} m, where results would overflow float64")
-    stack[:, 3] = _BOTTOM_ROW
     stack.setflags(write=False)
     return stack
 
 
 @compiled()
-def _first_bad_transform(stack: Transform, tolerance: float,
-                         max_length: float) -> int:  # pragma: no cover (compiled)
-    """Index of the first transform that :func:`check_transform` would refuse, or -1."""
+def _check_stack(stack: Transform, tolerance: float,
+                 max_length: float) -> tuple[int, float]:  # pragma: no cover (compiled)
+    """The index of the first transform that :func:`check_transform` would refuse (-1 if
+    none) and the sum of the translations' absolute values; the last rows, within the
+    tolerance of [0 0 0 1], are set to it exactly."""
+    reach = 0.0
     for j in range(stack.shape[0]):
         T = stack[j]
         length = 0.0
         for r in range(4):
             for c in range(4):
                 if not np.isfinite(T[r, c]):
-                    return j
+                    return j, reach
         if abs(T[3, 0]) > tolerance or abs(T[3, 1]) > tolerance or abs(T[3, 2]) > tolerance \
                 or abs(T[3, 3] - 1.0) > tolerance:
-            return j
+            return j, reach
         for r in range(3):
             length += abs(T[r, 3])
             for c in range(3):
                 dot = T[r, 0] * T[c, 0] + T[r, 1] * T[c, 1] + T[r, 2] * T[c, 2]
                 if abs(dot - (1.0 if r == c else 0.0)) > tolerance:
-                    return j
+                    return j, reach
         det = (T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
                - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
                + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0]))
         if abs(det - 1.0) > tolerance or length > max_length:
-            return j
-    return -1
+            return j, reach
+        reach += length
+        T[3, 0] = T[3, 1] = T[3, 2] = 0.0
+        T[3, 3] = 1.0
+    return -1, reach
 
 
 def check_configuration(q: ArrayLike, dof: int) -> FloatArray:

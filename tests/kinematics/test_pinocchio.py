@@ -62,6 +62,12 @@ def test_200_random_chains(rng):
         check_against_pinocchio(chain, K.chain_to_urdf(chain), random_q(rng, chain))
 
 
+@pytest.mark.parametrize("n", [64, 256])
+def test_long_random_chains(rng, n):
+    chain = random_chain(rng, n)
+    check_against_pinocchio(chain, K.chain_to_urdf(chain), random_q(rng, chain))
+
+
 def random_urdf(rng: np.random.Generator, n: int) -> str:
     """A serial URDF with random origins, rpy, axes (not z) and joint types."""
     parts = ['<robot name="random">'] + [f'<link name="L{i}"/>' for i in range(n + 1)]
