@@ -21,6 +21,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
+import sys
+import time
 import timeit
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -29,10 +32,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np
 
 import kinematics as K
-import subprocess
-import sys
-import time
-
 from kinematics import _kernel
 
 

@@ -211,7 +211,8 @@ class Chain:
         frame_names: Sequence[str | None] = names if names is not None else [None] * len(types)
         if len(frame_names) != len(types):
             raise FrameNameError(f"got {len(frame_names)} names for {len(types)} links")
-        links = tuple(_link(T, jt, n, None)  # type: ignore[arg-type]  (checked by Chain)
+        # parts unchecked as yet: Chain checks and normalises them
+        links = tuple(_link(T, jt, n, None)  # type: ignore[arg-type]
                       for T, jt, n in zip(transforms, types, frame_names, strict=True))
         return cls(links=links, name=name, base_name=base_name)
 
