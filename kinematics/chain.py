@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import operator
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import astuple, dataclass, field
+from dataclasses import astuple, dataclass, field, replace
 from enum import StrEnum
 from functools import cached_property
 from typing import Any, TypeVar
@@ -215,6 +215,10 @@ class Chain:
         links = tuple(_link(T, jt, n, None)  # type: ignore[arg-type]
                       for T, jt, n in zip(transforms, types, frame_names, strict=True))
         return cls(links=links, name=name, base_name=base_name)
+
+    def renamed(self, name: str | None) -> Chain:
+        """The same chain under another robot name."""
+        return replace(self, name=name)
 
     # --- sizes and names -------------------------------------------------------------
 

@@ -18,6 +18,8 @@ course method                          library call
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from . import _kernel
@@ -184,7 +186,7 @@ def base_transforms(chain: Chain, q: ArrayLike) -> Transform:
     return forward_kinematics(chain, q).base_transforms
 
 
-def frame_poses(chain: Chain, q: ArrayLike, frames: list[Frame] | tuple[Frame, ...]) -> Transform:
+def frame_poses(chain: Chain, q: ArrayLike, frames: Sequence[Frame]) -> Transform:
     """``bTk(q)`` of the given frames only, shape ``(..., len(frames), 4, 4)``: the chain is
     walked only up to the last of them."""
     q_arr = check_chain_configuration(chain, q)

@@ -4,36 +4,36 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from collections.abc import Sequence
 
 import uvicorn
+from pydantic import ValidationError
 
+from .protocol import GuardedHttpToolsProtocol
 from .settings import Settings
-
-_FLAGS = {
-    "host": "interface to bind",
-    "port": "TCP port",
-    "workers": "worker processes",
-    "log_level": "uvicorn log level",
-    "max_links": "most links per chain",
-    "max_configurations": "most configurations per request",
-    "max_body_bytes": "largest request body in bytes",
-}
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Parse flags (defaults from ``KINEMATICS_*`` variables) and run uvicorn."""
-    defaults = Settings()
+    try:
+        defaults = Settings()
+    except ValidationError as exc:
+        sys.exit(f"kinematics-service: {_problems(exc, env=True)}")
     parser = argparse.ArgumentParser(prog="kinematics-service", description=__doc__)
-    for field, help_text in _FLAGS.items():
-        default = getattr(defaults, field)
-        parser.add_argument(f"--{field.replace('_', '-')}", type=type(default), default=default,
-                            help=f"{help_text} (env KINEMATICS_{field.upper()}, default {default})")
+    for name, field in Settings.model_fields.items():
+        default = getattr(defaults, name)
+        parser.add_argument(f"--{name.replace('_', '-')}", type=type(default), default=default,
+                            help=f"{field.description} (env KINEMATICS_{name.upper()}, "
+                            f"default {default})")
     args = parser.parse_args(argv)
-    settings = Settings(**{field: getattr(args, field) for field in _FLAGS})
+    try:
+        settings = Settings(**{name: getattr(args, name) for name in Settings.model_fields})
+    except ValidationError as exc:
+        parser.exit(2, f"kinematics-service: {_problems(exc, env=False)}\n")
     # Worker processes rebuild the settings from the environment: hand them the final values.
-    for field in _FLAGS:
-        os.environ[f"KINEMATICS_{field.upper()}"] = str(getattr(settings, field))
+    for name in Settings.model_fields:
+        os.environ[f"KINEMATICS_{name.upper()}"] = str(getattr(settings, name))
     uvicorn.run(
         "service.main:create_app",
         factory=True,
@@ -41,4 +41,21 @@ def main(argv: Sequence[str] | None = None) -> None:
         port=settings.port,
         workers=settings.workers,
         log_level=settings.log_level,
+        access_log=False,
+        http=GuardedHttpToolsProtocol,
+        loop="auto",
+        timeout_keep_alive=settings.keep_alive_timeout,
+        timeout_graceful_shutdown=settings.shutdown_timeout,  # type: ignore[arg-type]
+        limit_concurrency=settings.max_connections,
+        log_config=None,
     )
+
+
+def _problems(exc: ValidationError, *, env: bool) -> str:
+    """A one-line account of invalid settings, naming the flag or variable."""
+    parts = []
+    for error in exc.errors():
+        name = str(error["loc"][0]) if error["loc"] else "?"
+        where = f"KINEMATICS_{name.upper()}" if env else f"--{name.replace('_', '-')}"
+        parts.append(f"{where}: {error['msg']}")
+    return "; ".join(parts)

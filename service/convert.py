@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+import orjson
 
 import kinematics as K
 
@@ -37,31 +40,76 @@ class Problem:
         }
         limits = {self.chain.frame_names[j]: {k: v for k, v in asdict(link.limits).items()
                                               if v is not None}
-                  for j, link in enumerate(self.chain.links, start=1) if link.limits}
+                  for j, link in enumerate(self.chain.links, start=1)
+                  if link.limits and link.joint.is_moving}
         if limits:
             info["limits"] = limits
         return info
 
 
-def chain_from_spec(spec: ChainSpec) -> K.Chain:
+def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:
     """Build the library chain from any of the three forms; errors are located under
-    ``body.chain`` (``body.chain.urdf`` / ``body.chain.dh`` for those forms)."""
-    if spec.urdf is not None:
-        with at("body", "chain", "urdf"):
-            return K.chain_from_urdf(spec.urdf, base=spec.base, tip=spec.tip)
-    if spec.dh is not None:
-        with at("body", "chain", "dh"):
+    ``body.chain`` at the field they come from (``body.chain.links.3.transform``,
+    ``body.chain.dh.rows.2.a``, ``body.chain.tool``, ``body.chain.urdf``)."""
+    with at("body", "chain"):
+        if spec.urdf is not None:
+            chain = K.chain_from_urdf(spec.urdf, base=spec.base, tip=spec.tip,
+                                      max_elements=64 * settings.max_links + 64,
+                                      max_links=settings.max_links)
+            return chain if spec.name is None else chain.renamed(spec.name)
+        if spec.dh is not None:
             rows = [row.model_dump() for row in spec.dh.rows]
             tool = None if spec.tool is None else np.array(spec.tool)
             return K.chain_from_dh(rows, spec.dh.convention, name=spec.name, tool=tool)
-    assert spec.links is not None
-    with at("body", "chain"):
-        links = tuple(K.Link(transform=np.array(link.transform),
-                             joint=K.JointType.parse(link.joint), name=link.name,
+        assert spec.links is not None
+        transforms = np.array([link.transform for link in spec.links])
+        links = tuple(K.Link(transform=T, joint=K.JointType.parse(link.joint), name=link.name,
                              limits=None if link.limits is None
                              else K.JointLimits(**link.limits.model_dump()))
-                      for link in spec.links)
+                      for T, link in zip(transforms, spec.links, strict=True))
         return K.Chain(links=links, name=spec.name, base_name=spec.base_name)
+
+
+class ChainCache:
+    """Chains recently built from inline definitions, keyed by their canonical JSON (sorted
+    keys), least recently used first out. Keys over :attr:`MAX_KEY_BYTES` are not kept, so
+    the cache holds at most ``size`` × (64 KiB + one chain) of memory."""
+
+    MAX_KEY_BYTES = 64 * 1024
+
+    def __init__(self, size: int, record: Callable[[str], None] | None = None) -> None:
+        self.size = size
+        self._chains: OrderedDict[bytes, K.Chain] = OrderedDict()
+        self._record = record or (lambda result: None)
+        self.hits = self.misses = 0
+
+    def __len__(self) -> int:
+        return len(self._chains)
+
+    def get(self, key: bytes | None, build: Callable[[], K.Chain]) -> K.Chain:
+        """The chain for ``key``, built by ``build`` if it is not kept (None: never kept)."""
+        if key is None or self.size == 0 or len(key) > self.MAX_KEY_BYTES:
+            return build()
+        chain = self._chains.get(key)
+        if chain is not None:
+            self.hits += 1
+            self._record("hit")
+            self._chains.move_to_end(key)
+            return chain
+        self.misses += 1
+        self._record("miss")
+        chain = self._chains[key] = build()
+        if len(self._chains) > self.size:
+            self._chains.popitem(last=False)
+        return chain
+
+
+def chain_key(raw_chain: object) -> bytes | None:
+    """The canonical content of a chain as the request gave it (None if it cannot be told)."""
+    try:
+        return orjson.dumps(raw_chain, option=orjson.OPT_SORT_KEYS)
+    except TypeError:
+        return None
 
 
 def _too_many_links(count: int, settings: Settings) -> RequestError:
@@ -69,30 +117,31 @@ def _too_many_links(count: int, settings: Settings) -> RequestError:
                         f"links, got {count} (setting KINEMATICS_MAX_LINKS)", "too_many_links")
 
 
-def problem_from(request: ChainRequest, settings: Settings) -> Problem:
-    """Resolve the chain (inline or built-in), apply the limits and check q."""
-    if request.chain is not None:
-        spec = request.chain
-        declared = (len(spec.links) if spec.links is not None else
-                    len(spec.dh.rows) if spec.dh is not None else 0)
-        if declared > settings.max_links:
-            raise _too_many_links(declared, settings)
-        chain = chain_from_spec(spec)
-        if chain.n_links > settings.max_links:  # a DH row or a URDF joint may add links
-            raise _too_many_links(chain.n_links, settings)
-        name, default_q = chain.name, None
-    else:
-        assert request.robot is not None
+def resolve_chain(request: ChainRequest, settings: Settings, cache: ChainCache | None = None,
+                  key: bytes | None = None) -> tuple[K.Chain, str | None, np.ndarray | None]:
+    """The request's chain (inline, through ``cache``, or built-in), its display name and
+    its default q (built-in robots only)."""
+    if request.chain is None:
         with at("body", "robot"):
             robot = K.get_robot(request.robot)
-        chain, name, default_q = robot.chain, robot.name, robot.q
+        return robot.chain, robot.name, robot.q
+    spec = request.chain
+
+    def build() -> K.Chain:
+        chain = chain_from_spec(spec, settings)
+        if chain.n_links > settings.max_links:  # a DH row or a URDF joint may add links
+            raise _too_many_links(chain.n_links, settings)
+        return chain
+
+    chain = build() if cache is None else cache.get(key, build)
+    return chain, chain.name, None
+
+
+def problem_from(request: ChainRequest, settings: Settings, cache: ChainCache | None = None,
+                 key: bytes | None = None) -> Problem:
+    """Resolve the chain (inline or built-in) and check q against it."""
+    chain, name, default_q = resolve_chain(request, settings, cache, key)
     q: Any = request.q if request.q is not None else default_q
-    is_batch = isinstance(q, list) and bool(q) and isinstance(q[0], list)
-    if is_batch and len(q) > settings.max_configurations:
-        raise RequestError(("body", "q"),
-                           f"at most {settings.max_configurations} configurations per request,"
-                           f" got {len(q)} (setting KINEMATICS_MAX_CONFIGURATIONS)",
-                           "too_many_configurations")
     with at("body", "q"):
         q_arr = K.check_chain_configuration(chain, q)
     return Problem(chain=chain, q=q_arr, robot=name)
@@ -112,7 +161,7 @@ def jacobian_result(
     frame = frame_name(kin.chain, options.frame)
     result: dict[str, Any] = {
         "frame": frame,
-        "reference": options.reference.value,
+        "reference": options.reference,
         "rows": list(K.row_labels(options.rows)),
         "columns": list(kin.chain.joint_names),
         "matrix": kin.jacobian(frame, reference=options.reference, rows=options.rows),

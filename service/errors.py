@@ -1,100 +1,149 @@
-"""The one place where library errors and limits become HTTP answers.
+"""The one place where library errors, invalid input and limits become HTTP answers.
 
-Every 4xx body has FastAPI's validation shape, ``{"detail": [{"loc", "msg", "type"}]}``, so a
-client reads one format whatever went wrong.
+Every 4xx and 5xx body has FastAPI's validation shape, ``{"detail": [{"loc", "msg", "type"}]}``,
+so a client reads one format whatever went wrong. The functions here build bodies (they are
+used on the event loop and in the compute processes alike); :func:`install` registers the
+handlers for what FastAPI itself raises.
 """
 
 from __future__ import annotations
 
-import re
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
 
+import orjson
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse
+from fastapi.responses import Response
+from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from kinematics import InvalidTransformError, JointTypeError, KinematicsError
+from kinematics import KinematicsError
 
 Loc = tuple[str | int, ...]
+
+# Where a pydantic "too long" error comes from: what is counted, the setting that bounds it
+# and the error type the answer gives.
+_SIZE_LIMITS: dict[tuple[str, ...], tuple[str, str, str]] = {
+    ("chain", "links"): ("a chain may have at most {max} links, got {got}",
+                         "KINEMATICS_MAX_LINKS", "too_many_links"),
+    ("chain", "dh", "rows"): ("a DH table may have at most {max} rows, got {got}",
+                              "KINEMATICS_MAX_LINKS", "too_many_links"),
+    ("q",): ("at most {max} configurations per request, got {got}",
+             "KINEMATICS_MAX_CONFIGURATIONS", "too_many_configurations"),
+}
 
 
 class RequestError(Exception):
     """A problem with one field of the request: answered as ``status`` with its location."""
 
-    def __init__(self, loc: Loc, msg: str, type_: str, status: int = 422) -> None:
+    def __init__(self, loc: Loc, msg: str, type_: str, status: int = 422,
+                 headers: Mapping[str, str] | None = None) -> None:
         super().__init__(msg)
         self.loc, self.msg, self.type, self.status = loc, msg, type_, status
-
-
-def _type_name(exc: Exception) -> str:
-    name = type(exc).__name__.removesuffix("Error")
-    return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
+        self.headers = dict(headers or {})
 
 
 @contextmanager
 def at(*loc: str | int, status: int = 422) -> Iterator[None]:
-    """Turn a library error raised inside the block into a RequestError located at ``loc``."""
+    """Turn a library error raised inside the block into a RequestError at ``loc`` followed
+    by the error's own location (``exc.location``: e.g. ``links, 3, transform``)."""
     try:
         yield
     except KinematicsError as exc:
-        where: Sequence[str | int] = loc
-        link = getattr(exc, "link", None)
-        if isinstance(exc, InvalidTransformError) and link is not None:
-            where = (*loc, "links", link - 1, "transform")
-        elif isinstance(exc, JointTypeError) and (m := re.match(r"link (\d+):", str(exc))):
-            where = (*loc, "links", int(m.group(1)) - 1, "joint")
-        raise RequestError(tuple(where), str(exc), _type_name(exc), status) from exc
+        raise RequestError((*loc, *exc.location), str(exc), exc.code, status) from exc
 
 
-def error_body(loc: Loc, msg: str, type_: str) -> dict[str, list[dict[str, object]]]:
-    return {"detail": [{"loc": list(loc), "msg": msg, "type": type_}]}
+def error_body(loc: Loc, msg: str, type_: str) -> bytes:
+    """The JSON body of an error answer."""
+    return orjson.dumps({"detail": [{"loc": list(loc), "msg": msg, "type": type_}]})
 
 
-async def _request_error(request: Request, exc: Exception) -> JSONResponse:
-    assert isinstance(exc, RequestError)
-    return JSONResponse(error_body(exc.loc, exc.msg, exc.type), status_code=exc.status)
+def validation_details(exc: ValidationError | RequestValidationError,
+                       prefix: Loc = ()) -> list[dict[str, Any]]:
+    """pydantic's errors as ``{loc, msg, type}``, without their ``input`` and ``ctx`` (those
+    may hold a huge body, which is not worth sending back), with size errors naming the
+    setting behind the limit."""
+    details = []
+    for error in exc.errors():
+        # q's union tags ('one', 'batch') name no field of the request: leave them out
+        loc = (*prefix, *(p for i, p in enumerate(error["loc"])
+                          if not (i == 1 and error["loc"][0] == "q" and p in ("one", "batch"))))
+        msg, kind = str(error["msg"]), error["type"]
+        if kind == "too_long":
+            known = _SIZE_LIMITS.get(tuple(str(p) for p in error["loc"] if p != "batch"))
+            if known is not None:
+                context = error.get("ctx", {})
+                text, setting, kind = known
+                msg = text.format(max=context.get("max_length"),
+                                  got=context.get("actual_length")) + f" (setting {setting})"
+        details.append({"loc": list(loc), "msg": msg, "type": kind})
+    return details
 
 
-def body_too_large_response(limit: int) -> JSONResponse:
+def json_error(body: bytes, exc: ValueError) -> tuple[Loc, str]:
+    """Where and why a body is not JSON: ``(("body", character offset), message)``, from a
+    parser message that ends "at line L column C"."""
+    text = str(exc)
+    reason, _, where = text.rpartition(" at line ")
+    offset = 0
+    try:
+        line_text, column_text = where.split(" column ")
+        line, column = int(line_text), int(column_text)
+        lines = body.split(b"\n", line - 1)
+        offset = sum(len(part) + 1 for part in lines[:line - 1]) + column - 1
+    except ValueError:
+        reason = text
+    hint = ""
+    if reason.startswith("expected value") or "number" in reason:
+        hint = " (numbers must be finite; NaN and Infinity are not JSON)"
+    return ("body", offset), f"invalid JSON at character {offset}: {reason}{hint}"
+
+
+def body_too_large_response(limit: int) -> Response:
     """The 413 answer for a body over ``limit`` bytes."""
     msg = (f"request body is larger than the limit of {limit} bytes"
            " (setting KINEMATICS_MAX_BODY_BYTES)")
-    return JSONResponse(error_body(("body",), msg, "body_too_large"), status_code=413)
+    return Response(error_body(("body",), msg, "body_too_large"), status_code=413,
+                    media_type="application/json")
 
 
-async def _http_error(request: Request, exc: Exception) -> JSONResponse:
+async def _request_error(request: Request, exc: Exception) -> Response:
+    assert isinstance(exc, RequestError)
+    return Response(error_body(exc.loc, exc.msg, exc.type), status_code=exc.status,
+                    headers=exc.headers, media_type="application/json")
+
+
+async def _http_error(request: Request, exc: Exception) -> Response:
     assert isinstance(exc, StarletteHTTPException)
+    settings = request.app.state.settings
     if exc.status_code == 413:
-        return body_too_large_response(request.app.state.settings.max_body_bytes)
-    return JSONResponse({"detail": exc.detail}, status_code=exc.status_code,
-                        headers=getattr(exc, "headers", None))
+        return body_too_large_response(settings.max_body_bytes)
+    loc: Loc = ()
+    msg = str(exc.detail)
+    kind = {404: "not_found", 405: "method_not_allowed"}.get(exc.status_code, "http_error")
+    if exc.status_code == 404:
+        loc = ("path",)
+    elif exc.status_code == 408:
+        loc, kind = ("body",), "body_timeout"
+        msg = (f"the request body did not arrive within {settings.body_timeout:g} s "
+               "(setting KINEMATICS_BODY_TIMEOUT)")
+    return Response(error_body(loc, msg, kind), status_code=exc.status_code,
+                    headers=getattr(exc, "headers", None), media_type="application/json")
 
 
-async def _validation_error(request: Request, exc: Exception) -> JSONResponse:
-    """pydantic's errors without their ``input`` and ``ctx``: those may hold NaN or a huge
-    body, which are neither valid JSON nor worth sending back."""
+async def _validation_error(request: Request, exc: Exception) -> Response:
     assert isinstance(exc, RequestValidationError)
-    detail = [{"loc": list(e["loc"]), "msg": _message(e), "type": e["type"]} for e in exc.errors()]
-    return JSONResponse({"detail": detail}, status_code=422)
+    return Response(orjson.dumps({"detail": validation_details(exc)}), status_code=422,
+                    media_type="application/json")
 
 
-def _message(error: Mapping[str, Any]) -> str:
-    if error["type"] == "json_invalid":  # say where and why
-        reason = str(error.get("ctx", {}).get("error", "malformed"))
-        hint = ""
-        if any(word in reason for word in ("infinity", "unexpected character", "digit")):
-            hint = " (numbers must be finite; NaN and Infinity are not JSON)"
-        return f"invalid JSON at character {error['loc'][-1]}: {reason}{hint}"
-    return str(error["msg"])
-
-
-async def _kinematics_error(request: Request, exc: Exception) -> JSONResponse:
+async def _kinematics_error(request: Request, exc: Exception) -> Response:
     """A library error that no ``at(...)`` located: still the client's input, so a 422."""
     assert isinstance(exc, KinematicsError)
-    return JSONResponse(error_body(("body",), str(exc), _type_name(exc)), status_code=422)
+    return Response(error_body(("body", *exc.location), str(exc), exc.code), status_code=422,
+                    media_type="application/json")
 
 
 def install(app: FastAPI) -> None:

@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
 from fastapi import FastAPI
 
+from kinematics import _kernel
+
 from . import errors
-from .limits import BodySizeLimit
+from .convert import ChainCache
+from .limits import BodyGuard
+from .observability import METRICS, Observability, configure_logging
+from .pool import ComputePool
 from .routers import health, kinematics, reports, robots
 from .settings import Settings, get_settings
 
@@ -18,21 +26,38 @@ matrices are row-major nested lists. Joint j turns about (revolute) or slides al
 (prismatic) the z axis of frame j. Jacobian rows are angular first, `wx wy wz vx vy vz`,
 unless `rows` says `linear_first`; every response labels its rows, columns and frames.
 
-Every 4xx body is `{"detail": [{"loc": [...], "msg": "...", "type": "..."}]}`.
+Every request's answer size is estimated before any work and refused (422) beyond the
+response budget; large requests are computed in separate processes, within a deadline.
+Every 4xx and 5xx body is `{"detail": [{"loc": [...], "msg": "...", "type": "..."}]}`.
 """
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the app; ``settings`` default to the environment (``KINEMATICS_*``)."""
     settings = settings or get_settings()
-    app = FastAPI(
-        title="Kinematics service",
-        version="0.1.0",
-        description=DESCRIPTION,
-    )
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        _kernel.set_threads(1)  # the event loop answers small requests only
+        _kernel.warm_up()  # compiled (or loaded) before the first request is served
+        app.state.pool = ComputePool(settings)
+        app.state.pool.start()
+        try:
+            yield
+        finally:
+            await app.state.pool.close()
+
+    configure_logging(settings.log_level)
+    app = FastAPI(title="Kinematics service", version="0.2.0", description=DESCRIPTION,
+                  lifespan=lifespan)
     app.state.settings = settings
+    app.state.pool = None
+    app.state.chain_cache = ChainCache(settings.chain_cache_size,
+                                       lambda result: METRICS.chain_cache.labels(result).inc())
     errors.install(app)
-    app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes,
+                       timeout=settings.body_timeout)
+    app.add_middleware(Observability)
     app.include_router(health.router)
     app.include_router(kinematics.router)
     app.include_router(robots.router)

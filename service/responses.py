@@ -1,16 +1,12 @@
-"""JSON on the wire, by orjson: it writes numpy arrays directly (no nested Python lists) and
-parses request bodies about 5x faster than the standard library."""
+"""JSON on the wire, by orjson: it writes numpy arrays directly (no nested Python lists)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Coroutine
 from typing import Any
 
 import numpy as np
 import orjson
-from fastapi import Request
-from fastapi.responses import JSONResponse, Response
-from fastapi.routing import APIRoute
+from fastapi.responses import JSONResponse
 
 
 def _default(obj: Any) -> Any:
@@ -21,32 +17,13 @@ def _default(obj: Any) -> Any:
     raise TypeError(f"cannot encode {type(obj).__name__} as JSON")
 
 
+def dumps(content: Any) -> bytes:
+    """``content`` as JSON bytes, numpy arrays included."""
+    return orjson.dumps(content, default=_default, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
 class ArrayJSONResponse(JSONResponse):
     """``application/json`` rendered by orjson, numpy arrays included."""
 
-
     def render(self, content: Any) -> bytes:
-        return orjson.dumps(content, default=_default, option=orjson.OPT_SERIALIZE_NUMPY)
-
-
-class ArrayJSONRequest(Request):
-    """A request whose JSON body is parsed by orjson: about 5x faster than the standard
-    library on batches of numbers. Like JSON itself (RFC 8259), it refuses NaN and Infinity
-    literals; its errors are ``json.JSONDecodeError``, which FastAPI answers with 422."""
-
-    async def json(self) -> Any:
-        if not hasattr(self, "_json"):
-            self._json = orjson.loads(await self.body())
-        return self._json
-
-
-class ArrayJSONRoute(APIRoute):
-    """Route class that hands its endpoint an :class:`ArrayJSONRequest`."""
-
-    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
-        handler = super().get_route_handler()
-
-        async def orjson_handler(request: Request) -> Response:
-            return await handler(ArrayJSONRequest(request.scope, request.receive))
-
-        return orjson_handler
+        return dumps(content)

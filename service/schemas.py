@@ -5,11 +5,27 @@ Units: metres and radians. Matrices are row-major nested lists, ``T[row][col]``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    ValidationError,
+    ValidatorFunctionWrapHandler,
+    WrapValidator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
 
-from kinematics import Reference, RowOrder
+from kinematics import ROBOTS, get_robot
+from kinematics.exceptions import shown
+from kinematics.urdf import MAX_URDF_BYTES
 
 from .examples import (
     ASSIGNMENT_CHAIN,
@@ -20,6 +36,14 @@ from .examples import (
     JACOBIAN_RESULT_EXAMPLE,
     TRANSFORM_EXAMPLE,
 )
+from .settings import get_settings
+
+LIMITS = get_settings()
+"""The size limits the schema states (``maxItems``, ``maxLength``) are this process's settings,
+so that a request too large is refused by size, before anything is built."""
+MAX_LINKS, MAX_NAME = LIMITS.max_links, LIMITS.max_name_length
+MAX_TEXT = 200
+"""Longest free text: a chain's name, a report's title."""
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 Row4 = Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]
@@ -28,9 +52,43 @@ Matrix4 = Annotated[
     Field(min_length=4, max_length=4, description="4x4 homogeneous transform, row-major, metres"),
 ]
 Matrix = list[list[float]]
+Name = Annotated[str, Field(min_length=1, max_length=MAX_NAME)]
+
+
+def _not_boolean(value: object) -> object:
+    if isinstance(value, bool):  # True == 1 in Python: refuse it before the literal check
+        raise ValueError("a course code is the number 0 or 1, not a boolean")
+    return value
+
+
+def _unique(values: list[Any]) -> list[Any]:
+    if len(set(map(repr, values))) != len(values):
+        raise ValueError("entries must be unique")
+    return values
+
+
+def one_error(kind: str, message: str) -> WrapValidator:
+    """Report a union's failure as one error of ``kind`` at the field itself (pydantic would
+    give one error per member, each located under the member's name). ``message`` may name
+    the value given as ``{given}``."""
+    def validate(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+        try:
+            return handler(value)
+        except ValidationError:
+            raise PydanticCustomError(kind, message, {"given": shown(value)}) from None
+    return WrapValidator(validate)
+
+
+JointName = Literal["revolute", "prismatic", "fixed"]
+CourseCode = Annotated[Literal[0, 1], BeforeValidator(_not_boolean)]
+RowsName = Literal["angular_first", "linear_first"]
+ReferenceName = Literal["base", "frame"]
+_JOINT_MESSAGE = "unknown joint type {given}; expected 'revolute' (0), 'prismatic' (1)"
 
 FrameRef = Annotated[
-    str | int,
+    Name | Annotated[int, Field(ge=0, le=MAX_LINKS)],
+    one_error("frame_ref", f"a frame is a name of 1 to {MAX_NAME} characters or an index "
+              f"from 0 to {MAX_LINKS}, got {{given}}"),
     Field(description="A frame name (e.g. 'b', '3', 'e') or index (0 = base … n)."),
 ]
 
@@ -38,17 +96,23 @@ FrameRef = Annotated[
 def _q_kind(value: Any) -> str | None:
     if isinstance(value, list) and value:
         return "batch" if isinstance(value[0], list) else "one"
+    if isinstance(value, list):
+        return "one"  # [] : a chain of fixed links only
     return None
 
 
+MAX_DOF = max(MAX_LINKS, *(get_robot(name).chain.dof for name in ROBOTS))
+"""Longest q: a chain's links bound it, and so does the largest built-in robot."""
+
 Configuration = Annotated[
     list[FiniteFloat],
-    Field(min_length=1, description="One configuration: one value per moving joint, in chain "
-          "order; radians (revolute) and metres (prismatic)."),
+    Field(max_length=MAX_DOF, description="One configuration: one value per moving joint, "
+          "in chain order; radians (revolute) and metres (prismatic)."),
 ]
 Batch = Annotated[
     list[Configuration],
-    Field(min_length=1, description="A batch: a list of configurations, answered in order."),
+    Field(min_length=1, max_length=LIMITS.max_configurations,
+          description="A batch: a list of configurations, answered in order."),
 ]
 Q = Annotated[
     Annotated[Configuration, Tag("one")] | Annotated[Batch, Tag("batch")],
@@ -58,9 +122,22 @@ Q = Annotated[
 
 
 class Model(BaseModel):
-    """Base of every request model: unknown fields are an error, not silently dropped."""
+    """Base of every request model: unknown fields are an error, not silently dropped, and
+    no value is coerced (``"1"`` is not a number, ``1`` is not ``true``)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+def documented(*examples: dict[str, Any]) -> Callable[[dict[str, Any]], None]:
+    """The JSON schema's ``examples``, and the rule every request follows: a built-in
+    ``robot`` (q optional) or an inline ``chain`` with its ``q``, never both."""
+    def extra(schema: dict[str, Any]) -> None:
+        schema["examples"] = list(examples)
+        schema["oneOf"] = [
+            {"required": ["robot"], "not": {"required": ["chain"]}},
+            {"required": ["chain", "q"], "not": {"required": ["robot"]}},
+        ]
+    return extra
 
 
 class LimitsSpec(Model):
@@ -68,22 +145,21 @@ class LimitsSpec(Model):
 
     lower: FiniteFloat | None = None
     upper: FiniteFloat | None = None
-    velocity: FiniteFloat | None = None
-    effort: FiniteFloat | None = None
+    velocity: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
+    effort: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
 
 
 class LinkSpec(Model):
     """One link: frame j relative to frame j-1 at q = 0, and the type of joint j."""
 
     transform: Matrix4 = Field(description="iTj_0: pose of frame j in frame j-1 when q = 0.")
-    joint: Literal["revolute", "prismatic", "fixed", 0, 1] = Field(
+    joint: Annotated[JointName | CourseCode,
+                     one_error("joint_type", _JOINT_MESSAGE + " or 'fixed'")] = Field(
         "revolute",
-        description="Joint type; the course codes 0 (rotational) and 1 (prismatic) also work. "
-        "Joint j turns about, or slides along, the z axis of frame j.",
+        description="Joint type by name, or by the course's code: 0 (rotational) or 1 "
+        "(prismatic). Joint j turns about, or slides along, the z axis of frame j.",
     )
-    name: str | None = Field(
-        None, min_length=1, max_length=64, description="Name of frame j (default: 'j')."
-    )
+    name: Name | None = Field(None, description="Name of frame j (default: 'j').")
     limits: LimitsSpec | None = Field(None, description="Joint limits, reported, not enforced.")
 
 
@@ -95,7 +171,9 @@ class DHRowSpec(Model):
     alpha: FiniteFloat
     d: FiniteFloat
     theta: FiniteFloat
-    joint: Literal["revolute", "prismatic", 0, 1] = "revolute"
+    joint: Annotated[Literal["revolute", "prismatic"] | CourseCode,
+                     one_error("joint_type", _JOINT_MESSAGE)] = Field(
+        "revolute", description="Joint type by name, or by the course's code 0 or 1.")
 
 
 class DHTable(Model):
@@ -104,7 +182,8 @@ class DHTable(Model):
     convention: Literal["standard", "modified"] = Field(
         "standard", description="standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified (Craig): "
         "Rx(α) Tx(a) Rz(θ) Tz(d), a and α of the previous axis.")
-    rows: list[DHRowSpec] = Field(min_length=1, description="One row per joint, base first.")
+    rows: list[DHRowSpec] = Field(min_length=1, max_length=MAX_LINKS,
+                                  description="One row per joint, base first.")
 
 
 _FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"}}
@@ -115,19 +194,18 @@ class ChainSpec(Model):
     document (`urdf`). DH frames are numbered as in the textbook (base '0'); URDF frames are
     named after its links."""
 
-    name: str | None = Field(None, max_length=200, description="The robot's name.")
+    name: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
+        None, description="The robot's name.")
     links: list[LinkSpec] | None = Field(
-        None, min_length=1, description="Course form: links 1..n, base first.")
-    base_name: str = Field("b", min_length=1, max_length=64,
-                           description="Course form: name of frame 0.")
+        None, min_length=1, max_length=MAX_LINKS, description="Course form: links 1..n, base "
+        "first.")
+    base_name: Name = Field("b", description="Course form: name of frame 0.")
     dh: DHTable | None = Field(None, description="A DH table instead of `links`.")
     tool: Matrix4 | None = Field(None, description="With `dh`: a fixed tool transform, frame 't'.")
-    urdf: str | None = Field(None, min_length=1,
-                             description="A URDF document instead of `links` (no DTD).")
-    base: str | None = Field(None, max_length=200,
-                             description="With `urdf`: base link (default: the root).")
-    tip: str | None = Field(None, max_length=200,
-                            description="With `urdf`: tip link (default: the only leaf).")
+    urdf: Annotated[str, Field(min_length=1, max_length=MAX_URDF_BYTES)] | None = Field(
+        None, description="A URDF document instead of `links` (no DTD).")
+    base: Name | None = Field(None, description="With `urdf`: base link (default: the root).")
+    tip: Name | None = Field(None, description="With `urdf`: tip link (default: the only leaf).")
 
     model_config = ConfigDict(json_schema_extra={"examples": [
         ASSIGNMENT_CHAIN,
@@ -157,15 +235,16 @@ class ChainSpec(Model):
 class ChainRequest(Model):
     """A chain (inline, or a built-in robot by name) and q."""
 
-    chain: ChainSpec | None = Field(
+    # Not nullable: a field is given (and then holds a value) or left out.
+    chain: ChainSpec = Field(  # type: ignore[assignment]
         None, description="The chain, in course form ({links}), as a DH table ({dh}) or as "
         "URDF ({urdf}); give this or `robot`.")
-    robot: str | None = Field(
-        None, max_length=64, description="Name of a built-in robot (see GET /v1/robots)."
-    )
-    q: Q | None = Field(
+    robot: Name = Field(  # type: ignore[assignment]
+        None, description="Name of a built-in robot (see GET /v1/robots).")
+    q: Q = Field(  # type: ignore[assignment]
         None,
-        description="One configuration or a list of them. Optional with `robot`: its default q.",
+        description="One configuration or a list of them. Required with `chain`; optional with "
+        "`robot` (its default q).",
     )
 
     @model_validator(mode="after")
@@ -183,12 +262,12 @@ class JacobianOptions(Model):
     frame: FrameRef | None = Field(
         None, description="Frame whose origin velocity the Jacobian gives (default: last frame)."
     )
-    rows: RowOrder = Field(
-        RowOrder.ANGULAR_FIRST,
+    rows: RowsName = Field(
+        "angular_first",
         description="angular_first: wx wy wz vx vy vz (course); linear_first: vx vy vz wx wy wz.",
     )
-    reference: Reference = Field(
-        Reference.BASE,
+    reference: ReferenceName = Field(
+        "base",
         description="base: projected on the base axes; frame: on the chosen frame's own axes.",
     )
 
@@ -196,23 +275,24 @@ class JacobianOptions(Model):
 class GeometryRequest(ChainRequest):
     """Direct geometry: link transforms iTj(q) and base transforms bTk(q)."""
 
-    include: list[Literal["link_transforms", "base_transforms"]] = Field(
-        ["link_transforms", "base_transforms"], max_length=2, description="What to return."
-    )
-    frames: list[FrameRef] | None = Field(
-        None, min_length=1, max_length=1024,
-        description="Frames whose base transforms to return (default: every frame).",
+    include: Annotated[list[Literal["link_transforms", "base_transforms"]],
+                       AfterValidator(_unique)] = Field(
+        ["link_transforms", "base_transforms"], max_length=2, description="What to return.",
+        json_schema_extra={"uniqueItems": True})
+    frames: Annotated[list[FrameRef], AfterValidator(_unique)] | None = Field(
+        None, min_length=1, max_length=MAX_LINKS + 1, json_schema_extra={"uniqueItems": True},
+        description="Frames whose base transforms to return (default: every frame), each once.",
     )
     jacobian: JacobianOptions | None = Field(
         None, description="Also return this Jacobian, computed in the same pass."
     )
 
-    model_config = ConfigDict(json_schema_extra={"examples": [
+    model_config = ConfigDict(json_schema_extra=documented(
         {"robot": "assignment2"},
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "jacobian": {"frame": "e"}},
         {"robot": "assignment2", "q": [ASSIGNMENT_Q, [0.0] * 7], "include": [],
          "frames": ["e"], "jacobian": {}},
-    ]})
+    ))
 
 
 class TransformRequest(ChainRequest):
@@ -222,10 +302,10 @@ class TransformRequest(ChainRequest):
     wrt: FrameRef | None = Field(
         None, description="Frame a, in which the pose is expressed (default: the base frame).")
 
-    model_config = ConfigDict(json_schema_extra={"examples": [
+    model_config = ConfigDict(json_schema_extra=documented(
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "3", "wrt": "5"},
         {"robot": "assignment2", "frame": "e", "wrt": "b"},
-    ]})
+    ))
 
 
 class JacobianRequest(ChainRequest, JacobianOptions):
@@ -233,11 +313,11 @@ class JacobianRequest(ChainRequest, JacobianOptions):
 
     include_pose: bool = Field(False, description="Also return bTk of the Jacobian's frame.")
 
-    model_config = ConfigDict(json_schema_extra={"examples": [
+    model_config = ConfigDict(json_schema_extra=documented(
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "e"},
         {"robot": "assignment2", "rows": "linear_first", "reference": "frame",
          "include_pose": True},
-    ]})
+    ))
 
 
 # --- responses -----------------------------------------------------------------------
@@ -247,7 +327,7 @@ class JacobianResult(BaseModel):
     """A 6 x dof Jacobian with its labels (batched: N x 6 x dof)."""
 
     frame: str = Field(description="Frame whose origin velocity this is.")
-    reference: Reference
+    reference: ReferenceName
     rows: list[str] = Field(description="Row labels: w angular (rad/s), v linear (m/s).")
     columns: list[str] = Field(description="Column labels: the moving joints, in q order.")
     matrix: Matrix | list[Matrix]
@@ -344,10 +424,11 @@ class ReportRequest(ChainRequest):
     frame: FrameRef | None = Field(
         None, description="Frame c of the frame-to-frame transform aTc (default '3').")
     wrt: FrameRef | None = Field(None, description="Frame a of aTc (default '5').")
-    title: str | None = Field(None, max_length=200, description="Title (default: chain name).")
+    title: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
+        None, description="Title (default: chain name).")
 
-    model_config = ConfigDict(json_schema_extra={"examples": [
+    model_config = ConfigDict(json_schema_extra=documented(
         {"robot": "assignment2"},
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "format": "latex", "frame": "3",
          "wrt": "5"},
-    ]})
+    ))

@@ -23,6 +23,7 @@ import kinematics as K
 from ..convert import chain_from_spec
 from ..errors import RequestError
 from ..schemas import ChainSpec
+from ..settings import get_settings
 from .context import ReportInput, build_context
 from .pdf import TexError, compile_pdf
 from .render import render, render_svg
@@ -62,7 +63,7 @@ def report_request(args: argparse.Namespace) -> ReportInput:
     else:
         spec, q = _load_chain_file(args.chain)
         try:
-            chain = chain_from_spec(ChainSpec.model_validate(spec))
+            chain = chain_from_spec(ChainSpec.model_validate(spec), get_settings())
         except ValidationError as exc:
             first = exc.errors()[0]
             where = ".".join(str(p) for p in first["loc"])

@@ -1,13 +1,49 @@
-"""Liveness probe."""
+"""Probes and metrics: liveness, readiness, Prometheus."""
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Any
+
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse, Response
+from prometheus_client import CONTENT_TYPE_LATEST, generate_latest
+
+from ..observability import METRICS
 
 router = APIRouter(tags=["health"])
 
 
-@router.get("/healthz", summary="Liveness probe")
+@router.head("/healthz", summary="Liveness probe (headers only)", operation_id="head_health")
+@router.get("/healthz", summary="Liveness probe", operation_id="get_health")
 async def healthz() -> dict[str, str]:
-    """Answers ``{"status": "ok"}`` while the process serves requests."""
+    """Answers ``{"status": "ok"}`` while the process serves requests (its kernels are
+    compiled before it starts serving)."""
     return {"status": "ok"}
+
+
+_STARTING: dict[int | str, dict[str, Any]] = {
+    503: {"description": "Still warming up: compute processes starting."}}
+
+
+@router.head("/readyz", summary="Readiness probe (headers only)", operation_id="head_readiness",
+             responses=_STARTING)
+@router.get("/readyz", summary="Readiness probe", operation_id="get_readiness",
+            responses=_STARTING)
+async def readyz(request: Request) -> JSONResponse:
+    """200 once the compute processes are up and warm, 503 before (and while one that was
+    replaced restarts)."""
+    pool = request.app.state.pool
+    ready = pool is not None and pool.ready
+    return JSONResponse({"status": "ready" if ready else "starting",
+                         "compute_processes_in_flight": 0 if pool is None else pool.in_flight},
+                        status_code=200 if ready else 503)
+
+
+@router.get("/metrics", summary="Prometheus metrics", operation_id="get_metrics",
+            response_class=Response,
+            responses={200: {"content": {"text/plain": {"schema": {"type": "string"}}},
+                             "description": "Metrics in the Prometheus text format."}})
+async def metrics() -> Response:
+    """Requests by route, method and status; latency histograms; requests in flight;
+    refusals by reason; chain-cache hits and misses. Per worker process."""
+    return Response(generate_latest(METRICS.registry), media_type=CONTENT_TYPE_LATEST)

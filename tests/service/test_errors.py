@@ -49,9 +49,17 @@ def test_wrong_shapes(client, transform, loc_tail):
     assert error["loc"] == ["body", "chain", "links", 2, *loc_tail]
 
 
-@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity", "1e999"])
+def test_a_number_that_overflows_is_refused_where_it_stands(client):
+    """1e999 is JSON but overflows a double: 422 at the very entry of q."""
+    body = b'{"robot": "assignment2", "q": [0, 0, 0, 1e999, 0, 0, 0]}'
+    error = only_error(client.post("/v1/jacobian", content=body,
+                                   headers={"content-type": "application/json"}))
+    assert error["type"] == "finite_number" and error["loc"] == ["body", "q", 3]
+
+
+@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity"])
 def test_non_finite_numbers(client, literal):
-    """NaN and Infinity are not JSON (RFC 8259), and 1e999 overflows a double: 422 saying so."""
+    """NaN and Infinity are not JSON (RFC 8259): 422 saying so, and where."""
     body = f'{{"robot": "assignment2", "q": [0, 0, 0, {literal}, 0, 0, 0]}}'.encode()
     error = only_error(client.post("/v1/jacobian", content=body,
                                    headers={"content-type": "application/json"}))
@@ -71,7 +79,7 @@ def test_non_finite_numbers(client, literal):
 def test_malformed_json_says_where(client):
     error = only_error(client.post("/v1/jacobian", content=b'{"robot": "assignment2",}',
                                    headers={"content-type": "application/json"}))
-    assert error["msg"] == "invalid JSON at character 23: trailing comma is not allowed"
+    assert error["msg"] == "invalid JSON at character 24: trailing comma"
 
 
 def test_non_orthonormal_rotation_names_the_link(client):
@@ -155,7 +163,7 @@ def test_unknown_field_and_joint_type(client):
 def test_duplicate_frame_names(client):
     chain = with_link(1, name="3")
     error = only_error(client.post("/v1/jacobian", json={"chain": chain, "q": Q}))
-    assert error["loc"] == ["body", "chain"]
+    assert error["loc"] == ["body", "chain", "links", 2, "name"]
     assert "'3' is used by frame 2 and frame 3" in error["msg"]
 
 
@@ -163,7 +171,7 @@ def test_too_many_links(small_client):
     chain = {"links": [{"transform": K.transform_from(
         K.rotation_z(0), [0, 0, 0.1]).tolist()}] * 5}
     error = only_error(small_client.post("/v1/jacobian", json={"chain": chain, "q": [0] * 5}))
-    assert error["loc"] == ["body", "chain"]
+    assert error["loc"] == ["body", "chain", "links"]
     assert "at most 4 links, got 5" in error["msg"]
 
 

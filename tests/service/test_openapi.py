@@ -17,6 +17,7 @@ from schemathesis.specs.openapi.checks import (
 
 from service.convert import chain_from_spec
 from service.schemas import ChainSpec
+from service.settings import get_settings
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +65,7 @@ def test_examples_are_accepted(client, openapi):
             assert r.status_code == 200, (name, example, r.text)
             seen += 1
         elif name == "ChainSpec":
-            dof = chain_from_spec(ChainSpec.model_validate(example)).dof
+            dof = chain_from_spec(ChainSpec.model_validate(example), get_settings()).dof
             r = client.post("/v1/jacobian", json={"chain": example, "q": [0.0] * dof})
             assert r.status_code == 200, r.text
             seen += 1

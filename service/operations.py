@@ -1,0 +1,249 @@
+"""The API's operations, each a plain function from a validated request to an :class:`Answer`,
+and :func:`answer`, which takes a request body (bytes) all the way to the answer's bytes.
+
+The same code runs on the event loop (small requests) and in the compute processes (the
+rest), so both give byte-identical answers. Every operation states the size of its answer
+before computing it (:func:`check_budget`) and computes only what it returns.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Annotated, Any
+
+import jiter
+import orjson
+from fastapi import Depends, Request
+from pydantic import BaseModel, ValidationError
+
+import kinematics as K
+
+from .convert import ChainCache, Problem, chain_key, frame_name, problem_from
+from .errors import RequestError, at, error_body, json_error, validation_details
+from .reports.context import ReportInput, build_context
+from .reports.render import render
+from .responses import dumps
+from .schemas import GeometryRequest, JacobianRequest, ReportRequest, TransformRequest
+from .settings import Settings
+
+log = logging.getLogger("kinematics.service")
+
+BYTES_PER_NUMBER = 25
+"""Upper bound of one float64 in the answer's JSON: '-1.2345678901234567e-123,'."""
+INLINE_RESPONSE_BYTES = 256 * 1024
+"""Requests whose answer is estimated below this (and whose work is small) are answered on
+the event loop: well under a millisecond of work."""
+INLINE_LINK_STEPS = 50_000
+"""…and whose configurations × links stay below this."""
+
+JSON = "application/json"
+MEDIA_TYPES = {"markdown": "text/markdown; charset=utf-8", "latex": "application/x-latex"}
+
+
+@dataclass
+class Answer:
+    """What an operation returns: status, media type, body, and figures for the logs."""
+
+    body: bytes
+    status: int = 200
+    media_type: str = JSON
+    headers: dict[str, str] = field(default_factory=dict)
+    configurations: int = 0
+    refusal: str | None = None  # why a request was refused (for the metrics), if it was
+
+
+@dataclass
+class Context:
+    """What an operation may use besides its request: the settings, this process's chain
+    cache, and whether it runs on the event loop (then it must stay small)."""
+
+    settings: Settings
+    cache: ChainCache
+    chain_key: bytes | None = None
+    inline: bool = False
+
+
+class Offload(Exception):  # noqa: N818 (a signal, not an error)
+    """Raised on the event loop when a request is too large to answer there."""
+
+
+async def _context(request: Request) -> Context:  # pragma: no cover (documentation only)
+    raise NotImplementedError
+
+
+ContextDep = Annotated[Context, Depends(_context)]
+"""How the operations' signatures name their context (FastAPI reads the signatures to write
+the OpenAPI document; the route class calls the operations itself)."""
+
+
+def check_budget(context: Context, numbers: int, link_steps: int) -> None:
+    """Refuse an answer of ``numbers`` floats beyond the response budget, before any work;
+    on the event loop, hand large work to a compute process."""
+    limit = context.settings.max_response_bytes
+    estimate = numbers * BYTES_PER_NUMBER
+    if estimate > limit:
+        raise RequestError(
+            ("body",), f"the answer would be about {estimate:,} bytes ({numbers:,} numbers), "
+            f"over the limit of {limit:,} bytes (setting KINEMATICS_MAX_RESPONSE_BYTES); ask "
+            "for fewer configurations, frames or outputs", "response_too_large")
+    if context.inline and (estimate > INLINE_RESPONSE_BYTES or link_steps > INLINE_LINK_STEPS):
+        raise Offload
+
+
+def _count(problem: Problem) -> int:
+    return int(problem.q.shape[0]) if problem.batch else 1
+
+
+def _problem(request: Any, context: Context) -> Problem:
+    return problem_from(request, context.settings, context.cache, context.chain_key)
+
+
+def geometry(request: GeometryRequest, context: ContextDep) -> Answer:
+    """Link transforms `iTj(q)` and base transforms `bTk(q)` of every frame (or of `frames`),
+    plus, with `jacobian`, a Jacobian computed in the same pass. Batch q gives arrays with the
+    configuration axis first."""
+    problem = _problem(request, context)
+    chain, N = problem.chain, _count(problem)
+    jacobian_frame = None
+    if request.jacobian is not None:
+        jacobian_frame = frame_name(chain, request.jacobian.frame, "body", "jacobian", "frame")
+    if request.frames is None:
+        frames = list(chain.frame_names)
+    else:
+        frames = [frame_name(chain, f, "body", "frames", i) for i, f in enumerate(request.frames)]
+    if len(set(frames)) != len(frames):  # 'e' and the last frame's own name, say
+        raise RequestError(("body", "frames"), "frames name the same frame twice",
+                           "duplicate_frames")
+    links, poses = "link_transforms" in request.include, "base_transforms" in request.include
+    numbers = N * (16 * chain.n_links * links + 16 * len(frames) * poses
+                   + (6 * chain.dof if jacobian_frame is not None else 0))
+    check_budget(context, numbers, N * chain.n_links)
+    body: dict[str, Any] = problem.info()
+    if links:
+        body["link_transforms"] = K.link_transforms(chain, problem.q)
+    if poses:
+        body["base_frames"] = frames
+        body["base_transforms"] = K.frame_poses(chain, problem.q, frames)
+    if request.jacobian is not None:
+        body["jacobian"] = _jacobian_block(problem, request.jacobian, include_pose=False)
+    return Answer(dumps(body), configurations=N)
+
+
+def transform(request: TransformRequest, context: ContextDep) -> Answer:
+    """`aTc = inv(bTa) · bTc`: the pose of `frame` (c) expressed in `wrt` (a). The assignment's
+    `5T3` is `{"frame": "3", "wrt": "5"}`. Only the frames up to the later of the two are
+    computed."""
+    problem = _problem(request, context)
+    target = frame_name(problem.chain, request.frame, "body", "frame")
+    wrt = frame_name(problem.chain, 0 if request.wrt is None else request.wrt, "body", "wrt")
+    N = _count(problem)
+    check_budget(context, 16 * N, N * problem.chain.n_links)
+    result = K.transform(problem.chain, problem.q, target, wrt=wrt)
+    return Answer(dumps({**problem.info(), "frame": target, "wrt": wrt, "transform": result}),
+                  configurations=N)
+
+
+def jacobian(request: JacobianRequest, context: ContextDep) -> Answer:
+    """The 6 x dof geometric Jacobian of `frame` (default: the last frame) for the velocity of
+    its origin, with row and column labels. Columns of joints after `frame` are zero."""
+    problem = _problem(request, context)
+    frame_name(problem.chain, request.frame, "body", "frame")
+    N = _count(problem)
+    check_budget(context, N * (6 * problem.chain.dof + 16 * request.include_pose),
+                 N * problem.chain.n_links)
+    block = _jacobian_block(problem, request, include_pose=request.include_pose)
+    return Answer(dumps({**problem.info(), "jacobian": block}), configurations=N)
+
+
+def _jacobian_block(problem: Problem, options: Any, *, include_pose: bool) -> dict[str, Any]:
+    """The labelled Jacobian of ``options.frame``, computing only the frames up to it."""
+    frame = frame_name(problem.chain, options.frame)
+    block: dict[str, Any] = {
+        "frame": frame, "reference": options.reference,
+        "rows": list(K.row_labels(options.rows)), "columns": list(problem.chain.joint_names),
+        "matrix": K.jacobian(problem.chain, problem.q, frame, reference=options.reference,
+                             rows=options.rows),
+    }
+    if include_pose:
+        block["pose"] = K.transform_wrt_base(problem.chain, problem.q, frame)
+    return block
+
+
+def report(request: ReportRequest, context: ContextDep) -> Answer:
+    """The chain, its zero-configuration and updated transforms, bTe and a frame-to-frame
+    transform, the end-effector Jacobian with a finite-difference check, and a figure."""
+    if context.inline:
+        raise Offload  # rendering takes milliseconds: never on the event loop
+    problem = _problem(request, context)
+    if problem.batch:
+        raise RequestError(("body", "q"), "a report takes one configuration, not a batch",
+                           "batch_not_supported")
+    frame = wrt = None
+    if request.frame is not None:
+        frame = frame_name(problem.chain, request.frame, "body", "frame")
+    if request.wrt is not None:
+        wrt = frame_name(problem.chain, request.wrt, "body", "wrt")
+    with at("body"):
+        context_ = build_context(ReportInput(chain=problem.chain, q=problem.q, frame=frame,
+                                             wrt=wrt, title=request.title))
+    text = render(request.format, context_)
+    return Answer(text.encode(), media_type=MEDIA_TYPES[request.format], configurations=1)
+
+
+@dataclass(frozen=True)
+class Operation:
+    """An operation and the request model its body must match."""
+
+    function: Callable[[Any, Context], Answer]
+    model: type[BaseModel]
+
+
+OPERATIONS: dict[str, Operation] = {
+    "geometry": Operation(geometry, GeometryRequest),
+    "transform": Operation(transform, TransformRequest),
+    "jacobian": Operation(jacobian, JacobianRequest),
+    "report": Operation(report, ReportRequest),
+}
+
+
+def internal_error() -> Answer:
+    """The answer to a request that met a defect of ours (logged where it happened)."""
+    return Answer(error_body((), "internal error; it has been logged", "internal_error"),
+                  status=500, refusal="internal_error")
+
+
+def error_answer(exc: RequestError) -> Answer:
+    return Answer(error_body(exc.loc, exc.msg, exc.type), status=exc.status,
+                  headers=exc.headers, refusal=exc.type)
+
+
+def answer(name: str, body: bytes, context: Context) -> Answer:
+    """The answer to operation ``name`` for request ``body``: parse (duplicate keys, NaN and
+    Infinity refused), validate strictly, compute, encode; every client error as its 4xx.
+    On the event loop (``context.inline``) raises :class:`Offload` for large work."""
+    operation = OPERATIONS[name]
+    try:
+        try:
+            data = jiter.from_json(body, catch_duplicate_keys=True, allow_inf_nan=False,
+                                   cache_mode="keys")
+        except ValueError as exc:
+            loc, msg = json_error(body, exc)
+            raise RequestError(loc, msg, "json_invalid") from None
+        try:
+            request = operation.model.model_validate(data)
+        except ValidationError as exc:
+            return Answer(orjson.dumps({"detail": validation_details(exc, ("body",))}),
+                          status=422, refusal="validation")
+        chain = data.get("chain") if isinstance(data, dict) else None
+        context.chain_key = None if chain is None else chain_key(chain)
+        with at("body"):  # any library error not located more precisely
+            return operation.function(request, context)
+    except RequestError as exc:
+        return error_answer(exc)
+    except MemoryError:
+        log.error("out of memory answering %s", name)
+        return Answer(error_body((), "the server ran out of memory for this request; ask for "
+                                 "less", "out_of_memory"), status=503, refusal="out_of_memory",
+                      headers={"retry-after": "10"})

@@ -1,0 +1,196 @@
+"""Compute processes: where the requests too large for the event loop are parsed, computed
+and encoded, so that the loop stays free for every other client.
+
+Each process is spawned fresh, limits its own address space, warms the kernels, then
+answers ``(operation, body)`` messages with the answer's bytes. A request waits at most
+``request_timeout`` seconds in all; past it, its process is killed and replaced and the
+client gets 504. At most ``max_in_flight`` requests may wait or run; beyond that, 503 at
+once with ``Retry-After``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import multiprocessing
+import os
+import resource
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
+
+import orjson
+
+from .errors import RequestError
+from .operations import Answer
+from .settings import Settings
+
+log = logging.getLogger("kinematics.service")
+
+_SPAWN = multiprocessing.get_context("spawn")
+
+
+class _Worker:
+    """One compute process and the parent's end of its pipe."""
+
+    def __init__(self, settings: Settings) -> None:
+        parent, child = _SPAWN.Pipe()
+        self.conn: Connection = parent
+        self.process: BaseProcess = _SPAWN.Process(
+            target=serve, args=(child, settings.model_dump(mode="json")), daemon=True,
+            name="kinematics-compute")
+        self.process.start()
+        child.close()
+
+    def wait_ready(self) -> None:
+        """Block until the process has warmed up (raises EOFError if it died)."""
+        if self.conn.recv_bytes() != b"ready":
+            raise EOFError("compute process did not start")
+
+    def call(self, name: str, body: bytes) -> Answer:
+        """Send one request and wait for its answer (blocking: run it in a thread)."""
+        self.conn.send_bytes(name.encode())
+        self.conn.send_bytes(body)
+        meta = orjson.loads(self.conn.recv_bytes())
+        return Answer(body=self.conn.recv_bytes(), **meta)
+
+    def kill(self) -> None:
+        with contextlib.suppress(OSError):
+            self.process.kill()
+        self.conn.close()
+        self.process.join(timeout=5)
+
+
+class ComputePool:
+    """``settings.compute_processes`` compute processes, started in the background."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self._idle: asyncio.Queue[_Worker] = asyncio.Queue()
+        self._all: set[_Worker] = set()
+        self._starting = 0
+        self._in_flight = 0
+        self._closed = False
+
+    @property
+    def ready(self) -> bool:
+        """True once every process is up and warm."""
+        return not self._starting and len(self._all) == self.settings.compute_processes
+
+    @property
+    def in_flight(self) -> int:
+        return self._in_flight
+
+    def start(self) -> None:
+        """Start every process (returns at once; :attr:`ready` tells when they are warm)."""
+        for _ in range(self.settings.compute_processes):
+            self._replace()
+
+    def _replace(self) -> None:
+        self._starting += 1
+        asyncio.get_running_loop().create_task(self._start_one())
+
+    async def _start_one(self) -> None:
+        try:
+            worker = await asyncio.to_thread(_Worker, self.settings)
+            try:
+                await asyncio.to_thread(worker.wait_ready)
+            except (EOFError, OSError):
+                log.error("a compute process died while starting")
+                worker.kill()
+                await asyncio.sleep(1.0)
+                if not self._closed:
+                    self._replace()
+                return
+            if self._closed:
+                worker.kill()
+                return
+            self._all.add(worker)
+            self._idle.put_nowait(worker)
+        finally:
+            self._starting -= 1
+
+    async def run(self, name: str, body: bytes) -> Answer:
+        """The answer of operation ``name`` for ``body``, computed in a compute process."""
+        if self._in_flight >= self.settings.max_in_flight:
+            raise RequestError((), f"the server is busy with {self._in_flight} large requests "
+                               "(setting KINEMATICS_MAX_IN_FLIGHT); retry shortly",
+                               "overloaded", status=503, headers={"retry-after": "1"})
+        self._in_flight += 1
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + self.settings.request_timeout
+        try:
+            try:
+                worker = await asyncio.wait_for(self._idle.get(), self.settings.request_timeout)
+            except TimeoutError:
+                raise self._timeout() from None
+            try:
+                answer = await asyncio.wait_for(asyncio.to_thread(worker.call, name, body),
+                                                max(deadline - loop.time(), 0.001))
+            except TimeoutError:
+                self._discard(worker)
+                raise self._timeout() from None
+            except (EOFError, OSError) as exc:
+                log.error("a compute process died answering %s: %r", name, exc)
+                self._discard(worker)
+                raise RequestError((), "the computation failed (its process ended); retry, "
+                                   "or ask for less", "compute_failed", status=503,
+                                   headers={"retry-after": "1"}) from None
+            self._idle.put_nowait(worker)
+            return answer
+        finally:
+            self._in_flight -= 1
+
+    def _timeout(self) -> RequestError:
+        return RequestError((), f"the request did not finish within "
+                            f"{self.settings.request_timeout:g} s (setting "
+                            "KINEMATICS_REQUEST_TIMEOUT); ask for less", "timeout", status=504)
+
+    def _discard(self, worker: _Worker) -> None:
+        self._all.discard(worker)
+        worker.kill()
+        if not self._closed:
+            self._replace()
+
+    async def close(self) -> None:
+        self._closed = True
+        for worker in list(self._all):
+            await asyncio.to_thread(worker.kill)
+        self._all.clear()
+
+
+def serve(conn: Connection, settings: dict[str, object]) -> None:  # pragma: no cover (child)
+    """The compute process: limit memory, warm up, then answer requests until the pipe ends."""
+    limit = int(settings["compute_memory_bytes"])  # type: ignore[call-overload]
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    for key, value in settings.items():  # the schema's limits are read from the environment
+        os.environ[f"KINEMATICS_{key.upper()}"] = str(value)
+    from kinematics import _kernel
+
+    from .convert import ChainCache
+    from .operations import Context, answer, internal_error
+    from .settings import get_settings
+
+    get_settings.cache_clear()
+    current = get_settings()
+    _kernel.set_threads(current.threads)
+    _kernel.warm_up(parallel=current.threads > 1)
+    context = Context(settings=current, cache=ChainCache(current.chain_cache_size))
+    answer("jacobian", b'{"robot": "assignment2"}', context)  # warm pydantic and orjson too
+    conn.send_bytes(b"ready")
+    while True:
+        try:
+            name = conn.recv_bytes().decode()
+            body = conn.recv_bytes()
+        except (EOFError, OSError):
+            return
+        try:
+            result = answer(name, body, context)
+        except Exception:  # a defect: say so, keep serving
+            log.exception("internal error answering %s", name)
+            result = internal_error()
+        meta = {"status": result.status, "media_type": result.media_type,
+                "headers": result.headers, "configurations": result.configurations,
+                "refusal": result.refusal}
+        conn.send_bytes(orjson.dumps(meta))
+        conn.send_bytes(result.body)

@@ -1,0 +1,125 @@
+"""uvicorn's httptools protocol with the bounds it lacks: time to send the headers, size of
+the headers, and how long a client may stall reading an answer.
+
+- Header timeout: from the connection's start, and from the first byte of each request, the
+  headers must be complete within ``header_timeout`` s, or the connection is closed. (Idle
+  keep-alive connections are closed by uvicorn's own ``timeout_keep_alive``.)
+- Header size: the request line and headers may hold at most ``max_header_bytes``; beyond,
+  431 and the connection is closed.
+- Write timeout: when the client stops reading and the send buffer stays full for
+  ``write_timeout`` s, the connection is aborted, which frees the buffered answer.
+
+The bounds come from the process's settings (``KINEMATICS_*``).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from typing import Any
+
+from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
+
+from .observability import METRICS
+from .settings import get_settings
+
+
+class _HeadersTooLargeError(Exception):
+    pass
+
+
+class GuardedHttpToolsProtocol(HttpToolsProtocol):
+    """HttpToolsProtocol plus header timeout, header size bound and write timeout."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        settings = get_settings()
+        self._header_timeout = settings.header_timeout
+        self._write_timeout = settings.write_timeout
+        self._max_header_bytes = settings.max_header_bytes
+        self._header_bytes = 0
+        self._too_large = False
+        self._header_timer: asyncio.TimerHandle | None = None
+        self._write_timer: asyncio.TimerHandle | None = None
+
+    # --- header timeout --------------------------------------------------------------
+    def _start_header_timer(self) -> None:
+        self._cancel_header_timer()
+        self._header_timer = self.loop.call_later(self._header_timeout, self._headers_late)
+
+    def _cancel_header_timer(self) -> None:
+        if self._header_timer is not None:
+            self._header_timer.cancel()
+            self._header_timer = None
+
+    def _headers_late(self) -> None:
+        self._header_timer = None
+        METRICS.refusals.labels("header_timeout").inc()
+        if not self.transport.is_closing():
+            self.transport.close()
+
+    def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
+        super().connection_made(transport)
+        self._start_header_timer()
+
+    def on_message_begin(self) -> None:
+        super().on_message_begin()
+        self._header_bytes = 0
+        self._start_header_timer()
+
+    def on_headers_complete(self) -> None:
+        self._cancel_header_timer()
+        super().on_headers_complete()
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self._cancel_header_timer()
+        self._cancel_write_timer()
+        super().connection_lost(exc)
+
+    # --- header size -----------------------------------------------------------------
+    def _count(self, size: int) -> None:
+        self._header_bytes += size
+        if self._header_bytes > self._max_header_bytes:
+            self._too_large = True
+            raise _HeadersTooLargeError  # httptools stops parsing; send_400_response answers
+
+    def on_url(self, url: bytes) -> None:
+        self._count(len(url))
+        super().on_url(url)
+
+    def on_header(self, name: bytes, value: bytes) -> None:
+        self._count(len(name) + len(value) + 4)
+        super().on_header(name, value)
+
+    def send_400_response(self, msg: str) -> None:
+        if not self._too_large:
+            super().send_400_response(msg)
+            return
+        METRICS.refusals.labels("headers_too_large").inc()
+        self._cancel_header_timer()
+        body = (b'{"detail":[{"loc":["header"],"msg":"request line and headers exceed '
+                + str(self._max_header_bytes).encode()
+                + b' bytes (setting KINEMATICS_MAX_HEADER_BYTES)","type":"headers_too_large"}]}')
+        self.transport.write(b"HTTP/1.1 431 Request Header Fields Too Large\r\n"
+                             b"content-type: application/json\r\nconnection: close\r\n"
+                             b"content-length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
+        self.transport.close()
+
+    # --- write timeout ---------------------------------------------------------------
+    def pause_writing(self) -> None:
+        super().pause_writing()
+        self._cancel_write_timer()
+        self._write_timer = self.loop.call_later(self._write_timeout, self._reader_stalled)
+
+    def resume_writing(self) -> None:
+        self._cancel_write_timer()
+        super().resume_writing()
+
+    def _cancel_write_timer(self) -> None:
+        if self._write_timer is not None:
+            self._write_timer.cancel()
+            self._write_timer = None
+
+    def _reader_stalled(self) -> None:
+        self._write_timer = None
+        METRICS.refusals.labels("write_timeout").inc()
+        self.transport.abort()  # close() would wait to flush what the client does not read

@@ -1,0 +1,69 @@
+"""The route class of the computing endpoints: the request body goes to
+:func:`service.operations.answer`, on the event loop when it is small, else in a compute
+process (:mod:`service.pool`). FastAPI still reads each operation's signature to document it."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Coroutine
+from typing import Any
+
+from fastapi import Request, Response
+from fastapi.routing import APIRoute
+
+from .errors import RequestError, error_body
+from .operations import OPERATIONS, Answer, Context, Offload, answer, error_answer, internal_error
+
+log = logging.getLogger("kinematics.service")
+
+INLINE_BODY_BYTES = 64 * 1024
+"""Bodies up to this size are parsed on the event loop (well under a millisecond)."""
+
+
+def _is_json(content_type: str) -> bool:
+    media = content_type.split(";", 1)[0].strip().lower()
+    return media == "application/json" or (media.startswith("application/")
+                                             and media.endswith("+json"))
+
+
+class WorkRoute(APIRoute):
+    """A POST route whose endpoint is an operation of :data:`OPERATIONS` (by its name)."""
+
+    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        name = self.endpoint.__name__
+        assert name in OPERATIONS, f"{name} is not an operation"
+
+        async def handle(request: Request) -> Response:
+            result = await _answer(request, name)
+            request.scope["kinematics.configurations"] = result.configurations
+            request.scope["kinematics.refusal"] = result.refusal
+            return Response(result.body, status_code=result.status,
+                            media_type=result.media_type, headers=result.headers)
+
+        return handle
+
+
+async def _answer(request: Request, name: str) -> Answer:
+    content_type = request.headers.get("content-type", "")
+    if not _is_json(content_type):
+        said = f"'{content_type[:64]}'" if content_type else "none"
+        return Answer(error_body(("header", "content-type"), "the body must be JSON: send "
+                                 f"'Content-Type: application/json' (got {said})",
+                                 "unsupported_media_type"), status=415,
+                      refusal="unsupported_media_type")
+    body = await request.body()
+    state = request.app.state
+    if len(body) <= INLINE_BODY_BYTES:
+        context = Context(settings=state.settings, cache=state.chain_cache, inline=True)
+        try:
+            return answer(name, body, context)
+        except Offload:
+            pass
+        except Exception:
+            log.exception("internal error answering %s", name)
+            return internal_error()
+    try:
+        result: Answer = await state.pool.run(name, body)
+    except RequestError as exc:
+        return error_answer(exc)
+    return result
