@@ -69,11 +69,13 @@ def rotation_from_ypr(yaw: float, pitch: float, roll: float) -> Rotation:
 def ypr_from_rotation(R: ArrayLike) -> tuple[float, float, float]:
     """(yaw, pitch, roll) with ``R = Rz(yaw) · Ry(pitch) · Rx(roll)`` (URDF's ``rpy`` reversed).
 
-    At pitch = ±π/2 only yaw ∓ roll is defined; yaw is then set to 0.
+    Yaw comes first from the first column; pitch and roll are then read from R turned back
+    by that yaw, so that the three always rebuild R to rounding, also at and near
+    pitch = ±π/2 (where only yaw ∓ roll is defined; yaw is 0 exactly there).
     """
     M = np.asarray(R, dtype=np.float64)
-    pitch = float(np.arcsin(np.clip(-M[2, 0], -1.0, 1.0)))
-    if np.hypot(M[0, 0], M[1, 0]) > 1e-9:
-        return float(np.arctan2(M[1, 0], M[0, 0])), pitch, float(np.arctan2(M[2, 1], M[2, 2]))
-    sign = 1.0 if M[2, 0] < 0 else -1.0  # pitch = +π/2 when R[2, 0] = -1
-    return 0.0, pitch, float(np.arctan2(sign * M[0, 1], M[1, 1]))
+    yaw = float(np.arctan2(M[1, 0], M[0, 0]))
+    c, s = np.cos(yaw), np.sin(yaw)
+    pitch = float(np.arctan2(-M[2, 0], c * M[0, 0] + s * M[1, 0]))
+    roll = float(np.arctan2(s * M[0, 2] - c * M[1, 2], c * M[1, 1] - s * M[0, 1]))
+    return yaw, pitch, roll

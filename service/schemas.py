@@ -279,8 +279,9 @@ class GeometryRequest(ChainRequest):
                        AfterValidator(_unique)] = Field(
         ["link_transforms", "base_transforms"], max_length=2, description="What to return.",
         json_schema_extra={"uniqueItems": True})
-    frames: Annotated[list[FrameRef], AfterValidator(_unique)] | None = Field(
-        None, min_length=1, max_length=MAX_LINKS + 1, json_schema_extra={"uniqueItems": True},
+    frames: Annotated[list[FrameRef], Field(min_length=1, max_length=MAX_LINKS + 1),
+                      AfterValidator(_unique)] | None = Field(
+        None, json_schema_extra={"uniqueItems": True},
         description="Frames whose base transforms to return (default: every frame), each once.",
     )
     jacobian: JacobianOptions | None = Field(

@@ -74,7 +74,31 @@ def report_request(args: argparse.Namespace) -> ReportInput:
         q = _parse_q(args.q)
     if q is None:
         raise UsageError("no q: give --q, or a chain file holding {\"chain\": ..., \"q\": ...}")
-    return ReportInput(chain=chain, q=q, frame=args.frame, wrt=args.wrt, title=args.title)
+    return ReportInput(chain=chain, q=q, frame=_frame(chain, args.frame),
+                       wrt=_frame(chain, args.wrt), title=args.title)
+
+
+def _frame(chain: K.Chain, text: str | None) -> str | int | None:
+    """A frame argument: a frame's name, else (digits) its index, as in HTTP's ``0`` or
+    ``"b"``."""
+    if text is None or text in chain.frame_aliases or not text.isdigit():
+        return text
+    return int(text)
+
+
+def _check_outputs(output: Path, figure: Path | None, force: bool) -> None:
+    """Refuse an output that is a folder, a figure that would overwrite the report, and an
+    existing figure file the user did not name (without ``--force``)."""
+    if output.is_dir():
+        raise UsageError(f"--output {output}: is a folder; give a file name, e.g. report.md")
+    if figure is None:
+        return
+    if figure.resolve() == output.resolve():
+        raise UsageError(f"--output {output}: the Markdown report's figure is written beside it "
+                         f"as {figure.name}; give the report another suffix, e.g. .md")
+    if figure.exists() and not force:
+        raise UsageError(f"{figure} exists (the figure of {output.name} would replace it); "
+                         "use --force to overwrite it")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -88,10 +112,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--frame", help="frame c of the frame-to-frame transform aTc (default 3)")
     parser.add_argument("--wrt", help="frame a of aTc (default 5)")
     parser.add_argument("--title", help="title (default: the chain's name)")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite an existing figure file beside a Markdown --output")
     args = parser.parse_args(argv)
     try:
-        context = build_context(report_request(args))
         output = Path(args.output) if args.output else None
+        if output is not None:
+            figure = output.with_suffix(".svg") if args.format == "markdown" else None
+            _check_outputs(output, figure, args.force)
+        context = build_context(report_request(args))
         if args.format == "pdf":
             target = output or Path("report.pdf")
             target.write_bytes(compile_pdf(render("latex", context)))

@@ -10,6 +10,7 @@ import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 
 import httpx
 
@@ -24,6 +25,56 @@ def free_port() -> int:
 class Server:
     url: str
     process: subprocess.Popen[bytes]
+    port: int
+    log: Path | None = None
+
+    def rss_bytes(self) -> int:
+        """Resident memory of the server and every process below it (compute processes)."""
+        return sum(_rss(pid) for pid in _tree(self.process.pid))
+
+    def log_lines(self) -> list[str]:
+        assert self.log is not None, "start the server with log=... to read its log"
+        return self.log.read_text().splitlines()
+
+
+def _tree(pid: int) -> list[int]:
+    pids, stack = [], [pid]
+    while stack:
+        current = stack.pop()
+        pids.append(current)
+        try:
+            children = Path(f"/proc/{current}/task/{current}/children").read_text().split()
+        except OSError:
+            continue
+        stack.extend(int(child) for child in children)
+    return pids
+
+
+def _rss(pid: int) -> int:
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return 0
+
+
+def wait_until(url: str, path: str, process: subprocess.Popen[bytes], timeout: float,
+               status: int = 200, interval: float = 0.1) -> None:
+    """Poll ``url + path`` until it answers ``status`` (bounded by ``timeout``)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        if process.poll() is not None:
+            raise RuntimeError(f"the server exited with {process.returncode} before serving")
+        try:
+            if httpx.get(f"{url}{path}", timeout=1.0).status_code == status:
+                return
+        except httpx.TransportError:
+            pass
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"{path} did not answer {status} within {timeout} s")
+        time.sleep(interval)
 
 
 @contextmanager
@@ -31,32 +82,29 @@ def running_server(
     command: Sequence[str] | None = None,
     env: Mapping[str, str] | None = None,
     timeout: float = 60.0,
+    log: Path | None = None,
+    ready: bool = True,
 ) -> Iterator[Server]:
-    """Start ``command`` (default: ``python -m service``) on 127.0.0.1 and wait for /healthz."""
+    """Start ``command`` (default: ``python -m service``) on 127.0.0.1 and wait for /healthz
+    (and /readyz when ``ready``); its stderr goes to ``log`` when given."""
     port = free_port()
     full_env = {**os.environ, "KINEMATICS_HOST": "127.0.0.1", "KINEMATICS_PORT": str(port),
                 "KINEMATICS_LOG_LEVEL": "warning", **(env or {})}
     argv = list(command) if command is not None else [sys.executable, "-m", "service"]
-    process = subprocess.Popen(argv, env=full_env)
+    stderr = open(log, "wb") if log is not None else None  # noqa: SIM115 (closed below)
+    process = subprocess.Popen(argv, env=full_env, stderr=stderr)
     url = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + timeout
-        while True:
-            if process.poll() is not None:
-                raise RuntimeError(f"{argv} exited with {process.returncode} before serving")
-            try:
-                if httpx.get(f"{url}/healthz", timeout=1.0).status_code == 200:
-                    break
-            except httpx.TransportError:
-                pass
-            if time.monotonic() > deadline:
-                raise RuntimeError(f"{argv} did not answer /healthz within {timeout} s")
-            time.sleep(0.1)
-        yield Server(url=url, process=process)
+        wait_until(url, "/healthz", process, timeout, interval=0.02)
+        if ready:
+            wait_until(url, "/readyz", process, timeout)
+        yield Server(url=url, process=process, port=port, log=log)
     finally:
         process.terminate()
         try:
-            process.wait(timeout=10)
+            process.wait(timeout=15)
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
+        if stderr is not None:
+            stderr.close()

@@ -1,0 +1,382 @@
+"""One request must not take the service down: the attacks of the budget issue, replayed
+against the real server on loopback, each bounded in count and time.
+
+Each is refused in under a second or served within the memory bound, while ``/healthz``
+keeps answering within 100 ms (measured by a prober thread), and the server's resident
+memory (its process and its compute processes, read from /proc) stays under 1 GiB.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
+
+import httpx
+import orjson
+import pytest
+
+import kinematics as K
+
+from .server import Server, running_server
+from .test_errors import only_error
+
+GIB = 1024 ** 3
+HEALTH_BOUND = 0.1  # seconds
+FIXED = [[1.0, 0.0, 0.0, 0.01], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.01], [0.0, 0.0, 0.0, 1.0]]
+
+
+PROBE = """
+import http.client, json, sys, time, select
+conn = http.client.HTTPConnection("127.0.0.1", int(sys.argv[1]), timeout=5)
+worst, failures = 0.0, []
+for _ in range(20_000):  # bounded; stopped by closing stdin
+    if select.select([sys.stdin], [], [], 0)[0]:
+        break
+    start = time.perf_counter()
+    try:
+        conn.request("GET", "/healthz")
+        response = conn.getresponse()
+        response.read()
+        if response.status != 200:
+            failures.append(response.status)
+    except OSError as exc:
+        failures.append(repr(exc))
+        conn = http.client.HTTPConnection("127.0.0.1", int(sys.argv[1]), timeout=5)
+    worst = max(worst, time.perf_counter() - start)
+    time.sleep(0.01)
+print(json.dumps({"worst": worst, "failures": failures[:3]}))
+"""
+
+
+class Watch:
+    """While it runs: /healthz latency (worst), measured from a process of its own so that
+    the test client's work cannot delay it, and the server tree's resident memory (peak)."""
+
+    def __init__(self, server: Server) -> None:
+        self.server = server
+        self.worst_health = 0.0
+        self.peak_rss = 0
+        self.failures: list[str] = []
+        self._stop = threading.Event()
+        self._rss_thread = threading.Thread(target=self._rss)
+        self._probe: subprocess.Popen[str] | None = None
+
+    def _rss(self) -> None:
+        for _ in range(100_000):
+            if self._stop.is_set():
+                return
+            self.peak_rss = max(self.peak_rss, self.server.rss_bytes())
+            time.sleep(0.02)
+
+    def __enter__(self) -> Watch:
+        self._probe = subprocess.Popen([sys.executable, "-c", PROBE, str(self.server.port)],
+                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        self._rss_thread.start()
+        time.sleep(0.2)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._rss_thread.join(timeout=10)
+        assert self._probe is not None
+        out, _ = self._probe.communicate("stop\n", timeout=30)
+        result = orjson.loads(out)
+        self.worst_health, self.failures = result["worst"], result["failures"]
+
+    def assert_healthy(self) -> None:
+        assert not self.failures, self.failures
+        assert self.worst_health < HEALTH_BOUND, f"/healthz took {self.worst_health:.3f} s"
+        assert self.peak_rss < GIB, f"server RSS reached {self.peak_rss / 2**20:.0f} MiB"
+
+
+def timed(fn: Callable[[], httpx.Response]) -> tuple[httpx.Response, float]:
+    start = time.perf_counter()
+    response = fn()
+    return response, time.perf_counter() - start
+
+
+def long_chain(moving: int = 1, links: int = 256) -> dict:
+    kinds = ["revolute"] * moving + ["fixed"] * (links - moving)
+    return {"links": [{"transform": FIXED, "joint": kind} for kind in kinds]}
+
+
+def test_a_huge_answer_is_refused_before_any_work(server, client):
+    """256 links x 100,000 configurations, every pose and the Jacobian: refused at once."""
+    text = orjson.dumps({"chain": long_chain(), "q": [[0.0]] * 100_000, "jacobian": {}})
+    with Watch(server) as watch:
+        r, seconds = timed(lambda: client.post("/v1/geometry", content=text,
+                                               headers={"content-type": "application/json"}))
+    error = only_error(r)
+    assert error["type"] == "response_too_large" and seconds < 1.0
+    assert "KINEMATICS_MAX_RESPONSE_BYTES" in error["msg"]
+    assert "over the limit of 134,217,728 bytes" in error["msg"]
+    watch.assert_healthy()
+
+
+def test_an_answer_within_budget_is_computed_only_as_far_as_asked(server, client):
+    """/v1/transform of frame 1 on a 256-link chain with a 16 MiB body of zeros: served,
+    computing two frames per configuration, under the memory bound."""
+    rows = 32_000
+    text = b'{"chain": ' + orjson.dumps(long_chain(moving=256)) + b', "frame": 1, "q": [' + \
+        b",".join([b"[" + b",".join([b"0"] * 256) + b"]"] * rows) + b"]}"
+    assert 15.5 * 2**20 < len(text) < 16 * 2**20
+    with Watch(server) as watch:
+        r, seconds = timed(lambda: client.post("/v1/transform", content=text,
+                                               headers={"content-type": "application/json"}))
+    assert r.status_code == 200, r.text[:300]
+    assert r.json()["configurations"] == rows and r.json()["transform"][7][0][3] == 0.01
+    watch.assert_healthy()
+
+
+def test_concurrent_large_batches_leave_every_other_client_served(server):
+    """8 concurrent 256-link x 2,000-configuration Jacobians while /healthz is probed."""
+    body = orjson.dumps({"chain": long_chain(moving=256), "q": [[0.1] * 256] * 2_000})
+
+    def one() -> int:
+        with httpx.Client(base_url=server.url, timeout=60) as c:
+            return c.post("/v1/jacobian", content=body,
+                          headers={"content-type": "application/json"}).status_code
+
+    with Watch(server) as watch, ThreadPoolExecutor(8) as pool:
+        statuses = list(pool.map(lambda _: one(), range(8)))
+    assert set(statuses) <= {200, 503} and statuses.count(200) >= 2, statuses
+    watch.assert_healthy()
+
+
+@pytest.mark.parametrize(("what", "body", "status"), [
+    ("599,184 inline links", {"chain": {"links": [{"transform": FIXED}] * 599_184}, "q": []},
+     413),
+    ("300 inline links", {"chain": {"links": [{"transform": FIXED}] * 300}, "q": []}, 422),
+    ("986,892 DH rows", {"chain": {"dh": {"rows": [{"a": 0, "alpha": 0, "d": 0, "theta": 0}]
+                                          * 986_892}}, "q": []}, 413),
+    ("300 DH rows", {"chain": {"dh": {"rows": [{"a": 0, "alpha": 0, "d": 0, "theta": 0}]
+                                      * 300}}, "q": [0] * 300}, 422),
+])
+def test_oversized_chains_are_refused_by_size(server, client, what, body, status):
+    text = orjson.dumps(body)  # encoded before the clock starts: the client's own cost
+    with Watch(server) as watch:
+        r, seconds = timed(lambda: client.post("/v1/jacobian", content=text,
+                                               headers={"content-type": "application/json"}))
+    only_error(r, status=status)
+    assert seconds < 1.0, f"{what}: {seconds:.2f} s"
+    watch.assert_healthy()
+
+
+def test_a_urdf_of_64869_joints_is_refused_quickly(server, client):
+    joints = "".join(f'<link name="l{i + 1}"/><joint name="j{i}" type="fixed"><parent '
+                     f'link="l{i}"/><child link="l{i + 1}"/></joint>' for i in range(64_869))
+    urdf = f'<robot name="big"><link name="l0"/>{joints}</robot>'
+    text = orjson.dumps({"chain": {"urdf": urdf}, "q": []})
+    with Watch(server) as watch:
+        r, seconds = timed(lambda: client.post("/v1/jacobian", content=text,
+                                               headers={"content-type": "application/json"}))
+    error = only_error(r)
+    assert error["loc"] == ["body", "chain", "urdf"] and "elements" in error["msg"]
+    assert seconds < 1.0
+    watch.assert_healthy()
+
+
+# --- timeouts and connection limits: a server with short bounds -------------------------
+
+SHORT = {"KINEMATICS_HEADER_TIMEOUT": "1", "KINEMATICS_BODY_TIMEOUT": "1",
+         "KINEMATICS_WRITE_TIMEOUT": "1", "KINEMATICS_SHUTDOWN_TIMEOUT": "3",
+         "KINEMATICS_COMPUTE_PROCESSES": "1", "KINEMATICS_MAX_IN_FLIGHT": "2"}
+
+
+@pytest.fixture(scope="module")
+def short_server() -> Iterator[Server]:
+    with running_server(env=SHORT) as srv:
+        yield srv
+
+
+@contextlib.contextmanager
+def connection(server: Server) -> Iterator[socket.socket]:
+    sock = socket.create_connection(("127.0.0.1", server.port), timeout=10)
+    try:
+        yield sock
+    finally:
+        sock.close()
+
+
+def closed_within(sock: socket.socket, seconds: float) -> tuple[bool, bytes]:
+    """Read until the server closes (True) or ``seconds`` pass (False)."""
+    data = b""
+    deadline = time.monotonic() + seconds
+    sock.settimeout(0.2)
+    while time.monotonic() < deadline:
+        try:
+            chunk = sock.recv(65536)
+        except TimeoutError:
+            continue
+        except ConnectionResetError:
+            return True, data
+        if not chunk:
+            return True, data
+        data += chunk
+    return False, data
+
+
+def test_a_silent_connection_is_closed(short_server):
+    with connection(short_server) as sock:
+        assert closed_within(sock, 3.0)[0]
+
+
+def test_slow_headers_are_cut_off(short_server):
+    with connection(short_server) as sock:
+        sock.sendall(b"GET /healthz HTTP/1.1\r\nhost: x\r\n")
+        start = time.monotonic()
+        for _ in range(30):  # one header byte every 0.2 s: never complete
+            try:
+                sock.sendall(b"x")
+            except OSError:
+                break
+            time.sleep(0.2)
+            if time.monotonic() - start > 4:
+                break
+        closed, _ = closed_within(sock, 3.0)
+        assert closed and time.monotonic() - start < 4
+
+
+def test_slow_body_is_cut_off(short_server):
+    with connection(short_server) as sock:
+        sock.sendall(b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-type: application/json"
+                     b"\r\ncontent-length: 1000\r\n\r\n{\"robot\": ")
+        closed, data = closed_within(sock, 4.0)
+    assert closed and data.startswith(b"HTTP/1.1 408"), data[:200]
+    assert b'"type":"body_timeout"' in data and b"KINEMATICS_BODY_TIMEOUT" in data
+
+
+def test_oversized_headers_get_431(short_server):
+    with connection(short_server) as sock:
+        sock.sendall(b"GET /healthz HTTP/1.1\r\nhost: x\r\n")
+        with contextlib.suppress(OSError):
+            for i in range(64):  # up to 1 MiB of headers, 16 KiB at a time
+                sock.sendall(b"x-filler-%d: " % i + b"a" * 16_384 + b"\r\n")
+        closed, data = closed_within(sock, 3.0)
+    assert closed and data.startswith(b"HTTP/1.1 431"), data[:200]
+    assert b"KINEMATICS_MAX_HEADER_BYTES" in data
+
+
+def big_answer_request() -> bytes:
+    body = orjson.dumps({"robot": "assignment2", "q": [[0.1] * 7] * 40_000})
+    return (b"POST /v1/geometry HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n"
+            b"content-length: %d\r\n\r\n" % len(body)) + body
+
+
+def test_slow_readers_are_cut_off_and_their_answers_freed(short_server):
+    """Twelve clients ask for a ~30 MB answer each and never read it."""
+    before = short_server.rss_bytes()
+    sockets = []
+    try:
+        for _ in range(12):
+            sock = socket.create_connection(("127.0.0.1", short_server.port), timeout=10)
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+            sock.sendall(big_answer_request())
+            sockets.append(sock)
+        time.sleep(6.0)  # answers computed (one compute process, in turn), then cut off
+        for sock in sockets:
+            closed, data = closed_within(sock, 5.0)
+            assert closed, "a slow reader was not cut off"
+            assert len(data) < 30 * 2**20
+    finally:
+        for sock in sockets:
+            sock.close()
+    time.sleep(0.5)
+    assert short_server.rss_bytes() < before + 200 * 2**20
+    assert httpx.get(f"{short_server.url}/healthz", timeout=2).status_code == 200
+
+
+def test_beyond_max_in_flight_the_answer_is_503_at_once(short_server):
+    body = orjson.dumps({"robot": "assignment2", "q": [[0.1] * 7] * 60_000, "frames": ["e"],
+                         "include": ["base_transforms"]})
+
+    def one() -> httpx.Response:
+        with httpx.Client(base_url=short_server.url, timeout=60) as c:
+            return c.post("/v1/geometry", content=body,
+                          headers={"content-type": "application/json"})
+
+    with ThreadPoolExecutor(6) as pool:
+        answers = list(pool.map(lambda _: one(), range(6)))
+    statuses = [a.status_code for a in answers]
+    assert statuses.count(200) >= 2 and 503 in statuses, statuses
+    refused = next(a for a in answers if a.status_code == 503)
+    assert refused.headers["retry-after"] == "1"
+    assert refused.json()["detail"][0]["type"] == "overloaded"
+
+
+def test_past_the_deadline_the_answer_is_504_and_the_pool_recovers():
+    env = {"KINEMATICS_REQUEST_TIMEOUT": "0.05", "KINEMATICS_COMPUTE_PROCESSES": "1"}
+    with running_server(env=env) as server, httpx.Client(base_url=server.url,
+                                                        timeout=30) as client:
+        body = {"robot": "assignment2", "q": [[0.1] * 7] * 60_000, "frames": ["e"],
+                "include": ["base_transforms"]}
+        error = only_error(client.post("/v1/geometry", json=body), status=504)
+        assert error["type"] == "timeout" and "KINEMATICS_REQUEST_TIMEOUT" in error["msg"]
+        for _ in range(100):  # its compute process is replaced: ready again within seconds
+            if client.get("/readyz").status_code == 200:
+                break
+            time.sleep(0.1)
+        assert client.get("/readyz").status_code == 200
+        small = {"robot": "assignment2", "q": [[0.1] * 7] * 10, "frames": ["e"]}
+        assert client.post("/v1/geometry", json=small).status_code == 200
+
+
+# --- shutdown -----------------------------------------------------------------------------
+
+def test_sigterm_lets_an_in_flight_request_finish_then_exits():
+    env = {"KINEMATICS_BODY_TIMEOUT": "10", "KINEMATICS_SHUTDOWN_TIMEOUT": "5"}
+    with running_server(env=env) as server:
+        body = b'{"robot": "assignment2", "frame": "e"}'
+        head = (b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n"
+                b"content-length: %d\r\n\r\n" % len(body))
+        with connection(server) as sock:
+            sock.sendall(head + body[:10])
+            time.sleep(0.3)
+            server.process.send_signal(signal.SIGTERM)
+            time.sleep(0.5)
+            sock.sendall(body[10:])
+            closed, data = closed_within(sock, 5.0)
+        assert data.startswith(b"HTTP/1.1 200"), data[:200]
+        # uvicorn shuts down gracefully, then re-raises SIGTERM: exit status 143 (-15 here)
+        assert server.process.wait(timeout=10) == -signal.SIGTERM
+
+
+def test_sigterm_with_a_slow_reader_attached_exits_within_the_bound():
+    env = {"KINEMATICS_SHUTDOWN_TIMEOUT": "2", "KINEMATICS_WRITE_TIMEOUT": "60"}
+    with running_server(env=env) as server:
+        sock = socket.create_connection(("127.0.0.1", server.port), timeout=10)
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+            sock.sendall(big_answer_request())
+            time.sleep(3.0)  # the answer is being (not) read
+            start = time.monotonic()
+            server.process.send_signal(signal.SIGTERM)
+            server.process.wait(timeout=15)
+            assert time.monotonic() - start < 2 + 3  # the bound, plus the process's own exit
+        finally:
+            sock.close()
+
+
+def test_invalid_settings_give_one_line():
+    result = subprocess.run([sys.executable, "-m", "service", "--port", "70000"],
+                            capture_output=True, text=True, timeout=60, check=False)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0 and "--port" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_library_is_unchanged_by_all_this():
+    """The maths module knows nothing of HTTP: importing it loads no web framework."""
+    code = "import sys, kinematics; print(any(m.split('.')[0] in ('fastapi', 'starlette', " \
+           "'uvicorn') for m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "False"
+    assert K.assignment_arm().chain.dof == 7
