@@ -1,14 +1,20 @@
 """Service benchmark: a real uvicorn (1 worker) on 127.0.0.1, a load client in this process.
 
-1. Single request: one configuration of the assignment arm asking for geometry plus the
-   end-effector Jacobian (POST /v1/geometry), against the framework floor (GET /healthz) of the
-   same app, in the same run. Prints requests/s, p50 and p99 latency, and the ratio.
+1. Single requests of one configuration, against the framework floor (GET /healthz) of the
+   same app, in the same run: the Jacobian of the assignment arm by robot name and with the
+   chain inline (POST /v1/jacobian), and geometry plus the Jacobian (POST /v1/geometry).
+   Prints requests/s, p50 and p99 latency, and each one's ratio to the floor.
 2. Batch request: 10,000 configurations asking for the end-effector pose and Jacobian
    (POST /v1/jacobian, include_pose), timed end to end (send → last byte received and parsed),
    with the JSON encoding of the response timed apart (orjson vs the standard library).
+3. With ``--soak S``: S seconds of mixed load (probes, small and inline-chain requests,
+   batches, invalid requests, a large batch now and then) over 8 connections; prints
+   throughput, p50/p99 and the server's resident memory (with its compute processes) at the
+   start, at its peak and at the end.
 
 Every loop is bounded by a request count and a time limit; only loopback is used.
-Run: ``python benchmarks/bench_service.py [--requests N] [--seconds S] [--connections C]``.
+Run: ``python benchmarks/bench_service.py [--requests N] [--seconds S] [--connections C]
+[--soak S]``.
 """
 
 from __future__ import annotations
@@ -30,12 +36,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.service.server import running_server
 
 
-async def _one_connection(host: str, port: int, request: bytes, deadline: float,
-                          budget: list[int], latencies: list[float]) -> None:
+async def _one_connection(host: str, port: int, requests: list[bytes], deadline: float,
+                          budget: list[int], latencies: list[float],
+                          statuses: dict[bytes, int] | None = None) -> None:
     reader, writer = await asyncio.open_connection(host, port)
+    turn = 0
     try:
         while budget[0] > 0 and time.perf_counter() < deadline:
             budget[0] -= 1
+            request = requests[turn % len(requests)]
+            turn += 1
             start = time.perf_counter()
             writer.write(request)
             head = await reader.readuntil(b"\r\n\r\n")
@@ -45,28 +55,44 @@ async def _one_connection(host: str, port: int, request: bytes, deadline: float,
                     length = int(line.split(b":", 1)[1])
             body = await reader.readexactly(length)
             latencies.append(time.perf_counter() - start)
-            if not head.startswith(b"HTTP/1.1 200"):
+            if statuses is not None:
+                status = head[9:12]
+                statuses[status] = statuses.get(status, 0) + 1
+            elif not head.startswith(b"HTTP/1.1 200"):
                 raise RuntimeError(f"unexpected answer: {head[:40]!r} {body[:200]!r}")
     finally:
         writer.close()
 
 
-def load(url: str, method: str, path: str, body: bytes | None, *, requests: int,
-         seconds: float, connections: int) -> dict[str, float]:
-    """Closed-loop load over keep-alive connections; bounded by count and time."""
-    host, port = url.removeprefix("http://").split(":")
+def http_request(host: str, method: str, path: str, body: bytes | None) -> bytes:
     head = f"{method} {path} HTTP/1.1\r\nHost: {host}\r\n"
     if body is not None:
         head += f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n"
-    request = (head + "\r\n").encode() + (body or b"")
+    return (head + "\r\n").encode() + (body or b"")
+
+
+def load(url: str, method: str, path: str, body: bytes | None, *, requests: int,
+         seconds: float, connections: int) -> dict[str, float]:
+    """Closed-loop load over keep-alive connections; bounded by count and time."""
+    host = url.removeprefix("http://").split(":")[0]
+    return load_mix(url, [http_request(host, method, path, body)], requests=requests,
+                    seconds=seconds, connections=connections)
+
+
+def load_mix(url: str, mix: list[bytes], *, requests: int, seconds: float, connections: int,
+             statuses: dict[bytes, int] | None = None) -> dict[str, float]:
+    """Closed-loop load, each connection going round the raw requests of ``mix``."""
+    host, port = url.removeprefix("http://").split(":")
     latencies: list[float] = []
     budget = [requests]
 
     async def run() -> float:
         start = time.perf_counter()
         deadline = start + seconds
-        await asyncio.gather(*(_one_connection(host, int(port), request, deadline, budget,
-                                               latencies) for _ in range(connections)))
+        await asyncio.gather(*(_one_connection(host, int(port), mix[i % len(mix):]
+                                               + mix[:i % len(mix)], deadline, budget,
+                                               latencies, statuses)
+                               for i in range(connections)))
         return time.perf_counter() - start
 
     elapsed = asyncio.run(run())
@@ -81,21 +107,32 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=10.0, help="per endpoint, at most")
     parser.add_argument("--connections", type=int, default=8)
     parser.add_argument("--batch-repeats", type=int, default=5)
+    parser.add_argument("--soak", type=float, default=0.0,
+                        help="seconds of mixed load after the rest (0: none; 300 for 5 min)")
     args = parser.parse_args()
 
+    import kinematics as K
+    arm = K.assignment_arm()
+    inline_chain = K.chain_to_dict(arm.chain)
     with running_server(env={"KINEMATICS_WORKERS": "1"}) as server:
-        geometry = orjson.dumps({"robot": "assignment2", "jacobian": {"frame": "e"}})
         opts = {"requests": args.requests, "seconds": args.seconds,
                 "connections": args.connections}
         load(server.url, "GET", "/healthz", None, requests=500, seconds=2, connections=2)  # warm
         floor = load(server.url, "GET", "/healthz", None, **opts)
-        real = load(server.url, "POST", "/v1/geometry", geometry, **opts)
+        cases = {
+            "POST /v1/jacobian, robot": {"robot": "assignment2"},
+            "POST /v1/jacobian, inline": {"chain": inline_chain, "q": arm.q.tolist()},
+            "POST /v1/geometry + J": {"robot": "assignment2", "jacobian": {"frame": "e"}},
+        }
         print("single request, 1 worker, "
               f"{args.connections} keep-alive connections (closed loop, loopback)")
-        for name, r in (("GET /healthz (floor)", floor), ("POST /v1/geometry + J", real)):
-            print(f"  {name:<24} {r['rps']:8.0f} req/s   p50 {r['p50_ms']:6.2f} ms"
-                  f"   p99 {r['p99_ms']:6.2f} ms   ({r['n']:.0f} requests)")
-        print(f"  throughput vs floor: {real['rps'] / floor['rps']:.0%}")
+        print(f"  {'GET /healthz (floor)':<28} {floor['rps']:8.0f} req/s   p50 "
+              f"{floor['p50_ms']:6.2f} ms   p99 {floor['p99_ms']:6.2f} ms")
+        for name, payload in cases.items():
+            path = name.split()[1].rstrip(",")
+            r = load(server.url, "POST", path, orjson.dumps(payload), **opts)
+            print(f"  {name:<28} {r['rps']:8.0f} req/s   p50 {r['p50_ms']:6.2f} ms"
+                  f"   p99 {r['p99_ms']:6.2f} ms   {r['rps'] / floor['rps']:5.2f} of the floor")
 
         rng = np.random.default_rng(0)
         Q = rng.uniform(-np.pi, np.pi, size=(10_000, 7)).tolist()
@@ -116,9 +153,10 @@ def main() -> None:
                              ("and parsed by the client (orjson)", parsed)):
             print(f"  end to end, {label}: best {min(times) * 1e3:.0f} ms,"
                   f" median {statistics.median(times) * 1e3:.0f} ms")
+        if args.soak > 0:
+            soak(server, args.soak, inline_chain, arm.q.tolist())
 
-    import kinematics as K
-    robot = K.assignment_arm()
+    robot = arm
     kin = K.forward_kinematics(robot.chain, np.array(Q), jacobian_of="e")
     payload = {"matrix": kin.jacobian(), "pose": np.ascontiguousarray(kin.pose("e"))}
     t_orjson = min(timeit(lambda: orjson.dumps(payload, option=orjson.OPT_SERIALIZE_NUMPY))
@@ -128,6 +166,51 @@ def main() -> None:
     t_json = min(timeit(lambda: json.dumps(as_lists)) for _ in range(3))
     print("  JSON encoding of that response: orjson (numpy arrays) "
           f"{t_orjson * 1e3:.1f} ms; tolist + json.dumps {(t_tolist + t_json) * 1e3:.1f} ms")
+
+
+def soak(server, seconds: float, chain: dict, q: list[float]) -> None:
+    """Mixed load for ``seconds``: throughput, latency and resident memory over time."""
+    host = server.url.removeprefix("http://").split(":")[0]
+    rng = np.random.default_rng(1)
+    mix = [
+        http_request(host, "GET", "/healthz", None),
+        http_request(host, "POST", "/v1/jacobian", orjson.dumps({"robot": "assignment2"})),
+        http_request(host, "POST", "/v1/jacobian", orjson.dumps({"chain": chain, "q": q})),
+        http_request(host, "POST", "/v1/transform", orjson.dumps(
+            {"robot": "puma560", "frame": "6", "wrt": "2"})),
+        http_request(host, "POST", "/v1/geometry", orjson.dumps(
+            {"robot": "ur5", "q": rng.uniform(-3, 3, (100, 6)).tolist(), "jacobian": {}})),
+        http_request(host, "POST", "/v1/jacobian", orjson.dumps(
+            {"robot": "assignment2", "frame": "nope"})),  # 422
+        http_request(host, "POST", "/v1/jacobian", b'{"robot": "assignment2",'),  # 422
+        http_request(host, "POST", "/v1/jacobian", orjson.dumps(
+            {"robot": "panda", "q": rng.uniform(-3, 3, (5_000, 7)).tolist()})),  # large
+    ]
+    start_rss = peak = server.rss_bytes()
+    stop = False
+
+    def sample() -> None:
+        nonlocal peak
+        while not stop:
+            peak = max(peak, server.rss_bytes())
+            time.sleep(1.0)
+
+    import threading
+    sampler = threading.Thread(target=sample)
+    sampler.start()
+    statuses: dict[bytes, int] = {}
+    try:
+        r = load_mix(server.url, mix, requests=10_000_000, seconds=seconds, connections=8,
+                     statuses=statuses)
+    finally:
+        stop = True
+        sampler.join()
+    end_rss = server.rss_bytes()
+    print(f"soak: {seconds:.0f} s of mixed load, 8 connections: {r['n']:.0f} requests,"
+          f" {r['rps']:.0f} req/s, p50 {r['p50_ms']:.2f} ms, p99 {r['p99_ms']:.2f} ms")
+    print("  statuses: " + ", ".join(f"{k.decode()}: {v}" for k, v in sorted(statuses.items())))
+    print(f"  server RSS (with compute processes): start {start_rss / 2**20:.0f} MiB,"
+          f" peak {peak / 2**20:.0f} MiB, end {end_rss / 2**20:.0f} MiB")
 
 
 def timeit(fn) -> float:

@@ -256,7 +256,7 @@ class Chain:
                   for j, link in enumerate(self.links, start=1)]
         return tuple(names)
 
-    @property
+    @cached_property
     def joint_names(self) -> tuple[str, ...]:
         """Name of each moving joint: the name of the frame it moves, in q order."""
         return tuple(self.frame_names[j] for j in self.moving_links)

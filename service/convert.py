@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import orjson
@@ -70,38 +70,55 @@ def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:
         return K.Chain(links=links, name=spec.name, base_name=spec.base_name)
 
 
+class CachedChain(NamedTuple):
+    """A chain built from an inline definition, and that definition, validated."""
+
+    spec: ChainSpec
+    chain: K.Chain
+
+
 class ChainCache:
     """Chains recently built from inline definitions, keyed by their canonical JSON (sorted
-    keys), least recently used first out. Keys over :attr:`MAX_KEY_BYTES` are not kept, so
-    the cache holds at most ``size`` × (64 KiB + one chain) of memory."""
+    keys), least recently used first out. A hit skips both the definition's validation (the
+    same text validates the same way) and the chain's construction. Keys over
+    :attr:`MAX_KEY_BYTES` are not kept, so the cache holds at most ``size`` × (64 KiB + one
+    chain and its definition) of memory: about 20 MiB at the default size of 128 for
+    256-link chains, far less for ordinary ones."""
 
     MAX_KEY_BYTES = 64 * 1024
 
     def __init__(self, size: int, record: Callable[[str], None] | None = None) -> None:
         self.size = size
-        self._chains: OrderedDict[bytes, K.Chain] = OrderedDict()
+        self._entries: OrderedDict[bytes, CachedChain] = OrderedDict()
         self._record = record or (lambda result: None)
-        self.hits = self.misses = 0
 
     def __len__(self) -> int:
-        return len(self._chains)
+        return len(self._entries)
 
-    def get(self, key: bytes | None, build: Callable[[], K.Chain]) -> K.Chain:
-        """The chain for ``key``, built by ``build`` if it is not kept (None: never kept)."""
-        if key is None or self.size == 0 or len(key) > self.MAX_KEY_BYTES:
-            return build()
-        chain = self._chains.get(key)
-        if chain is not None:
-            self.hits += 1
-            self._record("hit")
-            self._chains.move_to_end(key)
-            return chain
-        self.misses += 1
-        self._record("miss")
-        chain = self._chains[key] = build()
-        if len(self._chains) > self.size:
-            self._chains.popitem(last=False)
-        return chain
+    def _usable(self, key: bytes | None) -> bool:
+        return key is not None and self.size > 0 and len(key) <= self.MAX_KEY_BYTES
+
+    def find(self, key: bytes | None) -> CachedChain | None:
+        """The entry for ``key`` (counted as a hit or a miss), or None."""
+        if key is None or not self._usable(key):
+            return None
+        entry = self._entries.get(key)
+        self._record("miss" if entry is None else "hit")
+        if entry is not None:
+            self._entries.move_to_end(key)
+        return entry
+
+    def peek(self, key: bytes | None) -> CachedChain | None:
+        """The entry for ``key``, if kept (not counted)."""
+        return None if key is None else self._entries.get(key)
+
+    def keep(self, key: bytes | None, spec: ChainSpec, chain: K.Chain) -> None:
+        """Remember ``chain``, built from ``spec``, under ``key`` (the oldest goes first)."""
+        if key is None or not self._usable(key):
+            return
+        self._entries[key] = CachedChain(spec, chain)
+        if len(self._entries) > self.size:
+            self._entries.popitem(last=False)
 
 
 def chain_key(raw_chain: object) -> bytes | None:
@@ -126,14 +143,14 @@ def resolve_chain(request: ChainRequest, settings: Settings, cache: ChainCache |
             robot = K.get_robot(request.robot)
         return robot.chain, robot.name, robot.q
     spec = request.chain
-
-    def build() -> K.Chain:
-        chain = chain_from_spec(spec, settings)
-        if chain.n_links > settings.max_links:  # a DH row or a URDF joint may add links
-            raise _too_many_links(chain.n_links, settings)
-        return chain
-
-    chain = build() if cache is None else cache.get(key, build)
+    kept = None if cache is None else cache.peek(key)
+    if kept is not None and kept.spec is spec:  # the request was validated with it
+        return kept.chain, kept.chain.name, None
+    chain = chain_from_spec(spec, settings)
+    if chain.n_links > settings.max_links:  # a DH row or a URDF joint may add links
+        raise _too_many_links(chain.n_links, settings)
+    if cache is not None:
+        cache.keep(key, spec, chain)
     return chain, chain.name, None
 
 

@@ -31,8 +31,7 @@ class BodyGuard:
                     await body_too_large_response(self.max_bytes)(scope, receive, send)
                     return
                 break
-        loop = asyncio.get_running_loop()
-        deadline = loop.time() + self.timeout
+        deadline = asyncio.get_running_loop().time() + self.timeout
         received, complete = 0, False
 
         async def guarded_receive() -> Message:
@@ -40,7 +39,8 @@ class BodyGuard:
             if complete:  # the body is in: later receives (disconnect) are not timed
                 return await receive()
             try:
-                message = await asyncio.wait_for(receive(), max(deadline - loop.time(), 0.0))
+                async with asyncio.timeout_at(deadline):
+                    message = await receive()
             except TimeoutError:
                 scope["kinematics.refusal"] = "body_timeout"
                 raise HTTPException(status_code=408, headers={"connection": "close"}) from None

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import re
 import sys
 import time
-import uuid
 from typing import Any
 
 from prometheus_client import CollectorRegistry, Counter, Gauge, Histogram
@@ -88,8 +88,9 @@ class Observability:
             await self.app(scope, receive, send)
             return
         start = time.perf_counter()
-        given = dict(scope["headers"]).get(b"x-request-id", b"").decode("latin-1")
-        request_id = given if REQUEST_ID.fullmatch(given) else uuid.uuid4().hex
+        given = next((value for name, value in scope["headers"] if name == b"x-request-id"),
+                     b"").decode("latin-1")
+        request_id = given if REQUEST_ID.fullmatch(given) else os.urandom(16).hex()
         scope["kinematics.request_id"] = request_id
         status, sent, received = 500, 0, 0
 
@@ -123,9 +124,10 @@ class Observability:
             reason = scope.get("kinematics.refusal")
             if status >= 400:
                 METRICS.refusals.labels(reason or f"http_{status}").inc()
-            log.info("%s %s %d", method, scope["path"], status, extra={"fields": {
-                "request_id": request_id, "method": method, "path": scope["path"],
-                "route": path, "status": status, "duration_ms": round(duration * 1e3, 3),
-                "configurations": scope.get("kinematics.configurations", 0),
-                "bytes_in": received, "bytes_out": sent,
-                **({"refusal": reason} if reason and status >= 400 else {})}})
+            if log.isEnabledFor(logging.INFO):
+                log.info("%s %s %d", method, scope["path"], status, extra={"fields": {
+                    "request_id": request_id, "method": method, "path": scope["path"],
+                    "route": path, "status": status, "duration_ms": round(duration * 1e3, 3),
+                    "configurations": scope.get("kinematics.configurations", 0),
+                    "bytes_in": received, "bytes_out": sent,
+                    **({"refusal": reason} if reason and status >= 400 else {})}})

@@ -231,13 +231,16 @@ def answer(name: str, body: bytes, context: Context) -> Answer:
         except ValueError as exc:
             loc, msg = json_error(body, exc)
             raise RequestError(loc, msg, "json_invalid") from None
+        chain = data.get("chain") if isinstance(data, dict) else None
+        context.chain_key = chain_key(chain) if isinstance(chain, dict) else None
+        kept = context.cache.find(context.chain_key)
+        if kept is not None:  # validated before, from the very same text
+            data = {**data, "chain": kept.spec}
         try:
             request = operation.model.model_validate(data)
         except ValidationError as exc:
             return Answer(orjson.dumps({"detail": validation_details(exc, ("body",))}),
                           status=422, refusal="validation")
-        chain = data.get("chain") if isinstance(data, dict) else None
-        context.chain_key = None if chain is None else chain_key(chain)
         with at("body"):  # any library error not located more precisely
             return operation.function(request, context)
     except RequestError as exc:

@@ -28,6 +28,8 @@ from .settings import Settings
 log = logging.getLogger("kinematics.service")
 
 _SPAWN = multiprocessing.get_context("spawn")
+COMPUTE_NICENESS = 10
+"""How much lower the compute processes' CPU priority is than the event loop's."""
 
 
 class _Worker:
@@ -92,15 +94,18 @@ class ComputePool:
 
     async def _start_one(self) -> None:
         try:
-            worker = await asyncio.to_thread(_Worker, self.settings)
+            try:
+                worker = await asyncio.to_thread(_Worker, self.settings)
+            except Exception:
+                log.exception("a compute process could not be started; trying again")
+                await self._retry()
+                return
             try:
                 await asyncio.to_thread(worker.wait_ready)
             except (EOFError, OSError):
-                log.error("a compute process died while starting")
+                log.error("a compute process died while starting; trying again")
                 worker.kill()
-                await asyncio.sleep(1.0)
-                if not self._closed:
-                    self._replace()
+                await self._retry()
                 return
             if self._closed:
                 worker.kill()
@@ -109,6 +114,11 @@ class ComputePool:
             self._idle.put_nowait(worker)
         finally:
             self._starting -= 1
+
+    async def _retry(self) -> None:
+        await asyncio.sleep(1.0)
+        if not self._closed:
+            self._replace()
 
     async def run(self, name: str, body: bytes) -> Answer:
         """The answer of operation ``name`` for ``body``, computed in a compute process."""
@@ -160,9 +170,12 @@ class ComputePool:
 
 
 def serve(conn: Connection, settings: dict[str, object]) -> None:  # pragma: no cover (child)
-    """The compute process: limit memory, warm up, then answer requests until the pipe ends."""
+    """The compute process: limit memory, yield the CPU to the event loop (so that small
+    requests and probes stay fast while large ones compute), warm up, then answer requests
+    until the pipe ends."""
     limit = int(settings["compute_memory_bytes"])  # type: ignore[call-overload]
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    os.nice(COMPUTE_NICENESS)
     for key, value in settings.items():  # the schema's limits are read from the environment
         os.environ[f"KINEMATICS_{key.upper()}"] = str(value)
     from kinematics import _kernel

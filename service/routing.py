@@ -44,7 +44,8 @@ class WorkRoute(APIRoute):
 
 
 async def _answer(request: Request, name: str) -> Answer:
-    content_type = request.headers.get("content-type", "")
+    content_type = next((value for key, value in request.scope["headers"]
+                         if key == b"content-type"), b"").decode("latin-1")
     if not _is_json(content_type):
         said = f"'{content_type[:64]}'" if content_type else "none"
         return Answer(error_body(("header", "content-type"), "the body must be JSON: send "

@@ -90,7 +90,7 @@ def test_urdf_limits_must_be_finite(value):
     urdf = ('<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
             f'<parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="{value}" '
             'upper="1" effort="1" velocity="1"/></joint></robot>')
-    with pytest.raises(K.URDFError, match="lower=.* must be a finite number"):
+    with pytest.raises(K.URDFError, match=r"lower=.* must be a finite number"):
         K.chain_from_urdf(urdf)
 
 

@@ -354,3 +354,25 @@ def test_api_report_errors(client):
     assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "wrt"]
     r = client.post("/v1/report", json={"robot": "assignment2", "q": [ARM.q.tolist()] * 2})
     assert r.status_code == 422 and "one configuration" in r.json()["detail"][0]["msg"]
+
+
+def test_cli_frames_by_index_as_over_http(tmp_path, client):
+    result = run_cli("--format", "latex", "--wrt", "0", "--frame", "7")
+    assert result.returncode == 0, result.stderr
+    over_http = client.post("/v1/report", json={"robot": "assignment2", "format": "latex",
+                                                "wrt": 0, "frame": 7})
+    assert result.stdout == over_http.text
+
+
+def test_cli_refuses_outputs_it_cannot_write_well(tmp_path):
+    result = run_cli("--output", str(tmp_path / "x.svg"))
+    assert result.returncode == 2 and "figure is written beside it as x.svg" in result.stderr
+    result = run_cli("--output", str(tmp_path))
+    assert result.returncode == 2 and "is a folder" in result.stderr
+    notes = tmp_path / "notes.md"
+    (tmp_path / "notes.svg").write_text("my own drawing")
+    result = run_cli("--output", str(notes))
+    assert result.returncode == 2 and "use --force" in result.stderr
+    assert (tmp_path / "notes.svg").read_text() == "my own drawing" and not notes.exists()
+    result = run_cli("--output", str(notes), "--force")
+    assert result.returncode == 0 and (tmp_path / "notes.svg").read_text().startswith("<svg")

@@ -128,7 +128,7 @@ def test_an_answer_within_budget_is_computed_only_as_far_as_asked(server, client
         b",".join([b"[" + b",".join([b"0"] * 256) + b"]"] * rows) + b"]}"
     assert 15.5 * 2**20 < len(text) < 16 * 2**20
     with Watch(server) as watch:
-        r, seconds = timed(lambda: client.post("/v1/transform", content=text,
+        r, _ = timed(lambda: client.post("/v1/transform", content=text,
                                                headers={"content-type": "application/json"}))
     assert r.status_code == 200, r.text[:300]
     assert r.json()["configurations"] == rows and r.json()["transform"][7][0][3] == 0.01
@@ -342,7 +342,7 @@ def test_sigterm_lets_an_in_flight_request_finish_then_exits():
             server.process.send_signal(signal.SIGTERM)
             time.sleep(0.5)
             sock.sendall(body[10:])
-            closed, data = closed_within(sock, 5.0)
+            _, data = closed_within(sock, 5.0)
         assert data.startswith(b"HTTP/1.1 200"), data[:200]
         # uvicorn shuts down gracefully, then re-raises SIGTERM: exit status 143 (-15 here)
         assert server.process.wait(timeout=10) == -signal.SIGTERM
