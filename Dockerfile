@@ -10,10 +10,14 @@ COPY kinematics ./kinematics
 COPY service ./service
 COPY templates ./templates
 RUN python -m venv /opt/venv && /opt/venv/bin/pip install --no-cache-dir .
+# Compile the kernels now: numba's cache lands beside the package, and the service starts warm.
+RUN /opt/venv/bin/python -c "from kinematics import _kernel; _kernel.warm_up(parallel=False)"
 
 FROM python:3.11-slim
 COPY --from=build /opt/venv /opt/venv
-RUN useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin kinematics
+# numba reads its cache only where it may also write: the kernels' cache belongs to the user.
+RUN useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin kinematics \
+    && chown -R 10001 /opt/venv/lib/python3.11/site-packages/kinematics/__pycache__
 USER 10001
 ENV PATH="/opt/venv/bin:$PATH" \
     PYTHONDONTWRITEBYTECODE=1 \

@@ -8,6 +8,17 @@ angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is as
 from .chain import END_EFFECTOR_ALIAS, Chain, JointLimits, JointType, Link
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
 from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform
+from .differential import (
+    Analysis,
+    AngleSet,
+    RepresentationSingularityError,
+    analytic_jacobian,
+    analyze,
+    jacobian_derivative,
+    point_jacobian,
+    quaternion_from_rotation,
+    twist,
+)
 from .exceptions import (
     BottomRowError,
     ChainError,
@@ -56,6 +67,8 @@ __all__ = [
     "END_EFFECTOR_ALIAS",
     "ROBOTS",
     "ROTATION_TOLERANCE",
+    "Analysis",
+    "AngleSet",
     "BottomRowError",
     "Chain",
     "ChainError",
@@ -78,6 +91,7 @@ __all__ = [
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
     "Reference",
+    "RepresentationSingularityError",
     "Robot",
     "RowOrder",
     "TransformShapeError",
@@ -86,6 +100,8 @@ __all__ = [
     "UnknownFrameError",
     "UnknownRobotError",
     "UnsupportedJointError",
+    "analytic_jacobian",
+    "analyze",
     "assignment_arm",
     "base_transforms",
     "chain_from_dh",
@@ -103,8 +119,11 @@ __all__ = [
     "get_robot",
     "invert_transform",
     "jacobian",
+    "jacobian_derivative",
     "link_transforms",
     "numerical_jacobian",
+    "point_jacobian",
+    "quaternion_from_rotation",
     "rotation_from_ypr",
     "rotation_x",
     "rotation_y",
@@ -113,5 +132,6 @@ __all__ = [
     "transform",
     "transform_from",
     "transform_wrt_base",
+    "twist",
     "ypr_from_rotation",
 ]

@@ -21,6 +21,7 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     ├── ConfigurationError         q is wrong
     │   ├── JointCountError        q has the wrong shape or number of joints
     │   └── NonFiniteConfigurationError  NaN or infinity in q
+    ├── RepresentationSingularityError  an angle set singular at this orientation
     ├── UnknownFrameError          a frame name or index the chain does not have
     └── UnknownRobotError          no built-in robot of that name
 
@@ -50,6 +51,7 @@ __all__ = [
     "KinematicsError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
+    "RepresentationSingularityError",
     "TransformShapeError",
     "TranslationRangeError",
     "URDFError",
@@ -227,6 +229,12 @@ class NonFiniteConfigurationError(ConfigurationError):
     """q holds NaN or infinity."""
 
     code = "non_finite_configuration"
+
+
+class RepresentationSingularityError(KinematicsError):
+    """The chosen angle set is singular at this orientation (e.g. pitch ±π/2 for ZYX)."""
+
+    code = "representation_singularity"
 
 
 class UnknownFrameError(KinematicsError):

@@ -1,0 +1,407 @@
+"""Differential kinematics: what one does with a Jacobian.
+
+- :func:`twist` — the twist ``ν = [ω; v] = J q̇`` of a frame's origin, or of a point fixed to
+  the frame (``v_p = v_o + ω × r``), and :func:`point_jacobian`, the Jacobian of such a point;
+- :func:`analyze` — singular values, rank, condition number, Yoshikawa manipulability,
+  the task-space directions lost, and the joints whose columns coincide or axes are parallel;
+- :func:`jacobian_derivative` — ``J̇(q, q̇)`` and the drift ``J̇ q̇`` from the analytic formula;
+- :func:`analytic_jacobian` — rates of ZYX yaw-pitch-roll, URDF roll-pitch-yaw or a unit
+  quaternion instead of ω.
+
+Everything takes one configuration ``(dof,)`` or a batch ``(N, dof)`` (batch axis first) and
+is in metres, radians and seconds; ``degrees=True`` reads revolute q (and q̇) in degrees (and
+degrees per second), converted at the boundary: results are always in radians. Unless said
+otherwise, vectors are on the base axes and rows are angular first ``[wx wy wz vx vy vz]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+
+from ._types import ArrayLike, FloatArray, Jacobian
+from .chain import Chain, JointType
+from .conventions import Reference, RowOrder, express_jacobian, row_labels
+from .exceptions import ConfigurationError, RepresentationSingularityError
+from .forward import Frame, check_chain_configuration, forward_kinematics
+
+__all__ = [
+    "Analysis",
+    "AngleSet",
+    "RepresentationSingularityError",
+    "analytic_jacobian",
+    "analyze",
+    "jacobian_derivative",
+    "point_jacobian",
+    "quaternion_from_rotation",
+    "rank_tolerance",
+    "twist",
+]
+
+
+class AngleSet(StrEnum):
+    """How an analytic Jacobian writes the orientation's rate."""
+
+    ZYX = "zyx"
+    """Yaw-pitch-roll ``R = Rz(ψ) Ry(θ) Rx(φ)`` (the course's YPR); rows ψ̇, θ̇, φ̇."""
+    RPY = "rpy"
+    """URDF's roll-pitch-yaw about fixed x, y, z: the same angles; rows φ̇, θ̇, ψ̇."""
+    QUATERNION = "quaternion"
+    """A unit quaternion ``(w, x, y, z)``, w ≥ 0; four rate rows."""
+
+
+ANGLE_ROWS = {
+    AngleSet.ZYX: ("yaw_rate", "pitch_rate", "roll_rate"),
+    AngleSet.RPY: ("roll_rate", "pitch_rate", "yaw_rate"),
+    AngleSet.QUATERNION: ("qw_rate", "qx_rate", "qy_rate", "qz_rate"),
+}
+SINGULAR_PITCH = 1e-6
+"""|cos θ| below this is a representation singularity of ZYX / RPY angles."""
+
+
+def _radians(chain: Chain, values: FloatArray, degrees: bool) -> FloatArray:
+    """Checked q (or q̇) with its revolute entries converted from degrees when ``degrees``."""
+    if not degrees:
+        return values
+    array = values.copy()
+    revolute = [c for c in range(chain.dof) if c not in chain.prismatic_columns]
+    array[..., revolute] = np.deg2rad(array[..., revolute])
+    array.setflags(write=False)
+    return array
+
+
+def _checked(chain: Chain, q: ArrayLike, qdot: ArrayLike | None,
+             degrees: bool) -> tuple[FloatArray, FloatArray | None]:
+    """q, and q̇ of the same shape, checked, in radians."""
+    q_arr = _radians(chain, check_chain_configuration(chain, q), degrees)
+    if qdot is None:
+        return q_arr, None
+    try:
+        qd = _radians(chain, check_chain_configuration(chain, qdot), degrees)
+    except ConfigurationError as exc:
+        message = str(exc).replace("q:", "", 1).strip()
+        raise ConfigurationError(f"qdot: {message}", location=("qdot",)) from None
+    if qd.shape != q_arr.shape:
+        raise ConfigurationError(f"qdot: shape {qd.shape} does not match q's {q_arr.shape}",
+                                 location=("qdot",))
+    return q_arr, qd
+
+
+def _offset(point: ArrayLike | None) -> FloatArray | None:
+    if point is None:
+        return None
+    r = np.asarray(point, dtype=np.float64)
+    if r.shape != (3,) or not np.isfinite(r).all():
+        raise ConfigurationError(f"point: expected 3 finite numbers (metres, in the frame's "
+                                 f"axes), got shape {r.shape}", location=("point",))
+    return r
+
+
+def point_jacobian(
+    chain: Chain, q: ArrayLike, frame: Frame | None = None, point: ArrayLike | None = None,
+    *, reference: Reference | str = Reference.BASE, rows: RowOrder | str = RowOrder.ANGULAR_FIRST,
+    degrees: bool = False,
+) -> Jacobian:
+    """Geometric Jacobian ``(..., 6, dof)`` of the point ``point`` (metres, on the axes of
+    ``frame``; default its origin) fixed to ``frame``: ``J_v,p = J_v − [r]× J_ω`` with ``r``
+    the offset on the base axes."""
+    q_arr, _ = _checked(chain, q, None, degrees)
+    return _point_jacobian(chain, q_arr, frame, _offset(point), reference, rows)[0]
+
+
+def _point_jacobian(chain: Chain, q: FloatArray, frame: Frame | None, r: FloatArray | None,
+                    reference: Reference | str, rows: RowOrder | str) -> tuple[Jacobian,
+                                                                                  FloatArray]:
+    """(the Jacobian in the requested layout, the point's pose ``(..., 4, 4)``)."""
+    k = chain.n_links if frame is None else chain.frame_index(frame)
+    kin = forward_kinematics(chain, q, jacobian_of=k)
+    J = np.array(kin.jacobian(k))
+    pose = np.array(kin.pose(k))
+    if r is not None:
+        r_base = pose[..., :3, :3] @ r
+        J[..., 3:, :] -= np.cross(r_base[..., None, :], J[..., :3, :], axisb=-2, axisc=-2)
+        pose[..., :3, 3] += r_base
+    return express_jacobian(J, pose, reference, rows), pose
+
+
+def twist(
+    chain: Chain, q: ArrayLike, qdot: ArrayLike, frame: Frame | None = None,
+    point: ArrayLike | None = None, *, reference: Reference | str = Reference.BASE,
+    rows: RowOrder | str = RowOrder.ANGULAR_FIRST, degrees: bool = False,
+) -> FloatArray:
+    """Twist ``(..., 6)`` of ``frame`` (default the last) — of its origin, or of ``point``
+    fixed to it — when the joints move at ``qdot`` (rad/s, m/s): ``ν = J q̇``, angular
+    velocity in rad/s and linear velocity in m/s, on the base axes (``reference="frame"``:
+    on the frame's own axes)."""
+    q_arr, qd = _checked(chain, q, qdot, degrees)
+    assert qd is not None
+    J = _point_jacobian(chain, q_arr, frame, _offset(point), reference, rows)[0]
+    return np.einsum("...ij,...j->...i", J, qd)
+
+
+def jacobian_derivative(
+    chain: Chain, q: ArrayLike, qdot: ArrayLike, frame: Frame | None = None, *,
+    reference: Reference | str = Reference.BASE, rows: RowOrder | str = RowOrder.ANGULAR_FIRST,
+    degrees: bool = False,
+) -> tuple[Jacobian, FloatArray]:
+    """``(J̇, J̇ q̇)``: the time derivative ``(..., 6, dof)`` of the geometric Jacobian of
+    ``frame`` along ``qdot``, and the drift term ``(..., 6)`` (rad/s², m/s²).
+
+    Analytic: column j of a revolute joint is ``[ż_j ; ż_j × (p_k − p_j) + z_j × (ṗ_k −
+    ṗ_j)]``, of a prismatic one ``[0 ; ż_j]``, with ``ż_j = ω_j × z_j`` (ω_j the angular
+    velocity of frame j) and ``ṗ`` the velocities of the origins. With ``reference="frame"``
+    it is the derivative of the frame-projected Jacobian ``R_bkᵀ J``: ``R_bkᵀ (J̇ − [ω_k]× J)``.
+    """
+    q_arr, qd = _checked(chain, q, qdot, degrees)
+    assert qd is not None
+    k = chain.n_links if frame is None else chain.frame_index(frame)
+    kin = forward_kinematics(chain, q_arr)
+    poses = kin.base_transforms
+    moving = [j for j in chain.moving_links if j <= k]
+    count = len(moving)
+    joints = poses[..., moving, :, :]  # (..., m, 4, 4); then basic indexing keeps the order
+    z, p = joints[..., :3, 2], joints[..., :3, 3]  # (..., m, 3)
+    p_k = poses[..., k, :3, 3]
+    revolute = np.array([chain.joint_types[j - 1] is JointType.REVOLUTE for j in moving],
+                        dtype=bool)
+    rates = qd[..., :count]
+    # ω_j: angular velocity of frame j = sum of z_i q̇_i over revolute i ≤ j
+    spin = np.where(revolute[:, None], z, 0.0) * rates[..., None]
+    omega = np.cumsum(spin, axis=-2)  # (..., m, 3)
+    # ṗ_j: velocity of the origin of frame j = sum over i ≤ j of J_v column i of frame j
+    def origin_velocity(target: FloatArray, upto: int | None) -> FloatArray:
+        lever = target[..., None, :] - p  # (..., m, 3)
+        columns = np.where(revolute[:, None], np.cross(z, lever), z) * rates[..., None]
+        if upto is not None:
+            columns = columns * (np.arange(count) <= upto)[:, None]
+        return columns.sum(axis=-2)
+
+    p_dot = np.stack([origin_velocity(p[..., j, :], j) for j in range(count)], axis=-2) \
+        if count else np.zeros_like(p)
+    pk_dot = origin_velocity(p_k, None) if count else np.zeros_like(p_k)
+    z_dot = np.cross(omega, z)
+    angular = np.where(revolute[:, None], z_dot, 0.0)
+    linear = np.where(revolute[:, None],
+                      np.cross(z_dot, p_k[..., None, :] - p)
+                      + np.cross(z, pk_dot[..., None, :] - p_dot), z_dot)
+    Jd = np.zeros((*q_arr.shape[:-1], 6, chain.dof))
+    Jd[..., :3, :count] = np.swapaxes(angular, -1, -2)
+    Jd[..., 3:, :count] = np.swapaxes(linear, -1, -2)
+    if Reference(reference) is Reference.FRAME:  # d/dt (R_bkᵀ J) = R_bkᵀ (J̇ − [ω_k]× J)
+        J = kin.jacobian(k)
+        omega_k = omega[..., -1, :] if count else np.zeros_like(p_k)
+
+        def spun(block: FloatArray) -> FloatArray:  # ω_k × every column of a 3-row block
+            return np.swapaxes(np.cross(omega_k[..., None, :], np.swapaxes(block, -1, -2)),
+                               -1, -2)
+
+        Jd = Jd - np.concatenate([spun(J[..., :3, :]), spun(J[..., 3:, :])], axis=-2)
+    Jd = express_jacobian(Jd, poses[..., k, :, :], reference, rows)
+    return Jd, np.einsum("...ij,...j->...i", Jd, qd)
+
+
+def _ypr(R: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Batched (yaw, pitch, roll) of ``R = Rz(ψ) Ry(θ) Rx(φ)`` (robust at gimbal lock)."""
+    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    pitch = np.arctan2(-R[..., 2, 0], c * R[..., 0, 0] + s * R[..., 1, 0])
+    roll = np.arctan2(s * R[..., 0, 2] - c * R[..., 1, 2], c * R[..., 1, 1] - s * R[..., 0, 1])
+    return yaw, pitch, roll
+
+
+def quaternion_from_rotation(R: ArrayLike) -> FloatArray:
+    """Unit quaternion ``(..., 4)`` = ``(w, x, y, z)`` of rotation matrices ``(..., 3, 3)``,
+    w ≥ 0 (Shepperd's method: from the largest of the four squared components)."""
+    M = np.asarray(R, dtype=np.float64)
+    trace = M[..., 0, 0] + M[..., 1, 1] + M[..., 2, 2]
+    candidates = np.stack([trace, M[..., 0, 0], M[..., 1, 1], M[..., 2, 2]], axis=-1)
+    best = np.argmax(candidates, axis=-1)
+    out = np.empty((*M.shape[:-2], 4))
+    m = {(i, j): M[..., i, j] for i in range(3) for j in range(3)}
+    options = [
+        np.stack([1 + trace, m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]], -1),
+        np.stack([m[2, 1] - m[1, 2], 1 + 2 * m[0, 0] - trace, m[0, 1] + m[1, 0],
+                  m[0, 2] + m[2, 0]], -1),
+        np.stack([m[0, 2] - m[2, 0], m[0, 1] + m[1, 0], 1 + 2 * m[1, 1] - trace,
+                  m[1, 2] + m[2, 1]], -1),
+        np.stack([m[1, 0] - m[0, 1], m[0, 2] + m[2, 0], m[1, 2] + m[2, 1],
+                  1 + 2 * m[2, 2] - trace], -1),
+    ]
+    for index, option in enumerate(options):
+        chosen = best == index
+        out[chosen] = option[chosen]
+    out /= np.linalg.norm(out, axis=-1, keepdims=True)
+    return np.where(out[..., :1] < 0, -out, out)
+
+
+def analytic_jacobian(
+    chain: Chain, q: ArrayLike, frame: Frame | None = None, representation: AngleSet | str =
+    AngleSet.ZYX, *, point: ArrayLike | None = None, degrees: bool = False,
+) -> tuple[Jacobian, tuple[str, ...]]:
+    """The analytic Jacobian of ``frame`` (or of ``point`` fixed to it) and its row labels:
+    ``J_a = blockdiag(E⁻¹, I) · J`` (angle rates first, then ``vx vy vz`` on the base axes),
+    ``(..., 6, dof)`` for ZYX and RPY, ``(..., 7, dof)`` for quaternion rates
+    (``q̇uat = ½ [0; ω] ⊗ quat``, ω on the base axes).
+
+    Raises :class:`RepresentationSingularityError` where ZYX/RPY angles are singular
+    (|cos pitch| < :data:`SINGULAR_PITCH`).
+    """
+    kind = AngleSet(representation)
+    q_arr, _ = _checked(chain, q, None, degrees)
+    J, pose = _point_jacobian(chain, q_arr, frame, _offset(point), Reference.BASE,
+                              RowOrder.ANGULAR_FIRST)
+    R = pose[..., :3, :3]
+    if kind is AngleSet.QUATERNION:
+        w, x, y, z = np.moveaxis(quaternion_from_rotation(R), -1, 0)
+        E_inv = 0.5 * np.stack([np.stack([-x, -y, -z], -1), np.stack([w, z, -y], -1),
+                                np.stack([-z, w, x], -1), np.stack([y, -x, w], -1)], -2)
+    else:
+        yaw, pitch, _ = _ypr(R)
+        cp = np.cos(pitch)
+        if np.any(np.abs(cp) < SINGULAR_PITCH):
+            raise RepresentationSingularityError(
+                f"{kind.value} angles are singular at pitch = ±π/2 (here |cos pitch| = "
+                f"{float(np.min(np.abs(cp))):.2g}): their rates are not defined; use "
+                "representation 'quaternion' or the geometric Jacobian")
+        cy, sy, tp = np.cos(yaw), np.sin(yaw), np.tan(pitch)
+        zero, one = np.zeros_like(cy), np.ones_like(cy)
+        # ω = E [ψ̇ θ̇ φ̇], E = [[0, -sψ, cψ cθ], [0, cψ, sψ cθ], [1, 0, -sθ]]; its inverse:
+        E_inv = np.stack([np.stack([cy * tp, sy * tp, one], -1),
+                          np.stack([-sy, cy, zero], -1),
+                          np.stack([cy / cp, sy / cp, zero], -1)], -2)
+        if kind is AngleSet.RPY:
+            E_inv = E_inv[..., ::-1, :]
+    rates = E_inv @ J[..., :3, :]
+    return np.concatenate([rates, J[..., 3:, :]], axis=-2), (*ANGLE_ROWS[kind], "vx", "vy",
+                                                              "vz")
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """What a Jacobian says about the arm at q (one configuration).
+
+    ``rows`` are the rows analysed (a subset of ``wx wy wz vx vy vz``); ``singular_values``
+    are in decreasing order; ``rank`` counts those above ``tolerance``; ``lost_directions``
+    are unit task-space directions (on the same rows) that no joint velocity can produce;
+    ``manipulability`` is Yoshikawa's ``√det(J Jᵀ)`` of all rows, of the linear rows
+    (``trans``) and of the angular rows (``rot``), 0 where the rows outnumber the joints;
+    ``coincident`` lists groups of joints whose columns are equal (to the tolerance) and
+    ``parallel`` groups of revolute joints whose axes are parallel.
+    """
+
+    rows: tuple[str, ...]
+    singular_values: FloatArray
+    tolerance: float
+    rank: int
+    condition_number: float
+    manipulability: dict[str, float]
+    lost_directions: FloatArray
+    coincident: tuple[tuple[str, ...], ...]
+    parallel: tuple[tuple[str, ...], ...]
+
+    joint_count: int
+
+    @property
+    def singular(self) -> bool:
+        """True when the rank is below the smaller of the number of rows and of joints."""
+        return self.rank < min(len(self.rows), self.joint_count)
+
+
+RANK_RTOL = 1e-9
+"""The rank counts singular values above ``RANK_RTOL · max(σ_max, reach)``."""
+
+
+def rank_tolerance(J: FloatArray, reach: float) -> float:
+    """The rank tolerance of a Jacobian: ``1e-9 · max(σ_max, reach)`` — relative to the
+    largest singular value and to the chain's reach (its summed translations, metres), so
+    that it means the same for a small and a large arm."""
+    top = float(np.linalg.norm(J, 2)) if J.size else 0.0
+    return RANK_RTOL * max(top, reach, 1e-300)
+
+
+def analyze(
+    chain: Chain, q: ArrayLike, frame: Frame | None = None, *, point: ArrayLike | None = None,
+    rows: Sequence[str] | None = None, degrees: bool = False,
+) -> Analysis:
+    """Singular values, rank, condition number, manipulability, lost directions and
+    coincident / parallel joints of the Jacobian of ``frame`` (or ``point``) at one q.
+
+    ``rows`` picks the task-space rows analysed (default all six, e.g. ``["vx", "vy"]`` for
+    a planar arm's position).
+    """
+    q_arr, _ = _checked(chain, q, None, degrees)
+    if q_arr.ndim != 1:
+        raise ConfigurationError("q: analyze takes one configuration; loop over a batch")
+    J_all, _ = _point_jacobian(chain, q_arr, frame, _offset(point), Reference.BASE,
+                               RowOrder.ANGULAR_FIRST)
+    labels = row_labels(RowOrder.ANGULAR_FIRST)
+    chosen = tuple(labels) if rows is None else tuple(rows)
+    unknown = [r for r in chosen if r not in labels]
+    if unknown or not chosen or len(set(chosen)) != len(chosen):
+        raise ConfigurationError(f"rows: expected distinct names among {', '.join(labels)}, "
+                                 f"got {list(chosen)}")
+    J = J_all[[labels.index(r) for r in chosen]]
+    reach = float(np.abs(chain.zero_transforms[:, :3, 3]).sum()) + float(
+        np.abs(q_arr[list(chain.prismatic_columns)]).sum())
+    tolerance = rank_tolerance(J, reach)
+    U, sigma, _ = np.linalg.svd(J, full_matrices=True) if J.size else (
+        np.eye(len(chosen)), np.zeros(0), None)
+    rank = int((sigma > tolerance).sum())
+    condition = float(sigma[0] / sigma[-1]) if sigma.size and sigma[-1] > tolerance \
+        else float("inf")
+    manipulability = {"all": _yoshikawa(J), "trans": _yoshikawa(J_all[3:]),
+                      "rot": _yoshikawa(J_all[:3])}
+    names = chain.joint_names
+    return Analysis(
+        rows=chosen, singular_values=sigma, tolerance=tolerance, rank=rank,
+        condition_number=condition, manipulability=manipulability,
+        lost_directions=U[:, rank:].T.copy(), coincident=_groups(J_all, names, tolerance),
+        parallel=_parallel_axes(chain, q_arr, names), joint_count=chain.dof)
+
+
+def _yoshikawa(J: FloatArray) -> float:
+    """``√det(J Jᵀ)``: the product of the singular values; 0 with more rows than columns."""
+    if J.shape[0] > J.shape[1]:
+        return 0.0
+    return float(np.prod(np.linalg.svd(J, compute_uv=False)))
+
+
+def _groups(J: FloatArray, names: tuple[str, ...], tolerance: float) -> tuple[tuple[str, ...],
+                                                                             ...]:
+    """Groups of two or more joints whose Jacobian columns are equal to ``tolerance``."""
+    return _clusters(len(names), names,
+                     lambda a, b: float(np.abs(J[:, a] - J[:, b]).max()) <= tolerance)
+
+
+def _parallel_axes(chain: Chain, q: FloatArray, names: tuple[str, ...]) -> tuple[
+        tuple[str, ...], ...]:
+    """Groups of revolute joints whose axes are parallel (or antiparallel) at q."""
+    poses = forward_kinematics(chain, q).base_transforms
+    axes = poses[list(chain.moving_links)][:, :3, 2]
+    revolute = [chain.joint_types[j - 1] is JointType.REVOLUTE for j in chain.moving_links]
+    return _clusters(len(names), names, lambda a, b: revolute[a] and revolute[b] and float(
+        np.linalg.norm(np.cross(axes[a], axes[b]))) <= 1e-9)
+
+
+def _clusters(count: int, names: tuple[str, ...],
+              same: Callable[[int, int], bool]) -> tuple[tuple[str, ...], ...]:
+    """Connected groups (size ≥ 2) of the relation ``same(a, b)``, in joint order."""
+    parent = list(range(count))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for a in range(count):
+        for b in range(a + 1, count):
+            if same(a, b):
+                parent[root(b)] = root(a)
+    groups: dict[int, list[str]] = {}
+    for a in range(count):
+        groups.setdefault(root(a), []).append(names[a])
+    return tuple(tuple(group) for group in groups.values() if len(group) > 1)
