@@ -17,6 +17,7 @@ from .differential import (
     jacobian_derivative,
     point_jacobian,
     quaternion_from_rotation,
+    radians,
     twist,
 )
 from .exceptions import (
@@ -124,6 +125,7 @@ __all__ = [
     "numerical_jacobian",
     "point_jacobian",
     "quaternion_from_rotation",
+    "radians",
     "rotation_from_ypr",
     "rotation_x",
     "rotation_y",

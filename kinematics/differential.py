@@ -37,6 +37,7 @@ __all__ = [
     "jacobian_derivative",
     "point_jacobian",
     "quaternion_from_rotation",
+    "radians",
     "rank_tolerance",
     "twist",
 ]
@@ -60,6 +61,12 @@ ANGLE_ROWS = {
 }
 SINGULAR_PITCH = 1e-6
 """|cos θ| below this is a representation singularity of ZYX / RPY angles."""
+
+
+def radians(chain: Chain, q: ArrayLike) -> FloatArray:
+    """q (or q̇) given in degrees for its revolute entries (and metres for its prismatic
+    ones), checked and converted to radians."""
+    return _radians(chain, check_chain_configuration(chain, q), True)
 
 
 def _radians(chain: Chain, values: FloatArray, degrees: bool) -> FloatArray:
@@ -143,17 +150,19 @@ def twist(
 
 
 def jacobian_derivative(
-    chain: Chain, q: ArrayLike, qdot: ArrayLike, frame: Frame | None = None, *,
-    reference: Reference | str = Reference.BASE, rows: RowOrder | str = RowOrder.ANGULAR_FIRST,
-    degrees: bool = False,
+    chain: Chain, q: ArrayLike, qdot: ArrayLike, frame: Frame | None = None,
+    point: ArrayLike | None = None, *, reference: Reference | str = Reference.BASE,
+    rows: RowOrder | str = RowOrder.ANGULAR_FIRST, degrees: bool = False,
 ) -> tuple[Jacobian, FloatArray]:
     """``(J̇, J̇ q̇)``: the time derivative ``(..., 6, dof)`` of the geometric Jacobian of
     ``frame`` along ``qdot``, and the drift term ``(..., 6)`` (rad/s², m/s²).
 
     Analytic: column j of a revolute joint is ``[ż_j ; ż_j × (p_k − p_j) + z_j × (ṗ_k −
     ṗ_j)]``, of a prismatic one ``[0 ; ż_j]``, with ``ż_j = ω_j × z_j`` (ω_j the angular
-    velocity of frame j) and ``ṗ`` the velocities of the origins. With ``reference="frame"``
-    it is the derivative of the frame-projected Jacobian ``R_bkᵀ J``: ``R_bkᵀ (J̇ − [ω_k]× J)``.
+    velocity of frame j) and ``ṗ`` the velocities of the origins. For a ``point`` fixed to
+    the frame (offset ``r`` on the base axes), ``J̇_v,p = J̇_v − [ṙ]× J_ω − [r]× J̇_ω`` with
+    ``ṙ = ω_k × r``. With ``reference="frame"`` it is the derivative of the frame-projected
+    Jacobian ``R_bkᵀ J``: ``R_bkᵀ (J̇ − [ω_k]× J)``.
     """
     q_arr, qd = _checked(chain, q, qdot, degrees)
     assert qd is not None
@@ -190,15 +199,22 @@ def jacobian_derivative(
     Jd = np.zeros((*q_arr.shape[:-1], 6, chain.dof))
     Jd[..., :3, :count] = np.swapaxes(angular, -1, -2)
     Jd[..., 3:, :count] = np.swapaxes(linear, -1, -2)
+    omega_k = omega[..., -1, :] if count else np.zeros_like(p_k)
+
+    def crossed(vector: FloatArray, block: FloatArray) -> FloatArray:
+        """``vector × column`` for every column of a (..., 3, dof) block."""
+        return np.swapaxes(np.cross(vector[..., None, :], np.swapaxes(block, -1, -2)), -1, -2)
+
+    J = np.array(kin.jacobian(k))
+    r = _offset(point)
+    if r is not None:
+        r_base = poses[..., k, :3, :3] @ r
+        Jd[..., 3:, :] -= crossed(np.cross(omega_k, r_base), J[..., :3, :]) \
+            + crossed(r_base, Jd[..., :3, :])
+        J[..., 3:, :] -= crossed(r_base, J[..., :3, :])
     if Reference(reference) is Reference.FRAME:  # d/dt (R_bkᵀ J) = R_bkᵀ (J̇ − [ω_k]× J)
-        J = kin.jacobian(k)
-        omega_k = omega[..., -1, :] if count else np.zeros_like(p_k)
-
-        def spun(block: FloatArray) -> FloatArray:  # ω_k × every column of a 3-row block
-            return np.swapaxes(np.cross(omega_k[..., None, :], np.swapaxes(block, -1, -2)),
-                               -1, -2)
-
-        Jd = Jd - np.concatenate([spun(J[..., :3, :]), spun(J[..., 3:, :])], axis=-2)
+        Jd = Jd - np.concatenate([crossed(omega_k, J[..., :3, :]),
+                                  crossed(omega_k, J[..., 3:, :])], axis=-2)
     Jd = express_jacobian(Jd, poses[..., k, :, :], reference, rows)
     return Jd, np.einsum("...ij,...j->...i", Jd, qd)
 

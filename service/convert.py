@@ -161,7 +161,25 @@ def problem_from(request: ChainRequest, settings: Settings, cache: ChainCache | 
     q: Any = request.q if request.q is not None else default_q
     with at("body", "q"):
         q_arr = K.check_chain_configuration(chain, q)
+        if request.degrees and request.q is not None:  # a robot's default q is in radians
+            q_arr = K.radians(chain, q_arr)
     return Problem(chain=chain, q=q_arr, robot=name)
+
+
+def joint_rates(problem: Problem, qdot: Any, degrees: bool) -> np.ndarray:
+    """qdot checked against the chain and shaped like q (rad/s and m/s)."""
+    try:
+        rates = K.check_chain_configuration(problem.chain, qdot)
+        if degrees:
+            rates = K.radians(problem.chain, rates)
+    except K.KinematicsError as exc:  # its message speaks of q: this is qdot
+        message = str(exc).removeprefix("q: ")
+        raise RequestError(("body", "qdot"), f"qdot: {message}", exc.code) from exc
+    if rates.shape != problem.q.shape:
+        raise RequestError(("body", "qdot"), f"qdot has shape {list(rates.shape)}, q has "
+                           f"{list(problem.q.shape)}: give one rate per joint for each "
+                           "configuration", "qdot_shape")
+    return rates
 
 
 def frame_name(chain: K.Chain, frame: str | int | None, *loc: str | int) -> str:

@@ -14,18 +14,26 @@ from dataclasses import dataclass, field
 from typing import Annotated, Any
 
 import jiter
+import numpy as np
 import orjson
 from fastapi import Depends, Request
 from pydantic import BaseModel, ValidationError
 
 import kinematics as K
 
-from .convert import ChainCache, Problem, chain_key, frame_name, problem_from
+from .convert import ChainCache, Problem, chain_key, frame_name, joint_rates, problem_from
 from .errors import RequestError, at, error_body, json_error, validation_details
 from .reports.context import ReportInput, build_context
 from .reports.render import render
 from .responses import dumps
-from .schemas import GeometryRequest, JacobianRequest, ReportRequest, TransformRequest
+from .schemas import (
+    AnalysisRequest,
+    GeometryRequest,
+    JacobianRequest,
+    ReportRequest,
+    TransformRequest,
+    VelocityRequest,
+)
 from .settings import Settings
 
 log = logging.getLogger("kinematics.service")
@@ -46,7 +54,7 @@ MEDIA_TYPES = {"markdown": "text/markdown; charset=utf-8", "latex": "application
 class Answer:
     """What an operation returns: status, media type, body, and figures for the logs."""
 
-    body: bytes
+    body: bytes | memoryview
     status: int = 200
     media_type: str = JSON
     headers: dict[str, str] = field(default_factory=dict)
@@ -147,28 +155,107 @@ def transform(request: TransformRequest, context: ContextDep) -> Answer:
 
 def jacobian(request: JacobianRequest, context: ContextDep) -> Answer:
     """The 6 x dof geometric Jacobian of `frame` (default: the last frame) for the velocity of
-    its origin, with row and column labels. Columns of joints after `frame` are zero."""
+    its origin, or of `point` fixed to it, with row and column labels; columns of joints after
+    `frame` are zero. `representation` gives an analytic Jacobian instead (angle rates first,
+    base axes); `qdot` adds J-dot and the drift J-dot qdot."""
     problem = _problem(request, context)
     frame_name(problem.chain, request.frame, "body", "frame")
-    N = _count(problem)
-    check_budget(context, N * (6 * problem.chain.dof + 16 * request.include_pose),
-                 N * problem.chain.n_links)
+    analytic = request.representation != "geometric"
+    if analytic and (request.reference != "base" or request.rows != "angular_first"):
+        raise RequestError(("body", "representation"), "an analytic Jacobian is angle rates "
+                           "first, then vx vy vz, on the base axes: leave `reference` and "
+                           "`rows` at their defaults", "representation_layout")
+    if analytic and request.qdot is not None:
+        raise RequestError(("body", "qdot"), "qdot (J-dot) goes with the geometric "
+                           "representation", "representation_layout")
+    qdot = None if request.qdot is None else joint_rates(problem, request.qdot,
+                                                         request.degrees)
+    N, dof = _count(problem), problem.chain.dof
+    check_budget(context, N * (7 * dof + 16 * request.include_pose
+                               + (6 * dof + 6 if qdot is not None else 0)),
+                 N * problem.chain.n_links * (1 + 3 * (qdot is not None)))
     block = _jacobian_block(problem, request, include_pose=request.include_pose)
+    if qdot is not None:
+        with at("body"):
+            block["derivative"], block["drift"] = K.jacobian_derivative(
+                problem.chain, problem.q, qdot, block["frame"], request.point,
+                reference=request.reference, rows=request.rows)
     return Answer(dumps({**problem.info(), "jacobian": block}), configurations=N)
 
 
 def _jacobian_block(problem: Problem, options: Any, *, include_pose: bool) -> dict[str, Any]:
-    """The labelled Jacobian of ``options.frame``, computing only the frames up to it."""
+    """The labelled Jacobian of ``options.frame`` (of its ``point``, in its
+    ``representation`` where the options have them), computing only the frames up to it."""
     frame = frame_name(problem.chain, options.frame)
-    block: dict[str, Any] = {
-        "frame": frame, "reference": options.reference,
-        "rows": list(K.row_labels(options.rows)), "columns": list(problem.chain.joint_names),
-        "matrix": K.jacobian(problem.chain, problem.q, frame, reference=options.reference,
-                             rows=options.rows),
-    }
+    point = getattr(options, "point", None)
+    representation = getattr(options, "representation", "geometric")
+    block: dict[str, Any] = {"frame": frame, "reference": options.reference,
+                             "columns": list(problem.chain.joint_names)}
+    with at("body"):
+        if representation != "geometric":
+            block["matrix"], rows = K.analytic_jacobian(problem.chain, problem.q, frame,
+                                                        representation, point=point)
+            block["rows"], block["representation"] = list(rows), representation
+        elif point is not None:
+            block["rows"] = list(K.row_labels(options.rows))
+            block["matrix"] = K.point_jacobian(problem.chain, problem.q, frame, point,
+                                               reference=options.reference, rows=options.rows)
+        else:
+            block["rows"] = list(K.row_labels(options.rows))
+            block["matrix"] = K.jacobian(problem.chain, problem.q, frame,
+                                         reference=options.reference, rows=options.rows)
+    if point is not None:
+        block["point"] = point
     if include_pose:
         block["pose"] = K.transform_wrt_base(problem.chain, problem.q, frame)
     return block
+
+
+def velocity(request: VelocityRequest, context: ContextDep) -> Answer:
+    """The twist `[w; v] = J qdot` of `frame` (default: the last) — of its origin, or of
+    `point` fixed to it — for the joint velocities `qdot`: rad/s and m/s, on the base axes
+    (or the frame's own with `reference: frame`)."""
+    problem = _problem(request, context)
+    frame = frame_name(problem.chain, request.frame, "body", "frame")
+    qdot = joint_rates(problem, request.qdot, request.degrees)
+    N = _count(problem)
+    check_budget(context, 6 * N, N * problem.chain.n_links)
+    with at("body"):
+        result = K.twist(problem.chain, problem.q, qdot, frame, request.point,
+                         reference=request.reference, rows=request.rows)
+    body = {**problem.info(), "frame": frame, "point": request.point,
+            "reference": request.reference, "rows": list(K.row_labels(request.rows)),
+            "twist": result}
+    return Answer(dumps(body), configurations=N)
+
+
+def analysis(request: AnalysisRequest, context: ContextDep) -> Answer:
+    """Singular values, rank (with its tolerance), condition number, Yoshikawa manipulability
+    (all rows, translation, rotation), the task-space directions lost, and the joints whose
+    columns coincide or whose axes are parallel, for the Jacobian of `frame` (or `point`) at
+    each configuration."""
+    problem = _problem(request, context)
+    frame = frame_name(problem.chain, request.frame, "body", "frame")
+    N = _count(problem)
+    check_budget(context, N * (6 + 36 + 2 * problem.chain.dof + 8),
+                 20 * N * problem.chain.n_links)
+    with at("body"):
+        results = [_analysis(K.analyze(problem.chain, q, frame, point=request.point,
+                                       rows=request.rows))
+                   for q in (problem.q if problem.batch else [problem.q])]
+    body = {**problem.info(), "frame": frame,
+            "analysis": results if problem.batch else results[0]}
+    return Answer(dumps(body), configurations=N)
+
+
+def _analysis(result: K.Analysis) -> dict[str, Any]:
+    finite = np.isfinite(result.condition_number)
+    return {"rows": list(result.rows), "singular_values": result.singular_values,
+            "tolerance": result.tolerance, "rank": result.rank, "singular": result.singular,
+            "condition_number": result.condition_number if finite else None,
+            "manipulability": result.manipulability, "lost_directions": result.lost_directions,
+            "coincident": [list(g) for g in result.coincident],
+            "parallel": [list(g) for g in result.parallel]}
 
 
 def report(request: ReportRequest, context: ContextDep) -> Answer:
@@ -205,6 +292,8 @@ OPERATIONS: dict[str, Operation] = {
     "transform": Operation(transform, TransformRequest),
     "jacobian": Operation(jacobian, JacobianRequest),
     "report": Operation(report, ReportRequest),
+    "velocity": Operation(velocity, VelocityRequest),
+    "analysis": Operation(analysis, AnalysisRequest),
 }
 
 

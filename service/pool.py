@@ -13,6 +13,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import mmap
 import multiprocessing
 import os
 import resource
@@ -50,11 +51,23 @@ class _Worker:
             raise EOFError("compute process did not start")
 
     def call(self, name: str, body: bytes) -> Answer:
-        """Send one request and wait for its answer (blocking: run it in a thread)."""
+        """Send one request and wait for its answer (blocking: run it in a thread).
+
+        The answer's bytes are read straight from the pipe into fresh anonymous memory, with
+        the GIL released: no copy of a large answer holds up the event loop."""
         self.conn.send_bytes(name.encode())
         self.conn.send_bytes(body)
         meta = orjson.loads(self.conn.recv_bytes())
-        return Answer(body=self.conn.recv_bytes(), **meta)
+        size = meta.pop("size")
+        memory = mmap.mmap(-1, max(size, 1))
+        view = memoryview(memory)[:size]
+        got, fd = 0, self.conn.fileno()
+        while got < size:
+            count = os.readv(fd, [view[got:]])
+            if count == 0:
+                raise EOFError("compute process ended mid-answer")
+            got += count
+        return Answer(body=view, **meta)
 
     def kill(self) -> None:
         with contextlib.suppress(OSError):
@@ -204,6 +217,8 @@ def serve(conn: Connection, settings: dict[str, object]) -> None:  # pragma: no 
             result = internal_error()
         meta = {"status": result.status, "media_type": result.media_type,
                 "headers": result.headers, "configurations": result.configurations,
-                "refusal": result.refusal}
+                "refusal": result.refusal, "size": len(result.body)}
         conn.send_bytes(orjson.dumps(meta))
-        conn.send_bytes(result.body)
+        view, fd = memoryview(result.body), conn.fileno()
+        while view:  # the body follows raw: the parent reads it into memory of its own
+            view = view[os.write(fd, view):]

@@ -246,6 +246,8 @@ class ChainRequest(Model):
         description="One configuration or a list of them. Required with `chain`; optional with "
         "`robot` (its default q).",
     )
+    degrees: bool = Field(False, description="q (and qdot) of revolute joints in degrees "
+                          "(and degrees per second); answers stay in radians.")
 
     @model_validator(mode="after")
     def _chain_or_robot(self) -> ChainRequest:
@@ -309,15 +311,68 @@ class TransformRequest(ChainRequest):
     ))
 
 
+Point = Annotated[list[FiniteFloat], Field(
+    min_length=3, max_length=3, description="A point fixed to the frame: its offset from the "
+    "frame's origin on the frame's own axes, metres.")]
+Representation = Literal["geometric", "zyx", "rpy", "quaternion"]
+
+
 class JacobianRequest(ChainRequest, JacobianOptions):
-    """Geometric Jacobian of a frame."""
+    """Geometric Jacobian of a frame (or of a point fixed to it), or an analytic Jacobian;
+    with `qdot`, also its time derivative and the drift term."""
 
     include_pose: bool = Field(False, description="Also return bTk of the Jacobian's frame.")
+    point: Point | None = Field(None, description="The Jacobian of this point fixed to the "
+                                "frame (default: its origin).")
+    representation: Representation = Field(
+        "geometric", description="geometric: angular velocity rows; zyx: yaw, pitch, roll "
+        "rates (R = Rz Ry Rx); rpy: URDF's roll, pitch, yaw rates (the same angles); "
+        "quaternion: rates of (w, x, y, z). Analytic ones are angle rates first, then vx vy "
+        "vz, on the base axes.")
+    qdot: Q | None = Field(None, description="Joint velocities (rad/s, m/s), shaped like q: "
+                           "the answer then holds J-dot and the drift J-dot qdot.")
 
     model_config = ConfigDict(json_schema_extra=documented(
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "e"},
         {"robot": "assignment2", "rows": "linear_first", "reference": "frame",
          "include_pose": True},
+        {"robot": "assignment2", "point": [0.2, 0.0, 0.0], "representation": "zyx"},
+        {"robot": "assignment2", "qdot": [0.1, 0.0, 0.0, 0.0, 0.0, 0.05, 0.0]},
+    ))
+
+
+class VelocityRequest(ChainRequest, JacobianOptions):
+    """The twist of a frame's origin (or of a point fixed to it) for joint velocities."""
+
+    qdot: Q = Field(description="Joint velocities (rad/s, m/s), shaped like q.")
+    point: Point | None = Field(None, description="The velocity of this point fixed to the "
+                                "frame (default: its origin).")
+
+    model_config = ConfigDict(json_schema_extra=documented(
+        {"robot": "assignment2", "qdot": [0.1, 0.0, 0.0, 0.0, 0.0, 0.05, 0.0]},
+        {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "qdot": [0.1] * 7, "frame": "e",
+         "point": [0.2, 0.0, 0.0], "reference": "frame"},
+    ))
+
+
+TwistRow = Literal["wx", "wy", "wz", "vx", "vy", "vz"]
+
+
+class AnalysisRequest(ChainRequest):
+    """How well the arm moves at q: the Jacobian's singular values, rank, manipulability."""
+
+    frame: FrameRef | None = Field(None, description="Frame analysed (default: the last).")
+    point: Point | None = Field(None, description="Analyse this point fixed to the frame.")
+    rows: Annotated[list[TwistRow], Field(min_length=1, max_length=6),
+                    AfterValidator(_unique)] | None = Field(
+        None, json_schema_extra={"uniqueItems": True},
+        description="Task-space rows analysed (default all six; e.g. [\"vx\", \"vy\"] "
+        "for a planar arm's position).")
+
+    model_config = ConfigDict(json_schema_extra=documented(
+        {"robot": "assignment2"},
+        {"robot": "assignment2", "q": [0.0] * 7},
+        {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "rows": ["vx", "vy", "vz"]},
     ))
 
 
@@ -332,9 +387,15 @@ class JacobianResult(BaseModel):
     rows: list[str] = Field(description="Row labels: w angular (rad/s), v linear (m/s).")
     columns: list[str] = Field(description="Column labels: the moving joints, in q order.")
     matrix: Matrix | list[Matrix]
+    representation: Representation = "geometric"
+    point: list[float] | None = Field(None, description="The point, on the frame's axes (m).")
     pose: list[Matrix] | Matrix | None = Field(
         None, description="bTk of `frame` (with include_pose)."
     )
+    derivative: Matrix | list[Matrix] | None = Field(
+        None, description="J-dot along qdot (with qdot), same rows and columns.")
+    drift: list[float] | list[list[float]] | None = Field(
+        None, description="J-dot qdot (with qdot), on the rows.")
 
     model_config = ConfigDict(json_schema_extra={"examples": [JACOBIAN_RESULT_EXAMPLE]})
 
@@ -381,6 +442,49 @@ class JacobianResponse(ChainInfo):
     """The Jacobian and its labels."""
 
     jacobian: JacobianResult
+
+
+class VelocityResponse(ChainInfo):
+    """A twist and its labels."""
+
+    frame: str
+    point: list[float] | None = Field(None, description="The point, on the frame's axes (m).")
+    reference: ReferenceName
+    rows: list[str] = Field(description="w: angular velocity (rad/s), v: linear (m/s).")
+    twist: list[float] | list[list[float]]
+
+
+class Manipulability(BaseModel):
+    """Yoshikawa's √det(J Jᵀ): of the rows analysed, of vx vy vz, of wx wy wz."""
+
+    all: float
+    trans: float
+    rot: float
+
+
+class AnalysisResult(BaseModel):
+    """The Jacobian at one configuration, analysed."""
+
+    rows: list[str]
+    singular_values: list[float] = Field(description="Decreasing.")
+    tolerance: float = Field(description="Singular values above it count for the rank: "
+                             "1e-9 x max(largest singular value, the chain's reach in m).")
+    rank: int
+    singular: bool = Field(description="The rank is below min(rows, joints).")
+    condition_number: float | None = Field(description="Largest over smallest singular value; "
+                                           "null when singular.")
+    manipulability: Manipulability
+    lost_directions: list[list[float]] = Field(
+        description="Unit task-space directions (on `rows`) no joint velocity produces.")
+    coincident: list[list[str]] = Field(description="Joints whose columns are equal.")
+    parallel: list[list[str]] = Field(description="Revolute joints with parallel axes.")
+
+
+class AnalysisResponse(ChainInfo):
+    """The analysis of the Jacobian of `frame` at each configuration."""
+
+    frame: str
+    analysis: AnalysisResult | list[AnalysisResult]
 
     model_config = ConfigDict(json_schema_extra={"examples": [JACOBIAN_EXAMPLE]})
 

@@ -10,7 +10,14 @@ from fastapi import APIRouter
 from .. import operations
 from ..responses import ArrayJSONResponse
 from ..routing import WorkRoute
-from ..schemas import ErrorResponse, GeometryResponse, JacobianResponse, TransformResponse
+from ..schemas import (
+    AnalysisResponse,
+    ErrorResponse,
+    GeometryResponse,
+    JacobianResponse,
+    TransformResponse,
+    VelocityResponse,
+)
 
 ERRORS: dict[int | str, dict[str, Any]] = {
     413: {"model": ErrorResponse, "description": "Request body over the size limit."},
@@ -32,3 +39,8 @@ router.post("/transform", response_model=TransformResponse, summary="Frame-to-fr
             operation_id="get_transform")(operations.transform)
 router.post("/jacobian", response_model=JacobianResponse, summary="Geometric Jacobian",
             operation_id="get_jacobian")(operations.jacobian)
+router.post("/velocity", response_model=VelocityResponse, summary="Twist for joint velocities",
+            operation_id="get_velocity")(operations.velocity)
+router.post("/analysis", response_model=AnalysisResponse,
+            summary="Singularities and manipulability", operation_id="get_analysis")(
+    operations.analysis)

@@ -16,6 +16,7 @@ router.post(
     summary="The assignment-style report (Markdown or LaTeX)",
     operation_id="get_report",
     response_class=Response,
+    response_model=None,
     responses={**ERRORS, 200: {
         "description": "The report. Markdown embeds the figure as inline SVG; LaTeX draws it "
         "with TikZ.",

@@ -99,10 +99,13 @@ def test_jacobian_derivative_against_finite_differences(rng, arm, reference):
     for chain, q in cases:
         qdot = rng.normal(size=chain.dof)
         frame = int(rng.integers(1, chain.n_links + 1))
-        Jd, drift = K.jacobian_derivative(chain, q, qdot, frame, reference=reference)
-        J = [K.jacobian(chain, q + s * H * qdot, frame, reference=reference) for s in (1, -1)]
-        np.testing.assert_allclose(Jd, (J[0] - J[1]) / (2 * H), atol=1e-6, rtol=0)
-        np.testing.assert_allclose(drift, Jd @ qdot, atol=1e-12)
+        point = rng.uniform(-0.3, 0.3, size=3)
+        for offset in (None, point):
+            Jd, drift = K.jacobian_derivative(chain, q, qdot, frame, offset, reference=reference)
+            J = [K.point_jacobian(chain, q + s * H * qdot, frame, offset, reference=reference)
+                 for s in (1, -1)]
+            np.testing.assert_allclose(Jd, (J[0] - J[1]) / (2 * H), atol=1e-6, rtol=0)
+            np.testing.assert_allclose(drift, Jd @ qdot, atol=1e-12)
 
 
 if os.environ.get("CI") == "true":
