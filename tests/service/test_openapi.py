@@ -7,13 +7,7 @@ import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
 from openapi_spec_validator import validate
-from schemathesis.checks import not_a_server_error
-from schemathesis.specs.openapi.checks import (
-    content_type_conformance,
-    negative_data_rejection,
-    response_schema_conformance,
-    status_code_conformance,
-)
+from schemathesis.config import SchemathesisConfig
 
 from service.convert import chain_from_spec
 from service.schemas import ChainSpec
@@ -72,17 +66,23 @@ def test_examples_are_accepted(client, openapi):
     assert seen >= 9
 
 
+# A schema-valid request may still be refused with 422 when what it says is not a chain
+# (a 4x4 matrix that is not a rotation, a frame the chain does not have, a q of the wrong
+# length): no JSON Schema can state those. Every other refusal of schema-valid data (400,
+# 413, 415, …) still fails the check.
+CONFIG = SchemathesisConfig.from_dict({"checks": {"positive_data_acceptance": {
+    "expected-statuses": ["2xx", "404", "422"]}}})
+
+
 @pytest.fixture(scope="module")
 def api_schema(server):
-    return schemathesis.openapi.from_url(f"{server.url}/openapi.json")
-
-
-CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance,
-          response_schema_conformance, negative_data_rejection]
+    return schemathesis.openapi.from_url(f"{server.url}/openapi.json", config=CONFIG)
 
 
 def test_fuzz_finds_no_server_error_and_no_schema_violation(api_schema):
-    """Bounded property-based fuzzing of every operation, valid and invalid inputs alike."""
+    """Bounded property-based fuzzing of every operation, valid and invalid inputs alike,
+    with schemathesis's default checks (schema-valid requests accepted, schema-invalid ones
+    refused, no 5xx, answers that match the document)."""
     operations = [result.ok() for result in api_schema.get_all_operations()]
     assert len(operations) >= 6
     for operation in operations:
@@ -90,7 +90,7 @@ def test_fuzz_finds_no_server_error_and_no_schema_violation(api_schema):
         @settings(max_examples=40, deadline=None, derandomize=True, database=None,
                   suppress_health_check=list(HealthCheck))
         def run(case):
-            case.call_and_validate(checks=CHECKS, timeout=30)
+            case.call_and_validate(timeout=30)
 
         run()
 

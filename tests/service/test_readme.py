@@ -99,10 +99,14 @@ def test_readme_curl_outputs_are_real(server):
             assert answer == text, command
 
 
-def test_readme_library_example_runs(capsys):
-    """The first Python block of README runs as written and prints the assignment's bTe."""
-    block = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)[0]
+def test_readme_library_examples_run(capsys):
+    """README's Python blocks run as written, in order, in one namespace; the first prints
+    the assignment's bTe, and the analysis finds rank 4 at q = 0."""
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    namespace: dict = {}
     with np.printoptions():  # the example sets print options: keep them to this test
-        exec(compile(block, "README.md", "exec"), {})
+        for block in blocks:
+            exec(compile(block, "README.md", "exec"), namespace)
     printed = capsys.readouterr().out
     assert "-0.7039" in printed and "0.5155" in printed
+    assert namespace["result"].rank == 4
