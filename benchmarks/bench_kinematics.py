@@ -101,6 +101,7 @@ def main() -> None:
     construction_section(chain, scale)
     cold_start_section()
     pinocchio_section(scale)
+    differential_section(scale)
 
 
 def output_floor(size: int, chain: K.Chain) -> None:
@@ -205,6 +206,56 @@ def pinocchio_section(scale: float) -> None:
         Q = rng.uniform(-np.pi, np.pi, size=(10_000, n))
         t_floor = best(lambda chain=chain: output_floor(10_000, chain), 3, 3) / 10_000
         print(row(n, compare(chain, Q[0], Q, 1_000)) + f"   floor {t_floor * 1e6:.3f}us")
+
+
+def differential_section(scale: float) -> None:
+    """Twist, analysis and J-dot: per call and per configuration in a batch of 10,000,
+    beside Pinocchio's Jacobian time variation in the same run."""
+    robot = K.assignment_arm()
+    chain, q = robot.chain, np.asarray(robot.q)
+    rng = np.random.default_rng(2)
+    qdot = rng.normal(size=chain.dof)
+    Q = rng.uniform(-np.pi, np.pi, size=(10_000, chain.dof))
+    Qd = rng.normal(size=Q.shape)
+    number = max(int(2000 * scale), 100)
+    rows = [
+        ("twist J qdot", lambda: K.twist(chain, q, qdot), lambda: K.twist(chain, Q, Qd)),
+        ("J-dot and drift", lambda: K.jacobian_derivative(chain, q, qdot),
+         lambda: K.jacobian_derivative(chain, Q, Qd)),
+        ("analysis (SVD, groups)", lambda: K.analyze(chain, q),
+         lambda: K.analyze(chain, Q[:1000])),
+    ]
+    print("\ndifferential kinematics, assignment arm: per call, and per configuration of a batch")
+    for label, one, batch in rows:
+        t_one = best(one, number, 5)
+        size = 1000 if label.startswith("analysis") else len(Q)
+        t_batch = best(batch, 1, 3) / size
+        print(f"  {label:<24} {t_one * 1e6:8.2f} us/call   {t_batch * 1e6:8.3f} us/config"
+              f" (batch of {size:,})")
+    try:
+        import pinocchio as pin
+    except ImportError:
+        return
+    model = pin.buildModelFromXML(K.chain_to_urdf(chain))
+    data = model.createData()
+    tip = model.getFrameId(chain.frame_names[-1])
+    neutral = pin.neutral(model)
+    q_pin = pin.integrate(model, neutral, q)
+    Q_pin = [pin.integrate(model, neutral, qi) for qi in Q]
+
+    def pin_call(qp: np.ndarray, v: np.ndarray) -> None:
+        pin.computeJointJacobiansTimeVariation(model, data, qp, v)
+        pin.updateFramePlacements(model, data)
+        np.array(pin.getFrameJacobianTimeVariation(model, data, tip, pin.LOCAL_WORLD_ALIGNED))
+
+    def pin_loop() -> None:
+        for qp, v in zip(Q_pin, Qd, strict=True):
+            pin_call(qp, v)
+
+    t_one = best(lambda: pin_call(q_pin, qdot), number, 5)
+    t_loop = best(pin_loop, 1, 3) / len(Q)
+    print(f"  {'Pinocchio J-dot':<24} {t_one * 1e6:8.2f} us/call   {t_loop * 1e6:8.3f} us/config"
+          " (a Python loop over the same 10,000)")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ are written only for the frames selected. Batches are split into chunks; with
 from __future__ import annotations
 
 import warnings
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -28,7 +28,8 @@ from ._compiled import compiled
 from ._types import FloatArray, Jacobian, Transform
 from .chain import Chain, JointType
 
-__all__ = ["CHUNK", "Plan", "forward", "max_abs", "plan", "set_threads", "warm_up"]
+__all__ = ["CHUNK", "Plan", "forward", "jacobian_derivative", "max_abs", "plan", "set_threads",
+           "warm_up"]
 
 CHUNK = 256
 """Configurations per chunk: the unit of work a thread takes."""
@@ -177,6 +178,110 @@ def _jacobian(J: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
         J[5, col] = z0 * r1 - z1 * r0
 
 
+@compiled(inline=True)
+def _derivative(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: FloatArray,
+                qd: FloatArray, frame: int, Jd: FloatArray, p: FloatArray, z: FloatArray,
+                omega: FloatArray, p_dot: FloatArray,
+                joint_kind: np.ndarray) -> None:  # pragma: no cover (compiled)
+    """J̇ (6, dof) of ``frame`` along ``qd`` for one configuration, base axes, angular first.
+
+    Walk to ``frame`` keeping each moving joint's axis z_j and origin p_j; then, joint by
+    joint, ω_j = Σ z_i q̇_i (revolute i ≤ j) and ṗ_j = ω_j × p_j − Σ_{i ≤ j} (z_i q̇_i × p_i
+    (revolute) − z_i q̇_i (prismatic)); column j is [ż_j ; ż_j × (p_k − p_j) + z_j × (ṗ_k −
+    ṗ_j)] (revolute) or [0 ; ż_j] (prismatic), with ż_j = ω_j × z_j. ``p``, ``z``,
+    ``omega``, ``p_dot`` (dof, 3) and ``joint_kind`` (dof,) are scratch.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    p0 = p1 = p2 = 0.0
+    count = 0
+    for j in range(frame):
+        col = column[j]
+        a00, a01, a02, a03 = zero[j, 0, 0], zero[j, 0, 1], zero[j, 0, 2], zero[j, 0, 3]
+        a10, a11, a12, a13 = zero[j, 1, 0], zero[j, 1, 1], zero[j, 1, 2], zero[j, 1, 3]
+        a20, a21, a22, a23 = zero[j, 2, 0], zero[j, 2, 1], zero[j, 2, 2], zero[j, 2, 3]
+        p0, p1, p2 = (r00 * a03 + r01 * a13 + r02 * a23 + p0,
+                      r10 * a03 + r11 * a13 + r12 * a23 + p1,
+                      r20 * a03 + r21 * a13 + r22 * a23 + p2)
+        r00, r01, r02 = (r00 * a00 + r01 * a10 + r02 * a20, r00 * a01 + r01 * a11 + r02 * a21,
+                         r00 * a02 + r01 * a12 + r02 * a22)
+        r10, r11, r12 = (r10 * a00 + r11 * a10 + r12 * a20, r10 * a01 + r11 * a11 + r12 * a21,
+                         r10 * a02 + r11 * a12 + r12 * a22)
+        r20, r21, r22 = (r20 * a00 + r21 * a10 + r22 * a20, r20 * a01 + r21 * a11 + r22 * a21,
+                         r20 * a02 + r21 * a12 + r22 * a22)
+        if kind[j] == REVOLUTE:
+            cq, sq = np.cos(q[col]), np.sin(q[col])
+            r00, r01 = cq * r00 + sq * r01, cq * r01 - sq * r00
+            r10, r11 = cq * r10 + sq * r11, cq * r11 - sq * r10
+            r20, r21 = cq * r20 + sq * r21, cq * r21 - sq * r20
+        elif kind[j] == PRISMATIC:
+            p0, p1, p2 = p0 + q[col] * r02, p1 + q[col] * r12, p2 + q[col] * r22
+        if col >= 0:
+            z[col, 0], z[col, 1], z[col, 2] = r02, r12, r22
+            p[col, 0], p[col, 1], p[col, 2] = p0, p1, p2
+            joint_kind[col] = kind[j]
+            count = col + 1
+    w0 = w1 = w2 = m0 = m1 = m2 = 0.0  # ω so far; Σ (spin × p − slide) so far
+    for c in range(count):
+        s0, s1, s2 = z[c, 0] * qd[c], z[c, 1] * qd[c], z[c, 2] * qd[c]
+        if joint_kind[c] == REVOLUTE:
+            w0, w1, w2 = w0 + s0, w1 + s1, w2 + s2
+            m0 += s1 * p[c, 2] - s2 * p[c, 1]
+            m1 += s2 * p[c, 0] - s0 * p[c, 2]
+            m2 += s0 * p[c, 1] - s1 * p[c, 0]
+        else:
+            m0, m1, m2 = m0 - s0, m1 - s1, m2 - s2
+        omega[c, 0], omega[c, 1], omega[c, 2] = w0, w1, w2
+        p_dot[c, 0] = w1 * p[c, 2] - w2 * p[c, 1] - m0
+        p_dot[c, 1] = w2 * p[c, 0] - w0 * p[c, 2] - m1
+        p_dot[c, 2] = w0 * p[c, 1] - w1 * p[c, 0] - m2
+    k0 = w1 * p2 - w2 * p1 - m0  # ṗ_k (p0, p1, p2 is the origin of the frame now)
+    k1 = w2 * p0 - w0 * p2 - m1
+    k2 = w0 * p1 - w1 * p0 - m2
+    for c in range(Jd.shape[1]):
+        for r in range(6):
+            Jd[r, c] = 0.0
+    for c in range(count):
+        z0, z1, z2 = z[c, 0], z[c, 1], z[c, 2]
+        o0, o1, o2 = omega[c, 0], omega[c, 1], omega[c, 2]
+        d0, d1, d2 = o1 * z2 - o2 * z1, o2 * z0 - o0 * z2, o0 * z1 - o1 * z0  # ż_j
+        if joint_kind[c] != REVOLUTE:
+            Jd[3, c], Jd[4, c], Jd[5, c] = d0, d1, d2
+            continue
+        e0, e1, e2 = p0 - p[c, 0], p1 - p[c, 1], p2 - p[c, 2]
+        f0, f1, f2 = k0 - p_dot[c, 0], k1 - p_dot[c, 1], k2 - p_dot[c, 2]
+        Jd[0, c], Jd[1, c], Jd[2, c] = d0, d1, d2
+        Jd[3, c] = d1 * e2 - d2 * e1 + z1 * f2 - z2 * f1
+        Jd[4, c] = d2 * e0 - d0 * e2 + z2 * f0 - z0 * f2
+        Jd[5, c] = d0 * e1 - d1 * e0 + z0 * f1 - z1 * f0
+
+
+def _derivatives(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: FloatArray,
+                 qd: FloatArray, frame: int, Jd: FloatArray) -> None:  # pragma: no cover
+    """:func:`_derivative` for every row of q and qd (N, dof) into Jd (N, 6, dof)."""
+    dof = q.shape[1]
+    p, z = np.empty((dof, 3)), np.empty((dof, 3))
+    omega, p_dot = np.empty((dof, 3)), np.empty((dof, 3))
+    joint_kind = np.empty(dof, dtype=np.int64)
+    for i in range(q.shape[0]):
+        _derivative(zero, kind, column, q[i], qd[i], frame, Jd[i], p, z, omega, p_dot,
+                    joint_kind)
+
+
+_derivatives_compiled = compiled()(_derivatives)
+
+
+def jacobian_derivative(chain: Chain, q: FloatArray, qd: FloatArray, frame: int) -> Jacobian:
+    """J̇ ``(..., 6, dof)`` of ``frame`` along ``qd`` (base axes, angular rows first), for a
+    checked, C-contiguous float64 q and qd of the same shape ``(dof,)`` or ``(N, dof)``."""
+    p = plan(chain)
+    batch = q.ndim == 2
+    q2 = q if batch else q[None, :]
+    qd2 = np.ascontiguousarray(qd if batch else qd[None, :])
+    Jd = np.empty((q2.shape[0], 6, chain.dof))
+    _derivatives_compiled(p.zero, p.kind, p.column, np.ascontiguousarray(q2), qd2, frame, Jd)
+    return Jd if batch else Jd[0]
+
+
 _single = compiled()(_one)
 _serial = compiled()(_batch)
 _parallel = compiled(parallel=True)(_batch)
@@ -302,10 +407,12 @@ def warm_up(parallel: bool = False) -> None:
             forward(chain, qs, frames=every, jacobian_of=chain.n_links, links=True)
             forward(chain, qs, frames=(1,))
             max_abs(qs)
-        if parallel:
-            p = plan(chain)
-            args: tuple[Any, ...] = (p.zero, p.kind, p.column, q, 7,
-                                     np.zeros(8, dtype=np.int64),
-                                     np.empty((1, 8, 4, 4)), 7, np.zeros((1, 6, 7)),
-                                     np.empty((1, 7, 4, 4)))
-            _parallel(*args)
+            jacobian_derivative(chain, qs, qs, chain.n_links)
+        if parallel:  # a batch over more than one chunk, on two threads
+            global _threads
+            kept, _threads = _threads, max(_threads, 2)
+            try:
+                forward(chain, np.repeat(q, CHUNK + 1, axis=0), frames=every,
+                        jacobian_of=chain.n_links)
+            finally:
+                _threads = kept

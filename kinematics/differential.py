@@ -16,12 +16,13 @@ otherwise, vectors are on the base axes and rows are angular first ``[wx wy wz v
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 
 import numpy as np
 
+from . import _kernel
 from ._types import ArrayLike, FloatArray, Jacobian
 from .chain import Chain, JointType
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
@@ -59,6 +60,7 @@ ANGLE_ROWS = {
     AngleSet.RPY: ("roll_rate", "pitch_rate", "yaw_rate"),
     AngleSet.QUATERNION: ("qw_rate", "qx_rate", "qy_rate", "qz_rate"),
 }
+_IDENTITY = np.eye(4)
 SINGULAR_PITCH = 1e-6
 """|cos θ| below this is a representation singularity of ZYX / RPY angles."""
 
@@ -167,46 +169,21 @@ def jacobian_derivative(
     q_arr, qd = _checked(chain, q, qdot, degrees)
     assert qd is not None
     k = chain.n_links if frame is None else chain.frame_index(frame)
-    kin = forward_kinematics(chain, q_arr)
+    Jd = _kernel.jacobian_derivative(chain, q_arr, qd, k)
+    r = _offset(point)
+    if r is None and Reference(reference) is Reference.BASE:
+        Jd = express_jacobian(Jd, _IDENTITY, Reference.BASE, rows)  # rows only: no pose
+        return Jd, np.einsum("...ij,...j->...i", Jd, qd)
+    kin = forward_kinematics(chain, q_arr, jacobian_of=k)
     poses = kin.base_transforms
-    moving = [j for j in chain.moving_links if j <= k]
-    count = len(moving)
-    joints = poses[..., moving, :, :]  # (..., m, 4, 4); then basic indexing keeps the order
-    z, p = joints[..., :3, 2], joints[..., :3, 3]  # (..., m, 3)
-    p_k = poses[..., k, :3, 3]
-    revolute = np.array([chain.joint_types[j - 1] is JointType.REVOLUTE for j in moving],
-                        dtype=bool)
-    rates = qd[..., :count]
-    # ω_j: angular velocity of frame j = sum of z_i q̇_i over revolute i ≤ j
-    spin = np.where(revolute[:, None], z, 0.0) * rates[..., None]
-    omega = np.cumsum(spin, axis=-2)  # (..., m, 3)
-    # ṗ_j: velocity of the origin of frame j = sum over i ≤ j of J_v column i of frame j
-    def origin_velocity(target: FloatArray, upto: int | None) -> FloatArray:
-        lever = target[..., None, :] - p  # (..., m, 3)
-        columns = np.where(revolute[:, None], np.cross(z, lever), z) * rates[..., None]
-        if upto is not None:
-            columns = columns * (np.arange(count) <= upto)[:, None]
-        return columns.sum(axis=-2)
-
-    p_dot = np.stack([origin_velocity(p[..., j, :], j) for j in range(count)], axis=-2) \
-        if count else np.zeros_like(p)
-    pk_dot = origin_velocity(p_k, None) if count else np.zeros_like(p_k)
-    z_dot = np.cross(omega, z)
-    angular = np.where(revolute[:, None], z_dot, 0.0)
-    linear = np.where(revolute[:, None],
-                      np.cross(z_dot, p_k[..., None, :] - p)
-                      + np.cross(z, pk_dot[..., None, :] - p_dot), z_dot)
-    Jd = np.zeros((*q_arr.shape[:-1], 6, chain.dof))
-    Jd[..., :3, :count] = np.swapaxes(angular, -1, -2)
-    Jd[..., 3:, :count] = np.swapaxes(linear, -1, -2)
-    omega_k = omega[..., -1, :] if count else np.zeros_like(p_k)
+    # ω_k, the angular velocity of frame k, is the angular part of its twist
+    omega_k = np.einsum("...ij,...j->...i", kin.jacobian(k)[..., :3, :], qd)
 
     def crossed(vector: FloatArray, block: FloatArray) -> FloatArray:
         """``vector × column`` for every column of a (..., 3, dof) block."""
         return np.swapaxes(np.cross(vector[..., None, :], np.swapaxes(block, -1, -2)), -1, -2)
 
     J = np.array(kin.jacobian(k))
-    r = _offset(point)
     if r is not None:
         r_base = poses[..., k, :3, :3] @ r
         Jd[..., 3:, :] -= crossed(np.cross(omega_k, r_base), J[..., :3, :]) \
@@ -341,16 +318,22 @@ def rank_tolerance(J: FloatArray, reach: float) -> float:
 def analyze(
     chain: Chain, q: ArrayLike, frame: Frame | None = None, *, point: ArrayLike | None = None,
     rows: Sequence[str] | None = None, degrees: bool = False,
-) -> Analysis:
+) -> Analysis | list[Analysis]:
     """Singular values, rank, condition number, manipulability, lost directions and
-    coincident / parallel joints of the Jacobian of ``frame`` (or ``point``) at one q.
+    coincident / parallel joints of the Jacobian of ``frame`` (or ``point``) at q: one
+    :class:`Analysis`, or a list of them for a batch ``(N, dof)``.
 
     ``rows`` picks the task-space rows analysed (default all six, e.g. ``["vx", "vy"]`` for
     a planar arm's position).
     """
     q_arr, _ = _checked(chain, q, None, degrees)
-    if q_arr.ndim != 1:
-        raise ConfigurationError("q: analyze takes one configuration; loop over a batch")
+    if q_arr.ndim == 2:
+        return [_analyze(chain, q_i, frame, point, rows) for q_i in q_arr]
+    return _analyze(chain, q_arr, frame, point, rows)
+
+
+def _analyze(chain: Chain, q_arr: FloatArray, frame: Frame | None, point: ArrayLike | None,
+             rows: Sequence[str] | None) -> Analysis:
     J_all, _ = _point_jacobian(chain, q_arr, frame, _offset(point), Reference.BASE,
                                RowOrder.ANGULAR_FIRST)
     labels = row_labels(RowOrder.ANGULAR_FIRST)
@@ -388,8 +371,8 @@ def _yoshikawa(J: FloatArray) -> float:
 def _groups(J: FloatArray, names: tuple[str, ...], tolerance: float) -> tuple[tuple[str, ...],
                                                                              ...]:
     """Groups of two or more joints whose Jacobian columns are equal to ``tolerance``."""
-    return _clusters(len(names), names,
-                     lambda a, b: float(np.abs(J[:, a] - J[:, b]).max()) <= tolerance)
+    same = np.abs(J[:, :, None] - J[:, None, :]).max(axis=0) <= tolerance
+    return _clusters(names, same)
 
 
 def _parallel_axes(chain: Chain, q: FloatArray, names: tuple[str, ...]) -> tuple[
@@ -397,15 +380,16 @@ def _parallel_axes(chain: Chain, q: FloatArray, names: tuple[str, ...]) -> tuple
     """Groups of revolute joints whose axes are parallel (or antiparallel) at q."""
     poses = forward_kinematics(chain, q).base_transforms
     axes = poses[list(chain.moving_links)][:, :3, 2]
-    revolute = [chain.joint_types[j - 1] is JointType.REVOLUTE for j in chain.moving_links]
-    return _clusters(len(names), names, lambda a, b: revolute[a] and revolute[b] and float(
-        np.linalg.norm(np.cross(axes[a], axes[b]))) <= 1e-9)
+    revolute = np.array([chain.joint_types[j - 1] is JointType.REVOLUTE
+                         for j in chain.moving_links])
+    crossing = np.linalg.norm(np.cross(axes[:, None, :], axes[None, :, :]), axis=-1)
+    return _clusters(names, (crossing <= 1e-9) & revolute[:, None] & revolute[None, :])
 
 
-def _clusters(count: int, names: tuple[str, ...],
-              same: Callable[[int, int], bool]) -> tuple[tuple[str, ...], ...]:
-    """Connected groups (size ≥ 2) of the relation ``same(a, b)``, in joint order."""
-    parent = list(range(count))
+def _clusters(names: tuple[str, ...], same: np.ndarray) -> tuple[tuple[str, ...], ...]:
+    """Connected groups (size ≥ 2) of the symmetric relation ``same`` (a boolean matrix),
+    in joint order."""
+    parent = list(range(len(names)))
 
     def root(a: int) -> int:
         while parent[a] != a:
@@ -413,11 +397,9 @@ def _clusters(count: int, names: tuple[str, ...],
             a = parent[a]
         return a
 
-    for a in range(count):
-        for b in range(a + 1, count):
-            if same(a, b):
-                parent[root(b)] = root(a)
+    for a, b in zip(*np.nonzero(np.triu(same, 1)), strict=True):
+        parent[root(int(b))] = root(int(a))
     groups: dict[int, list[str]] = {}
-    for a in range(count):
+    for a in range(len(names)):
         groups.setdefault(root(a), []).append(names[a])
     return tuple(tuple(group) for group in groups.values() if len(group) > 1)

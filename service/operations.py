@@ -240,11 +240,10 @@ def analysis(request: AnalysisRequest, context: ContextDep) -> Answer:
     check_budget(context, N * (6 + 36 + 2 * problem.chain.dof + 8),
                  20 * N * problem.chain.n_links)
     with at("body"):
-        results = [_analysis(K.analyze(problem.chain, q, frame, point=request.point,
-                                       rows=request.rows))
-                   for q in (problem.q if problem.batch else [problem.q])]
-    body = {**problem.info(), "frame": frame,
-            "analysis": results if problem.batch else results[0]}
+        found = K.analyze(problem.chain, problem.q, frame, point=request.point,
+                          rows=request.rows)
+    results = [_analysis(r) for r in found] if isinstance(found, list) else _analysis(found)
+    body = {**problem.info(), "frame": frame, "analysis": results}
     return Answer(dumps(body), configurations=N)
 
 

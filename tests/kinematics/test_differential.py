@@ -114,10 +114,20 @@ else:
     pin = pytest.importorskip("pinocchio")
 
 
+def test_jacobian_derivative_against_pinocchio_on_random_chains(rng):
+    for _ in range(30):
+        chain = random_chain(rng)
+        if chain.dof:
+            check_derivative_against_pinocchio(rng, chain)
+
+
 @pytest.mark.parametrize("name", list(K.ROBOTS))
 def test_jacobian_derivative_against_pinocchio(rng, name):
-    robot = K.get_robot(name)
-    chain = robot.chain
+    check_derivative_against_pinocchio(rng, K.get_robot(name).chain)
+
+
+def check_derivative_against_pinocchio(rng, chain):
+    """Pinocchio's frame Jacobian time variation (LOCAL_WORLD_ALIGNED, linear rows first)."""
     model = pin.buildModelFromXML(K.chain_to_urdf(chain))
     data = model.createData()
     tip = model.getFrameId(chain.frame_names[-1])
@@ -127,9 +137,18 @@ def test_jacobian_derivative_against_pinocchio(rng, name):
         q_pin = pin.integrate(model, pin.neutral(model), q)
         pin.computeJointJacobiansTimeVariation(model, data, q_pin, qdot)
         pin.updateFramePlacements(model, data)
-        Jd_pin = pin.getFrameJacobianTimeVariation(model, data, tip, pin.LOCAL_WORLD_ALIGNED)
+        Jd_pin = np.asarray(pin.getFrameJacobianTimeVariation(
+            model, data, tip, pin.LOCAL_WORLD_ALIGNED)).reshape(6, model.nv)  # 6 x 1 comes as (6,)
         Jd, _ = K.jacobian_derivative(chain, q, qdot, rows="linear_first")
         np.testing.assert_allclose(Jd, Jd_pin, atol=1e-10, rtol=0)
+
+
+def test_batch_analysis_equals_one_at_a_time(rng, arm):
+    Q = rng.uniform(-np.pi, np.pi, size=(4, 7))
+    for one, q in zip(K.analyze(arm.chain, Q), Q, strict=True):
+        alone = K.analyze(arm.chain, q)
+        np.testing.assert_allclose(one.singular_values, alone.singular_values, atol=1e-12)
+        assert one.rank == alone.rank and one.coincident == alone.coincident
 
 
 def test_manipulability_of_a_planar_2r():

@@ -244,6 +244,27 @@ def test_slow_headers_are_cut_off(short_server):
         assert closed and time.monotonic() - start < 4
 
 
+def test_many_trickling_connections_do_not_lock_others_out(short_server):
+    """Sixty connections sending a byte every half second: each is closed by the header
+    timeout, and an ordinary client is served meanwhile."""
+    sockets = [socket.create_connection(("127.0.0.1", short_server.port), timeout=10)
+               for _ in range(60)]
+    try:
+        start = time.monotonic()
+        for _ in range(8):  # four seconds of trickling, bounded
+            for sock in sockets:
+                with contextlib.suppress(OSError):
+                    sock.sendall(b"G")
+            r = httpx.get(f"{short_server.url}/healthz", timeout=2)
+            assert r.status_code == 200
+            time.sleep(0.5)
+        assert time.monotonic() - start < 8
+        assert all(closed_within(sock, 2.0)[0] for sock in sockets)
+    finally:
+        for sock in sockets:
+            sock.close()
+
+
 def test_slow_body_is_cut_off(short_server):
     with connection(short_server) as sock:
         sock.sendall(b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-type: application/json"
