@@ -130,13 +130,17 @@ class Model(BaseModel):
 
 def documented(*examples: dict[str, Any]) -> Callable[[dict[str, Any]], None]:
     """The JSON schema's ``examples``, and the rule every request follows: a built-in
-    ``robot`` (q optional) or an inline ``chain`` with its ``q``, never both."""
+    ``robot`` (q optional) or an inline ``chain`` with its ``q``, never both — stated as
+    ``dependentRequired`` / ``dependentSchemas`` (JSON Schema 2020-12, which OpenAPI 3.1
+    uses), a form client generators keep their models for (a top-level ``oneOf`` makes
+    openapi-python-client drop the request model). That one of the two is given at all is in
+    the description: JSON Schema would need an ``anyOf`` for it."""
     def extra(schema: dict[str, Any]) -> None:
         schema["examples"] = list(examples)
-        schema["oneOf"] = [
-            {"required": ["robot"], "not": {"required": ["chain"]}},
-            {"required": ["chain", "q"], "not": {"required": ["robot"]}},
-        ]
+        schema["dependentRequired"] = {"chain": ["q"]}
+        schema["dependentSchemas"] = {"chain": {"not": {"required": ["robot"]}}}
+        schema["description"] = (schema.get("description", "").rstrip(".") + ". Give "
+                                  "`robot` (q then optional) or `chain` with its `q`, not both.")
     return extra
 
 

@@ -13,7 +13,13 @@ from ..observability import METRICS
 router = APIRouter(tags=["health"])
 
 
-@router.head("/healthz", summary="Liveness probe (headers only)", operation_id="head_health")
+@router.head("/healthz", summary="Liveness probe (status only)", operation_id="head_health",
+             response_class=Response, responses={200: {"description": "Alive; no body."}})
+async def healthz_head() -> Response:
+    """200 while the process serves requests, without a body."""
+    return Response(status_code=200)
+
+
 @router.get("/healthz", summary="Liveness probe", operation_id="get_health")
 async def healthz() -> dict[str, str]:
     """Answers ``{"status": "ok"}`` while the process serves requests (its kernels are
@@ -25,8 +31,16 @@ _STARTING: dict[int | str, dict[str, Any]] = {
     503: {"description": "Still warming up: compute processes starting."}}
 
 
-@router.head("/readyz", summary="Readiness probe (headers only)", operation_id="head_readiness",
-             responses=_STARTING)
+@router.head("/readyz", summary="Readiness probe (status only)", operation_id="head_readiness",
+             response_class=Response, responses={
+                 200: {"description": "Ready; no body."},
+                 503: {"description": "Still warming up; no body."}})
+async def readyz_head(request: Request) -> Response:
+    """200 once the compute processes are warm, 503 before; without a body."""
+    pool = request.app.state.pool
+    return Response(status_code=200 if pool is not None and pool.ready else 503)
+
+
 @router.get("/readyz", summary="Readiness probe", operation_id="get_readiness",
             responses=_STARTING)
 async def readyz(request: Request) -> JSONResponse:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Any
+
+from fastapi import APIRouter, Request
 from fastapi.responses import Response
 
 import kinematics as K
@@ -11,6 +13,13 @@ from ..errors import RequestError
 from ..schemas import ErrorResponse, RobotDetail, RobotSummary
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
+
+NOT_FOUND: dict[int | str, dict[str, Any]] = {
+    404: {"model": ErrorResponse, "description": "No robot of that name."},
+    422: {"model": ErrorResponse, "description": "Invalid path: `loc` names it."}}
+XML_TYPES = ("application/xml", "text/xml")
+"""URDF is XML: application/xml (RFC 7303), or its alias text/xml, which more client
+generators read as text."""
 
 
 def _robot(name: str) -> K.Robot:
@@ -25,15 +34,14 @@ def _summary(robot: K.Robot) -> dict[str, object]:
             "dof": robot.chain.dof, "links": robot.chain.n_links}
 
 
-@router.get("", summary="List the built-in robots")
+@router.get("", summary="List the built-in robots", operation_id="list_robots")
 async def list_robots() -> list[RobotSummary]:
     """Every robot a request can name in its `robot` field."""
     return [RobotSummary.model_validate(_summary(factory())) for factory in K.ROBOTS.values()]
 
 
 @router.get("/{name}", summary="One built-in robot: its chain and default q",
-            response_model_exclude_none=True,
-            responses={404: {"model": ErrorResponse, "description": "No robot of that name."}})
+            response_model_exclude_none=True, operation_id="get_robot", responses=NOT_FOUND)
 async def get_robot(name: str) -> RobotDetail:
     """The robot's chain in course form (usable as a request's `chain`) and its default q."""
     robot = _robot(name)
@@ -43,10 +51,14 @@ async def get_robot(name: str) -> RobotDetail:
 
 
 @router.get("/{name}/urdf", summary="One built-in robot as URDF", response_class=Response,
-            responses={200: {"content": {"application/xml": {"schema": {"type": "string"}}},
-                             "description": "The robot's chain as a URDF document."},
-                       404: {"model": ErrorResponse, "description": "No robot of that name."}})
-async def get_robot_urdf(name: str) -> Response:
+            operation_id="get_robot_urdf", responses={**NOT_FOUND, 200: {
+                "content": {media: {"schema": {"type": "string"}} for media in XML_TYPES},
+                "description": "The robot's chain as a URDF document: application/xml, or "
+                "text/xml (the same document) when the Accept header prefers it."}})
+async def get_robot_urdf(name: str, request: Request) -> Response:
     """The chain written as URDF (one link per frame, axes along z); it reads back, here or in
     any URDF tool, as the same chain."""
-    return Response(K.chain_to_urdf(_robot(name).chain), media_type="application/xml")
+    accept = request.headers.get("accept", "")
+    text = "text/xml" in accept and "application/xml" not in accept
+    return Response(K.chain_to_urdf(_robot(name).chain),
+                    media_type=XML_TYPES[1] if text else XML_TYPES[0])

@@ -135,7 +135,9 @@ def test_frames_must_be_unique(client):
 
 def test_the_schema_states_the_cross_field_rules(openapi_document):
     schema = openapi_document["components"]["schemas"]["JacobianRequest"]
-    assert {"required": ["chain", "q"], "not": {"required": ["robot"]}} in schema["oneOf"]
+    assert schema["dependentRequired"] == {"chain": ["q"]}
+    assert schema["dependentSchemas"] == {"chain": {"not": {"required": ["robot"]}}}
+    assert "not both" in schema["description"]
     for field in ("chain", "robot", "q"):  # given with a value, or left out: never null
         assert "null" not in str(schema["properties"][field])
 
