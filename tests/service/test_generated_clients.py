@@ -201,3 +201,10 @@ def test_typescript_types_check_a_client_and_refuse_a_wrong_one(typescript):
         assert result.returncode == 0, result.stdout + result.stderr
     wrong = type_check(typescript, '"hinge"')
     assert wrong.returncode != 0 and "hinge" in wrong.stdout
+
+
+def test_urdf_is_served_as_the_client_prefers(client):
+    default = client.get("/v1/robots/ur5/urdf")
+    assert default.headers["content-type"].startswith("application/xml")
+    text = client.get("/v1/robots/ur5/urdf", headers={"accept": "text/xml"})
+    assert text.headers["content-type"].startswith("text/xml") and text.text == default.text
