@@ -65,25 +65,9 @@ def _configuration(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: Fl
             _link(links[j], zero[j], kind[j], qj, cq, sq)
         if j >= last:
             continue
-        a00, a01, a02, a03 = zero[j, 0, 0], zero[j, 0, 1], zero[j, 0, 2], zero[j, 0, 3]
-        a10, a11, a12, a13 = zero[j, 1, 0], zero[j, 1, 1], zero[j, 1, 2], zero[j, 1, 3]
-        a20, a21, a22, a23 = zero[j, 2, 0], zero[j, 2, 1], zero[j, 2, 2], zero[j, 2, 3]
-        # p ← R·a + p, then R ← R·A
-        p0, p1, p2 = (r00 * a03 + r01 * a13 + r02 * a23 + p0,
-                      r10 * a03 + r11 * a13 + r12 * a23 + p1,
-                      r20 * a03 + r21 * a13 + r22 * a23 + p2)
-        r00, r01, r02 = (r00 * a00 + r01 * a10 + r02 * a20, r00 * a01 + r01 * a11 + r02 * a21,
-                         r00 * a02 + r01 * a12 + r02 * a22)
-        r10, r11, r12 = (r10 * a00 + r11 * a10 + r12 * a20, r10 * a01 + r11 * a11 + r12 * a21,
-                         r10 * a02 + r11 * a12 + r12 * a22)
-        r20, r21, r22 = (r20 * a00 + r21 * a10 + r22 * a20, r20 * a01 + r21 * a11 + r22 * a21,
-                         r20 * a02 + r21 * a12 + r22 * a22)
-        if kind[j] == REVOLUTE:  # · Rz(q): x ← c·x + s·y, y ← c·y − s·x
-            r00, r01 = cq * r00 + sq * r01, cq * r01 - sq * r00
-            r10, r11 = cq * r10 + sq * r11, cq * r11 - sq * r10
-            r20, r21 = cq * r20 + sq * r21, cq * r21 - sq * r20
-        elif kind[j] == PRISMATIC:  # · Tz(q): p ← p + q·z
-            p0, p1, p2 = p0 + qj * r02, p1 + qj * r12, p2 + qj * r22
+        r00, r01, r02, r10, r11, r12, r20, r21, r22, p0, p1, p2 = _advance(
+            zero, j, kind[j], qj, cq, sq, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+            p0, p1, p2)
         if col >= 0 and j < jac_frame:
             axes[col, 0], axes[col, 1], axes[col, 2] = r02, r12, r22
             origins[col, 0], origins[col, 1], origins[col, 2] = p0, p1, p2
@@ -120,6 +104,35 @@ def _batch(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: FloatArray
                            poses[i if poses.shape[0] == N else 0], jac_frame,
                            J[i if J.shape[0] == N else 0],
                            links[i if want_links else 0], want_links, axes, origins)
+
+
+@compiled(inline=True)
+def _advance(zero: FloatArray, j: int, kind: int, qj: float, cq: float, sq: float,
+             r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+             r20: float, r21: float, r22: float, p0: float, p1: float,
+             p2: float) -> tuple[float, ...]:  # pragma: no cover (compiled)
+    """The running pose ``bT(j-1) = [R | p]`` taken across link j (0-based) at joint value
+    ``qj`` (``cq``, ``sq`` its cosine and sine): ``bTj = bT(j-1) · iTj_0 · Rz(q) / Tz(q)``."""
+    a00, a01, a02, a03 = zero[j, 0, 0], zero[j, 0, 1], zero[j, 0, 2], zero[j, 0, 3]
+    a10, a11, a12, a13 = zero[j, 1, 0], zero[j, 1, 1], zero[j, 1, 2], zero[j, 1, 3]
+    a20, a21, a22, a23 = zero[j, 2, 0], zero[j, 2, 1], zero[j, 2, 2], zero[j, 2, 3]
+    # p ← R·a + p, then R ← R·A
+    p0, p1, p2 = (r00 * a03 + r01 * a13 + r02 * a23 + p0,
+                  r10 * a03 + r11 * a13 + r12 * a23 + p1,
+                  r20 * a03 + r21 * a13 + r22 * a23 + p2)
+    r00, r01, r02 = (r00 * a00 + r01 * a10 + r02 * a20, r00 * a01 + r01 * a11 + r02 * a21,
+                     r00 * a02 + r01 * a12 + r02 * a22)
+    r10, r11, r12 = (r10 * a00 + r11 * a10 + r12 * a20, r10 * a01 + r11 * a11 + r12 * a21,
+                     r10 * a02 + r11 * a12 + r12 * a22)
+    r20, r21, r22 = (r20 * a00 + r21 * a10 + r22 * a20, r20 * a01 + r21 * a11 + r22 * a21,
+                     r20 * a02 + r21 * a12 + r22 * a22)
+    if kind == REVOLUTE:  # · Rz(q): x ← c·x + s·y, y ← c·y − s·x
+        r00, r01 = cq * r00 + sq * r01, cq * r01 - sq * r00
+        r10, r11 = cq * r10 + sq * r11, cq * r11 - sq * r10
+        r20, r21 = cq * r20 + sq * r21, cq * r21 - sq * r20
+    elif kind == PRISMATIC:  # · Tz(q): p ← p + q·z
+        p0, p1, p2 = p0 + qj * r02, p1 + qj * r12, p2 + qj * r22
+    return r00, r01, r02, r10, r11, r12, r20, r21, r22, p0, p1, p2
 
 
 @compiled(inline=True)
@@ -196,25 +209,14 @@ def _derivative(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: Float
     count = 0
     for j in range(frame):
         col = column[j]
-        a00, a01, a02, a03 = zero[j, 0, 0], zero[j, 0, 1], zero[j, 0, 2], zero[j, 0, 3]
-        a10, a11, a12, a13 = zero[j, 1, 0], zero[j, 1, 1], zero[j, 1, 2], zero[j, 1, 3]
-        a20, a21, a22, a23 = zero[j, 2, 0], zero[j, 2, 1], zero[j, 2, 2], zero[j, 2, 3]
-        p0, p1, p2 = (r00 * a03 + r01 * a13 + r02 * a23 + p0,
-                      r10 * a03 + r11 * a13 + r12 * a23 + p1,
-                      r20 * a03 + r21 * a13 + r22 * a23 + p2)
-        r00, r01, r02 = (r00 * a00 + r01 * a10 + r02 * a20, r00 * a01 + r01 * a11 + r02 * a21,
-                         r00 * a02 + r01 * a12 + r02 * a22)
-        r10, r11, r12 = (r10 * a00 + r11 * a10 + r12 * a20, r10 * a01 + r11 * a11 + r12 * a21,
-                         r10 * a02 + r11 * a12 + r12 * a22)
-        r20, r21, r22 = (r20 * a00 + r21 * a10 + r22 * a20, r20 * a01 + r21 * a11 + r22 * a21,
-                         r20 * a02 + r21 * a12 + r22 * a22)
-        if kind[j] == REVOLUTE:
-            cq, sq = np.cos(q[col]), np.sin(q[col])
-            r00, r01 = cq * r00 + sq * r01, cq * r01 - sq * r00
-            r10, r11 = cq * r10 + sq * r11, cq * r11 - sq * r10
-            r20, r21 = cq * r20 + sq * r21, cq * r21 - sq * r20
-        elif kind[j] == PRISMATIC:
-            p0, p1, p2 = p0 + q[col] * r02, p1 + q[col] * r12, p2 + q[col] * r22
+        qj = cq = sq = 0.0
+        if col >= 0:
+            qj = q[col]
+            if kind[j] == REVOLUTE:
+                cq, sq = np.cos(qj), np.sin(qj)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22, p0, p1, p2 = _advance(
+            zero, j, kind[j], qj, cq, sq, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+            p0, p1, p2)
         if col >= 0:
             z[col, 0], z[col, 1], z[col, 2] = r02, r12, r22
             p[col, 0], p[col, 1], p[col, 2] = p0, p1, p2
