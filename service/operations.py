@@ -21,7 +21,15 @@ from pydantic import BaseModel, ValidationError
 
 import kinematics as K
 
-from .convert import ChainCache, Problem, chain_key, frame_name, joint_rates, problem_from
+from .convert import (
+    ChainCache,
+    Problem,
+    chain_key,
+    frame_name,
+    joint_rates,
+    problem_from,
+    resolve_chain,
+)
 from .errors import RequestError, at, error_body, json_error, validation_details
 from .reports.context import ReportInput, build_context
 from .reports.render import render
@@ -29,8 +37,10 @@ from .responses import dumps
 from .schemas import (
     AnalysisRequest,
     GeometryRequest,
+    IKRequest,
     JacobianRequest,
     ReportRequest,
+    SimulateRequest,
     TransformRequest,
     VelocityRequest,
 )
@@ -278,6 +288,133 @@ def report(request: ReportRequest, context: ContextDep) -> Answer:
     return Answer(text.encode(), media_type=MEDIA_TYPES[request.format], configurations=1)
 
 
+def _goal_problem(request: Any, context: Context) -> tuple[K.Chain, str | None, Any]:
+    """The chain of an IK or simulation request (with its tool), its name, its default q."""
+    chain, name, default_q = resolve_chain(request, context.settings, context.cache,
+                                           context.chain_key)
+    if request.tool is not None:
+        with at("body", "tool"):
+            chain = K.with_tool(chain, ypr=request.tool.ypr, origin=request.tool.origin)
+    return chain, name, default_q
+
+
+def _goal_poses(request: Any) -> tuple[np.ndarray, bool]:
+    """The goal(s) as ``(N, 4, 4)`` and whether a batch was given."""
+    given = request.goals if request.goals is not None else [request.goal]
+    poses = np.empty((len(given), 4, 4))
+    for i, goal in enumerate(given):
+        loc = ("body", "goals", i) if request.goals is not None else ("body", "goal")
+        if isinstance(goal, list):
+            with at(*loc):
+                poses[i] = K.check_transform(goal)
+            continue
+        R = np.eye(3)
+        if goal.quaternion is not None and goal.ypr is not None:
+            raise RequestError(loc, "give quaternion or ypr, not both", "goal_orientation")
+        if goal.quaternion is not None:
+            w, x, y, z = goal.quaternion
+            norm = float(np.sqrt(w * w + x * x + y * y + z * z))
+            if abs(norm - 1.0) > 1e-6:
+                raise RequestError((*loc, "quaternion"), f"quaternion must have norm 1, has "
+                                   f"{norm:.6g}", "quaternion_norm")
+            R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                          [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                          [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        elif goal.ypr is not None:
+            R = K.rotation_from_ypr(*goal.ypr)
+        poses[i] = K.transform_from(R, goal.position)
+    return poses, request.goals is not None
+
+
+def _limits(chain: K.Chain, request: Any) -> Any:
+    if request.limits is None:
+        return None
+    bounds = np.array(request.limits, dtype=np.float64)
+    if bounds.shape != (2, chain.dof):
+        raise RequestError(("body", "limits"), f"limits: expected [lower, upper] with "
+                           f"{chain.dof} values each", "limits_shape")
+    if request.degrees:
+        bounds = np.stack([K.radians(chain, b) for b in bounds])
+    return bounds
+
+
+def ik(request: IKRequest, context: ContextDep) -> Answer:
+    """Joint values that put `frame` (default: the last, or the tool) at each goal pose, by
+    Levenberg-Marquardt (damping ½ rᵀWr + 1e-6) within the joint limits, with a mask for
+    partial goals and seeded random restarts; checked by the forward kinematics."""
+    chain, name, _ = _goal_problem(request, context)
+    goals, batch = _goal_poses(request)
+    frame = frame_name(chain, request.frame, "body", "frame")
+    N = len(goals)
+    check_budget(context, N * (chain.dof + 4), N * chain.n_links * request.max_iterations
+                 * (1 + request.restarts))
+    q0 = None
+    if request.q0 is not None:
+        with at("body", "q0"):
+            q0 = K.check_chain_configuration(chain, request.q0)
+            if request.degrees:
+                q0 = K.radians(chain, q0)
+        if q0.ndim == 2 and q0.shape[0] != N:
+            raise RequestError(("body", "q0"), f"q0 has {q0.shape[0]} configurations for {N} "
+                               "goals", "q0_shape")
+    with at("body"):
+        result = K.inverse_kinematics(
+            chain, goals if batch else goals[0], frame=frame, q0=q0, mask=request.mask,
+            position_tolerance=request.position_tolerance,
+            angle_tolerance=request.angle_tolerance, max_iterations=request.max_iterations,
+            restarts=request.restarts, seed=request.seed, limits=_limits(chain, request))
+    body = {"robot": name, "batch": batch, "configurations": N,
+            "frames": list(chain.frame_names), "joints": list(chain.joint_names),
+            "frame": frame, "q": result.q, "success": result.success,
+            "iterations": result.iterations, "position_error": result.position_error,
+            "angle_error": result.angle_error}
+    return Answer(dumps(body), configurations=N)
+
+
+def simulate(request: SimulateRequest, context: ContextDep) -> Answer:
+    """Drive `frame` (default: the last, or the tool) to the goal(s) with the cartesian law
+    `q̇ = J⁺ [k_a ρ; k_l e]` and Euler steps of `dt`, joint limits clamped (and reported):
+    the time series of q, q̇, the frame's position and both error norms."""
+    chain, name, default_q = _goal_problem(request, context)
+    goals, batch = _goal_poses(request)
+    frame = frame_name(chain, request.frame, "body", "frame")
+    given = request.q0 if request.q0 is not None else default_q
+    if given is None:
+        raise RequestError(("body", "q0"), "q0 is required with an inline chain", "missing")
+    with at("body", "q0"):
+        q0 = K.check_chain_configuration(chain, given)
+        if request.degrees and request.q0 is not None:
+            q0 = K.radians(chain, q0)
+    if batch:
+        q0 = np.broadcast_to(q0, (len(goals), chain.dof)) if q0.ndim == 1 else q0
+        if q0.shape[0] != len(goals):
+            raise RequestError(("body", "q0"), f"q0 has {q0.shape[0]} configurations for "
+                               f"{len(goals)} goals", "q0_shape")
+    elif q0.ndim != 1:
+        raise RequestError(("body", "q0"), "one goal takes one q0", "q0_shape")
+    steps = int(np.ceil(request.duration / request.dt)) + 1
+    N = len(goals)
+    check_budget(context, steps * N * (2 * chain.dof + 5), steps * N * chain.n_links * 3)
+    with at("body"):
+        run = K.simulate(chain, q0, goals if batch else goals[0], frame=frame, dt=request.dt,
+                         duration=request.duration, k_a=request.k_a, k_l=request.k_l,
+                         damping=request.damping,
+                         tolerance=(request.tolerance[0], request.tolerance[1]),
+                         limits=_limits(chain, request),
+                         velocity_limits=request.velocity_limits,
+                         max_angular=request.max_angular, max_linear=request.max_linear)
+    names = chain.joint_names
+    clamped = [[names[j] for j in np.flatnonzero(row)] for row in np.atleast_2d(run.clamped)]
+    body = {"robot": name, "batch": batch, "configurations": N,
+            "frames": list(chain.frame_names), "joints": list(names), "frame": frame,
+            "t": run.t, "q": run.q, "qdot": run.qdot,
+            "position": np.ascontiguousarray(run.poses[..., :3, 3]),
+            "angular_error": run.angular_error, "linear_error": run.linear_error,
+            "converged": run.converged.tolist(), "steps": run.steps.tolist(),
+            "clamped": clamped if batch else clamped[0]}
+    return Answer(dumps(body), configurations=N)
+
+
 @dataclass(frozen=True)
 class Operation:
     """An operation and the request model its body must match."""
@@ -293,6 +430,8 @@ OPERATIONS: dict[str, Operation] = {
     "report": Operation(report, ReportRequest),
     "velocity": Operation(velocity, VelocityRequest),
     "analysis": Operation(analysis, AnalysisRequest),
+    "ik": Operation(ik, IKRequest),
+    "simulate": Operation(simulate, SimulateRequest),
 }
 
 

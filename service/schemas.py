@@ -360,6 +360,95 @@ class VelocityRequest(ChainRequest, JacobianOptions):
 
 
 TwistRow = Literal["wx", "wy", "wz", "vx", "vy", "vz"]
+Vector3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
+
+
+class PoseSpec(Model):
+    """A pose by its parts: position (m, base axes) and either a unit quaternion
+    (w, x, y, z) or yaw-pitch-roll angles Rz(ψ) Ry(θ) Rx(φ) (rad); neither: the base's axes."""
+
+    position: Vector3
+    quaternion: Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)] | None = None
+    ypr: Vector3 | None = None
+
+
+Goal = Annotated[Matrix4 | PoseSpec, Field(description="A pose: a 4x4 transform (base frame), "
+                                           "or {position, quaternion | ypr}.")]
+
+
+class ToolSpec(Model):
+    """A tool frame rigidly attached to the last frame (the course's eTt), named 't'."""
+
+    ypr: Vector3 = Field([0.0, 0.0, 0.0], description="Yaw, pitch, roll (rad): Rz Ry Rx.")
+    origin: Vector3 = Field([0.0, 0.0, 0.0], description="Origin in the last frame (m).")
+
+
+class _GoalRequest(Model):
+    """The chain (inline or built-in, with an optional tool) and the goal(s)."""
+
+    chain: ChainSpec = Field(None, description="The chain; give this or `robot`.")  # type: ignore[assignment]
+    robot: Name = Field(None, description="A built-in robot.")  # type: ignore[assignment]
+    tool: ToolSpec | None = Field(None, description="Attach a tool frame 't' (the default "
+                                  "frame then).")
+    frame: FrameRef | None = Field(None, description="Frame to place (default: the last, or "
+                                   "the tool).")
+    goal: Goal = Field(None, description="One goal pose.")  # type: ignore[assignment]
+    goals: Annotated[list[Goal], Field(min_length=1, max_length=LIMITS.max_configurations)] = \
+        Field(None, description="A batch of goal poses.")  # type: ignore[arg-type]
+    limits: Annotated[list[Configuration], Field(min_length=2, max_length=2)] | None = Field(
+        None, description="[lower, upper] joint positions (default: the chain's limits).")
+    degrees: bool = Field(False, description="q of revolute joints in degrees.")
+
+    @model_validator(mode="after")
+    def _one_chain_one_goal(self) -> _GoalRequest:
+        if (self.chain is None) == (self.robot is None):
+            raise ValueError("give exactly one of 'chain' or 'robot'")
+        if (self.goal is None) == (self.goals is None):
+            raise ValueError("give exactly one of 'goal' or 'goals'")
+        return self
+
+
+class IKRequest(_GoalRequest):
+    """Inverse kinematics: q that puts `frame` at the goal(s), by Levenberg-Marquardt."""
+
+    q0: Q | None = Field(None, description="Start (default: 0 within the limits), one, or one "
+                         "per goal.")
+    mask: Annotated[list[Annotated[float, Field(ge=0, allow_inf_nan=False)]],
+                    Field(min_length=6, max_length=6)] | None = Field(
+        None, description="Weights of wx wy wz vx vy vz (e.g. [0,0,0,1,1,1]: position only).")
+    position_tolerance: Annotated[float, Field(gt=0, le=1)] = 1e-6
+    angle_tolerance: Annotated[float, Field(gt=0, le=1)] = 1e-5
+    max_iterations: Annotated[int, Field(ge=1, le=500)] = 100
+    restarts: Annotated[int, Field(ge=0, le=20)] = 10
+    seed: Annotated[int, Field(ge=0, le=2**32 - 1)] = 0
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"robot": "panda", "goal": {"position": [0.4, 0.1, 0.5], "quaternion": [0, 1, 0, 0]}},
+        {"robot": "assignment2", "tool": {"ypr": [0, 0, 0.3141592654], "origin": [0.2, 0, 0]},
+         "goal": {"position": [0.5, 0.3, 0.4]}, "mask": [0, 0, 0, 1, 1, 1]},
+    ]})
+
+
+class SimulateRequest(_GoalRequest):
+    """Cartesian control of `frame` towards the goal, integrated with Euler steps."""
+
+    q0: Q = Field(None, description="Start: one configuration, or one per goal (default with "  # type: ignore[assignment]
+                  "a robot: its q).")
+    dt: Annotated[float, Field(gt=0, le=1)] = 0.01
+    duration: Annotated[float, Field(gt=0, le=3600)] = 10.0
+    k_a: Annotated[float, Field(ge=0, le=1e3)] = 1.0
+    k_l: Annotated[float, Field(ge=0, le=1e3)] = 1.0
+    damping: Annotated[float, Field(ge=0, le=10)] = 0.0
+    tolerance: Annotated[list[Annotated[float, Field(gt=0)]], Field(
+        min_length=2, max_length=2)] = Field([1e-4, 1e-3], description="[m, rad] to stop at.")
+    velocity_limits: Configuration | None = Field(None, description="|q̇| bounds per joint.")
+    max_linear: Annotated[float, Field(gt=0)] | None = None
+    max_angular: Annotated[float, Field(gt=0)] | None = None
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"robot": "assignment2", "tool": {"ypr": [0, 0, 0.3141592654], "origin": [0.2, 0, 0]},
+         "goal": {"position": [-0.6, -0.7, 0.6], "ypr": [0, 0, 0]}, "k_a": 2, "k_l": 2},
+    ]})
 
 
 class AnalysisRequest(ChainRequest):
@@ -482,6 +571,40 @@ class AnalysisResult(BaseModel):
         description="Unit task-space directions (on `rows`) no joint velocity produces.")
     coincident: list[list[str]] = Field(description="Joints whose columns are equal.")
     parallel: list[list[str]] = Field(description="Revolute joints with parallel axes.")
+
+
+class _MotionInfo(BaseModel):
+    robot: str | None
+    batch: bool = Field(description="True when `goals` (a list) was given.")
+    configurations: int = Field(description="Number of goals answered.")
+    frames: list[str]
+    joints: list[str]
+    frame: str = Field(description="The frame placed.")
+
+
+class IKResponse(_MotionInfo):
+    """Joint values per goal and how well they meet it."""
+
+    q: list[float] | list[list[float]] = Field(description="rad / m, in joint order.")
+    success: bool | list[bool] = Field(description="Both tolerances met.")
+    iterations: int | list[int]
+    position_error: float | list[float] = Field(description="m, of the masked rows.")
+    angle_error: float | list[float] = Field(description="rad, of the masked rows.")
+
+
+class SimulateResponse(_MotionInfo):
+    """The time series of a kinematic simulation (time first, then the goal, if a batch)."""
+
+    t: list[float] = Field(description="s")
+    q: list[list[float]] | list[list[list[float]]]
+    qdot: list[list[float]] | list[list[list[float]]] = Field(description="Commanded, per step.")
+    position: list[list[float]] | list[list[list[float]]] = Field(
+        description="Of the frame's origin, m, base axes.")
+    angular_error: list[float] | list[list[float]] = Field(description="|ρ|, rad.")
+    linear_error: list[float] | list[list[float]] = Field(description="|e|, m.")
+    converged: bool | list[bool]
+    steps: int | list[int] = Field(description="Step of arrival (or the number taken).")
+    clamped: list[str] | list[list[str]] = Field(description="Joints held at a limit.")
 
 
 class AnalysisResponse(ChainInfo):

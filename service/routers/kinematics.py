@@ -14,7 +14,9 @@ from ..schemas import (
     AnalysisResponse,
     ErrorResponse,
     GeometryResponse,
+    IKResponse,
     JacobianResponse,
+    SimulateResponse,
     TransformResponse,
     VelocityResponse,
 )
@@ -44,3 +46,8 @@ router.post("/velocity", response_model=VelocityResponse, summary="Twist for joi
 router.post("/analysis", response_model=AnalysisResponse,
             summary="Singularities and manipulability", operation_id="get_analysis")(
     operations.analysis)
+router.post("/ik", response_model=IKResponse, summary="Inverse kinematics",
+            operation_id="solve_ik")(operations.ik)
+router.post("/simulate", response_model=SimulateResponse,
+            summary="Kinematic simulation of cartesian control",
+            operation_id="simulate_motion")(operations.simulate)

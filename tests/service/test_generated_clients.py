@@ -135,6 +135,15 @@ def calls_through(client) -> set[str]:
     analysis = op("kinematics", "get_analysis").sync(client=client, body=models.AnalysisRequest(
         robot="assignment2", q=[0.0] * 7))
     assert analysis.analysis.rank == 4
+    goal = K.transform_wrt_base(ARM.chain, ARM.q, "e").tolist()
+    solved = op("kinematics", "solve_ik").sync(client=client, body=models.IKRequest.from_dict(
+        {"robot": "assignment2", "goal": goal}))
+    assert solved.success is True
+    np.testing.assert_allclose(K.transform_wrt_base(ARM.chain, solved.q, "e"), goal, atol=1e-6)
+    run = op("kinematics", "simulate_motion").sync(client=client,
+                                                   body=models.SimulateRequest.from_dict(
+        {"robot": "assignment2", "goal": goal, "duration": 0.1}))
+    assert run.converged is True and run.steps == 0  # it starts at the goal
     report = op("reports", "get_report").sync_detailed(client=client, body=models.ReportRequest(
         robot="assignment2"))
     assert report.status_code == 200 and b"0.7039" in report.content

@@ -1,0 +1,66 @@
+"""/v1/ik and /v1/simulate: answers checked by the forward kinematics, and their errors."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import kinematics as K
+
+from .test_errors import only_error
+
+TOOL = {"ypr": [0, 0, np.pi / 10], "origin": [0.2, 0, 0]}
+
+
+def test_ik_answers_are_checked_by_forward_kinematics(client, rng):
+    panda = K.get_robot("panda").chain
+    Q = rng.uniform(-2, 2, size=(20, 7))
+    goals = K.transform_wrt_base(panda, Q, "t")
+    body = client.post("/v1/ik", json={"robot": "panda", "goals": goals.tolist()}).json()
+    assert body["batch"] and all(body["success"]) and body["frame"] == "t"
+    rho, e = K.pose_error(K.transform_wrt_base(panda, np.array(body["q"]), "t"), goals)
+    assert np.linalg.norm(e, axis=-1).max() <= 1e-6 and np.linalg.norm(rho, axis=-1).max() <= 1e-5
+
+
+def test_ik_with_the_course_tool_and_a_position_only_goal(client):
+    arm = K.with_tool(K.assignment_arm().chain, ypr=TOOL["ypr"], origin=TOOL["origin"])
+    body = client.post("/v1/ik", json={"robot": "assignment2", "tool": TOOL,
+                                       "goal": {"position": [0.5, 0.3, 0.4]},
+                                       "mask": [0, 0, 0, 1, 1, 1]}).json()
+    assert body["success"] is True and body["frame"] == "t"
+    np.testing.assert_allclose(K.transform_wrt_base(arm, body["q"], "t")[:3, 3],
+                               [0.5, 0.3, 0.4], atol=1e-6)
+
+
+def test_simulation_reaches_a_reachable_goal(client):
+    robot = K.assignment_arm()
+    arm = K.with_tool(robot.chain, ypr=TOOL["ypr"], origin=TOOL["origin"])
+    goal = K.transform_wrt_base(arm, robot.q + np.array([0.3, -0.2, 0.1, 0.2, 0.3, 0.02, -0.2]),
+                                "t")
+    body = client.post("/v1/simulate", json={"robot": "assignment2", "tool": TOOL,
+                                             "goal": goal.tolist(), "k_a": 2, "k_l": 2,
+                                             "duration": 20}).json()
+    assert body["converged"] is True and body["clamped"] == []
+    final = K.transform_wrt_base(arm, body["q"][-1], "t")
+    rho, e = K.pose_error(final, goal)
+    assert np.linalg.norm(e) <= 1e-4 and np.linalg.norm(rho) <= 1e-3
+    assert len(body["t"]) == len(body["q"]) == len(body["linear_error"]) == body["steps"] + 1
+    np.testing.assert_allclose(body["position"][-1], final[:3, 3], atol=1e-12)
+
+
+def test_motion_errors_are_located(client):
+    error = only_error(client.post("/v1/ik", json={"robot": "panda", "goal": {
+        "position": [0.4, 0.1, 0.5], "quaternion": [1, 1, 0, 0]}}))
+    assert error["loc"] == ["body", "goal", "quaternion"] and error["type"] == "quaternion_norm"
+    error = only_error(client.post("/v1/ik", json={"robot": "panda"}))
+    assert "goal" in error["msg"]
+    chain = K.chain_to_dict(K.assignment_arm().chain)
+    error = only_error(client.post("/v1/simulate", json={"chain": chain, "goal": np.eye(4)
+                                                        .tolist()}))
+    assert error["loc"] == ["body", "q0"]
+    error = only_error(client.post("/v1/simulate", json={"robot": "assignment2",
+                                                        "goal": np.eye(4).tolist(),
+                                                        "dt": 1e-6, "duration": 3600}))
+    assert error["type"] == "response_too_large"
+    error = only_error(client.post("/v1/ik", json={"robot": "panda", "goal": np.eye(4).tolist(),
+                                                  "mask": [0] * 6}))
+    assert error["loc"] == ["body", "mask"]
