@@ -286,6 +286,7 @@ def inverse_kinematics(
         q = np.broadcast_to(q, (N, chain.dof)).copy()
     q = np.clip(q, lower, upper)
     k = chain.n_links if frame is None else chain.frame_index(frame)
+    revolute = ~np.isin(np.arange(chain.dof), chain.prismatic_columns)
     iterations = np.zeros(N, dtype=np.int64)
     success = np.zeros(N, dtype=bool)
     pos_err, ang_err = np.full(N, np.inf), np.full(N, np.inf)
@@ -315,7 +316,7 @@ def inverse_kinematics(
             A = np.swapaxes(J, -1, -2) @ J + lam[:, None, None] * np.eye(chain.dof)
             g = np.einsum("nij,ni->nj", J, r)
             step = np.linalg.solve(A, g[..., None])[..., 0]
-            q[go] = np.clip(q[go] + step, lower, upper)
+            q[go] = np.clip(_wrapped(q[go] + step, revolute), lower, upper)
             iterations[go] += 1
     final = forward_kinematics(chain, q, jacobian_of=None)
     rho, e = pose_error(final.pose(k), goals)
@@ -328,6 +329,12 @@ def inverse_kinematics(
         return out
     return IKResult(q=q[0], success=success[0], iterations=iterations[0],
                     position_error=pos_err[0], angle_error=ang_err[0])
+
+
+def _wrapped(q: FloatArray, revolute: np.ndarray) -> FloatArray:
+    """q with its revolute angles brought into [−π, π): the same pose, and within a ±π limit
+    where clamping would stall the iteration."""
+    return np.where(revolute, np.mod(q + np.pi, 2 * np.pi) - np.pi, q)
 
 
 def _random_q(chain: Chain, rng: np.random.Generator, count: int, lower: FloatArray,
