@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from pydantic import ValidationError
 
 import kinematics as K
@@ -25,8 +26,9 @@ from ..errors import RequestError
 from ..schemas import ChainSpec
 from ..settings import get_settings
 from .context import ReportInput, build_context
+from .motion import MotionInput, build_motion_context
 from .pdf import TexError, compile_pdf
-from .render import render, render_svg
+from .render import render, render_motion, render_svg
 
 
 class UsageError(Exception):
@@ -114,7 +116,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--title", help="title (default: the chain's name)")
     parser.add_argument("--force", action="store_true",
                         help="overwrite an existing figure file beside a Markdown --output")
+    parser.add_argument("--assignment", choices=["geometry", "motion"], default="geometry",
+                        help="geometry: direct kinematics (assignment 2); motion: tool frame, "
+                        "cartesian control and its simulation (the next assignment)")
+    parser.add_argument("--goal", help="motion: the tool's goal 'x y z yaw pitch roll' (m, "
+                        "rad; default: the tool's pose at q + (0.3, -0.2, 0.1, 0.2, 0.3, 0.02, "
+                        "-0.2))")
+    parser.add_argument("--gains", default="2,2", help="motion: 'k_a,k_l' (default 2,2)")
+    parser.add_argument("--duration", type=float, default=20.0, help="motion: seconds (20)")
     args = parser.parse_args(argv)
+    if args.assignment == "motion":
+        return _motion(args)
     try:
         output = Path(args.output) if args.output else None
         if output is not None:
@@ -134,6 +146,53 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             _write(render("markdown", context), None)
     except (UsageError, K.KinematicsError, TexError, OSError) as exc:
+        print(f"kinematics-report: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _motion(args: argparse.Namespace) -> int:
+    """The motion report: simulate the tool to the goal, then write it."""
+    try:
+        spec = report_request(args)
+        q = np.array(spec.q, dtype=np.float64)
+        chain = spec.chain
+        gains = [float(g) for g in args.gains.split(",")]
+        if len(gains) != 2:
+            raise UsageError("--gains: expected 'k_a,k_l'")
+        if args.goal is None:
+            offset = np.array([0.3, -0.2, 0.1, 0.2, 0.3, 0.02, -0.2])[:chain.dof]
+            offset = np.pad(offset, (0, chain.dof - len(offset)))
+            tool = K.with_tool(chain, ypr=(0.0, 0.0, np.pi / 10), origin=(0.2, 0.0, 0.0))
+            goal = np.array(K.transform_wrt_base(tool, q + offset, "t"))
+        else:
+            values = [float(v) for v in args.goal.replace(",", " ").split()]
+            if len(values) != 6:
+                raise UsageError("--goal: expected 'x y z yaw pitch roll'")
+            goal = K.transform_from(K.rotation_from_ypr(*values[3:]), values[:3])
+        context = build_motion_context(MotionInput(chain=chain, q0=q, goal=goal,
+                                                   k_a=gains[0], k_l=gains[1],
+                                                   duration=args.duration, title=args.title))
+        output = Path(args.output) if args.output else None
+        if args.format == "pdf":
+            target = output or Path("motion.pdf")
+            target.write_bytes(compile_pdf(render_motion("latex", context)))
+            print(f"wrote {target}", file=sys.stderr)
+        elif args.format == "latex":
+            _write(render_motion("latex", context), output)
+        elif output is None:
+            _write(render_motion("markdown", context), None)
+        else:
+            images = {plot.name: output.with_name(f"{output.stem}-{plot.name}.svg")
+                      for plot in context["plots"]}
+            existing = [str(path) for path in images.values() if path.exists()]
+            if existing and not args.force:
+                raise UsageError(f"{existing[0]} exists; use --force to overwrite it")
+            for plot in context["plots"]:
+                images[plot.name].write_text(plot.svg(), encoding="utf-8")
+            _write(render_motion("markdown", context,
+                                 {name: path.name for name, path in images.items()}), output)
+    except (UsageError, ValueError, K.KinematicsError, TexError, OSError) as exc:
         print(f"kinematics-report: error: {exc}", file=sys.stderr)
         return 2
     return 0

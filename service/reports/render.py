@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 from functools import cache
 from pathlib import Path
 from typing import Any, Literal
@@ -64,3 +65,16 @@ def render(fmt: Format, context: dict[str, Any], *, figure_href: str | None = No
     svg = None if figure_href is not None else render_svg(context)
     return markdown_environment().get_template("report.md.jinja").render(
         context, figure_href=figure_href, figure_svg=svg)
+
+
+def render_motion(fmt: Format, context: dict[str, Any], images: dict[str, str] | None = None
+                  ) -> str:
+    """The motion report as LaTeX (pgfplots) or Markdown; Markdown shows each plot as the
+    image ``images[name]`` (a file name, or a data URI of the SVG when not given)."""
+    if fmt == "latex":
+        return latex_environment().get_template("motion.tex.jinja").render(context)
+    if images is None:
+        images = {plot.name: "data:image/svg+xml;base64,"
+                  + base64.b64encode(plot.svg().encode()).decode() for plot in context["plots"]}
+    return markdown_environment().get_template("motion.md.jinja").render(context,
+                                                                         images=images)

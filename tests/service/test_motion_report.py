@@ -1,0 +1,94 @@
+"""The motion report: the course's tool, the control law, a simulation whose comments match
+the run, plots in SVG (Markdown) and pgfplots (LaTeX, compiled)."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import kinematics as K
+from service.reports.motion import MotionInput, build_motion_context
+from service.reports.render import render_motion
+
+from .test_reports import needs_tex, pdf_text
+
+ARM = K.assignment_arm()
+OFFSET = np.array([0.3, -0.2, 0.1, 0.2, 0.3, 0.02, -0.2])
+
+
+def run_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "service.reports", "--assignment", "motion",
+                           *args], capture_output=True, text=True, cwd=cwd, check=False)
+
+
+def tool_chain():
+    return K.with_tool(ARM.chain, ypr=[0, 0, math.pi / 10], origin=[0.2, 0, 0])
+
+
+def test_markdown_states_the_tool_goal_and_the_run():
+    result = run_cli()
+    assert result.returncode == 0, result.stderr
+    text = result.stdout
+    c, s = math.cos(math.pi / 10), math.sin(math.pi / 10)
+    assert f"{c:.4f} & {-s:.4f} & 0.0000" in text and f"{s:.4f} & {c:.4f} & 0.0000" in text
+    goal = K.transform_wrt_base(tool_chain(), ARM.q + OFFSET, "t")
+    run = K.simulate(tool_chain(), ARM.q, goal, duration=20, k_a=2, k_l=2)
+    assert run.converged
+    assert f"reached the goal in {run.steps * 0.01:.3f} s ({run.steps} steps" in text
+    assert text.count("data:image/svg+xml;base64,") == 6  # every plot, as an image GitHub shows
+    assert "<svg" not in text
+
+
+def test_an_unreachable_goal_is_reported_as_such():
+    result = run_cli("--goal", "5 0 0 0 0 0", "--duration", "2")
+    assert result.returncode == 0, result.stderr
+    assert "did not reach the goal within 2.000 s" in result.stdout
+    assert "reached the goal in" not in result.stdout
+
+
+def test_clamped_joints_are_named():
+    goal = K.transform_wrt_base(tool_chain(), ARM.q + OFFSET, "t")
+    lower, upper = np.full(7, -np.inf), np.full(7, np.inf)
+    upper[0] = ARM.q[0] + 0.1
+    context = build_motion_context(MotionInput(chain=ARM.chain, q0=ARM.q, goal=goal,
+                                               duration=5, limits=(lower, upper)))
+    assert "Joint 1 was held at its position limit." in context["comments"]
+
+
+def test_markdown_with_output_writes_each_plot(tmp_path):
+    out = tmp_path / "motion.md"
+    result = run_cli("--output", str(out))
+    assert result.returncode == 0, result.stderr
+    names = sorted(p.name for p in tmp_path.glob("motion-*.svg"))
+    assert len(names) == 6 and all(name in out.read_text() for name in names)
+    for name in names:
+        root = ET.parse(tmp_path / name).getroot()
+        lines = root.findall("{http://www.w3.org/2000/svg}polyline")
+        assert lines and all(len(line.get("points").split()) >= 2 for line in lines)
+    again = run_cli("--output", str(out))
+    assert again.returncode == 2 and "--force" in again.stderr
+
+
+@needs_tex
+def test_the_latex_report_compiles_with_its_plots():
+    goal = K.transform_wrt_base(tool_chain(), ARM.q + OFFSET, "t")
+    context = build_motion_context(MotionInput(chain=ARM.chain, q0=ARM.q, goal=goal,
+                                               duration=20))
+    tex = render_motion("latex", context)
+    assert tex.count("\\begin{axis}") == 6 and "ymode=log" in tex
+    text = pdf_text(tex)
+    for caption in ("Joint positions", "Commanded joint velocities", "linear (m) and angular",
+                    "top (x, y) view", "front (x, z) view", "side (y, z) view"):
+        assert caption in text
+    assert "reached the goal in" in text
+
+
+@pytest.mark.parametrize("bad", [["--goal", "1 2 3"], ["--gains", "2"]])
+def test_bad_arguments(bad):
+    result = run_cli(*bad)
+    assert result.returncode == 2 and "error" in result.stderr
