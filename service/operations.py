@@ -340,7 +340,7 @@ def _limits(chain: K.Chain, request: Any) -> Any:
 
 def ik(request: IKRequest, context: ContextDep) -> Answer:
     """Joint values that put `frame` (default: the last, or the tool) at each goal pose, by
-    Levenberg-Marquardt (damping ½ rᵀWr + 1e-6) within the joint limits, with a mask for
+    Levenberg-Marquardt (damping ½ rᵀWr + 1e-9) within the joint limits, with a mask for
     partial goals and seeded random restarts; checked by the forward kinematics."""
     chain, name, _ = _goal_problem(request, context)
     goals, batch = _goal_poses(request)

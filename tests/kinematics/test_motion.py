@@ -111,7 +111,7 @@ def test_the_simulation_reports_clamped_joints(tool_arm, arm):
 @pytest.mark.parametrize("name", list(K.ROBOTS))
 def test_inverse_kinematics_on_random_reachable_goals(name, rng):
     chain = K.get_robot(name).chain
-    count = 200
+    count = 1000
     lower = np.where(np.isin(np.arange(chain.dof), chain.prismatic_columns), -0.3, -np.pi)
     Q = rng.uniform(lower, -lower, size=(count, chain.dof))
     goals = K.transform_wrt_base(chain, Q, "e")
