@@ -66,6 +66,7 @@ from .numerical import numerical_jacobian
 from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
 from .transforms import (
     invert_transform,
+    rotation_from_quaternion,
     rotation_from_ypr,
     rotation_x,
     rotation_y,
@@ -145,6 +146,7 @@ __all__ = [
     "quaternion_from_rotation",
     "radians",
     "reference_twist",
+    "rotation_from_quaternion",
     "rotation_from_ypr",
     "rotation_vector",
     "rotation_x",

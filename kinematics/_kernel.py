@@ -56,11 +56,7 @@ def _configuration(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: Fl
         _store(poses[slot[0]], r00, r01, r02, r10, r11, r12, r20, r21, r22, p0, p1, p2)
     for j in range(zero.shape[0] if want_links else last):
         col = column[j]
-        qj = cq = sq = 0.0
-        if col >= 0:
-            qj = q[col]
-            if kind[j] == REVOLUTE:
-                cq, sq = np.cos(qj), np.sin(qj)
+        qj, cq, sq = _joint_value(q, col, kind[j])
         if want_links:
             _link(links[j], zero[j], kind[j], qj, cq, sq)
         if j >= last:
@@ -104,6 +100,17 @@ def _batch(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: FloatArray
                            poses[i if poses.shape[0] == N else 0], jac_frame,
                            J[i if J.shape[0] == N else 0],
                            links[i if want_links else 0], want_links, axes, origins)
+
+
+@compiled(inline=True)
+def _joint_value(q: FloatArray, col: int, kind: int) -> tuple[float, float, float]:
+    """(q_j, cos q_j, sin q_j) of a link's joint (zeros for a fixed link; the trigonometry
+    only for a revolute joint)."""
+    if col < 0:
+        return 0.0, 0.0, 0.0
+    if kind == REVOLUTE:
+        return q[col], np.cos(q[col]), np.sin(q[col])
+    return q[col], 0.0, 0.0
 
 
 @compiled(inline=True)
@@ -209,11 +216,7 @@ def _derivative(zero: FloatArray, kind: np.ndarray, column: np.ndarray, q: Float
     count = 0
     for j in range(frame):
         col = column[j]
-        qj = cq = sq = 0.0
-        if col >= 0:
-            qj = q[col]
-            if kind[j] == REVOLUTE:
-                cq, sq = np.cos(qj), np.sin(qj)
+        qj, cq, sq = _joint_value(q, col, kind[j])
         r00, r01, r02, r10, r11, r12, r20, r21, r22, p0, p1, p2 = _advance(
             zero, j, kind[j], qj, cq, sq, r00, r01, r02, r10, r11, r12, r20, r21, r22,
             p0, p1, p2)

@@ -8,9 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from ._types import ArrayLike, Rotation, Transform
+from .exceptions import InvalidTransformError
 
 __all__ = [
     "invert_transform",
+    "rotation_from_quaternion",
     "rotation_from_ypr",
     "rotation_x",
     "rotation_y",
@@ -64,6 +66,18 @@ def rotation_z(angle: float) -> Rotation:
 def rotation_from_ypr(yaw: float, pitch: float, roll: float) -> Rotation:
     """Yaw-pitch-roll rotation ``Rz(yaw) · Ry(pitch) · Rx(roll)``, radians."""
     return rotation_z(yaw) @ rotation_y(pitch) @ rotation_x(roll)
+
+
+def rotation_from_quaternion(quaternion: ArrayLike) -> Rotation:
+    """The rotation of a unit quaternion ``(w, x, y, z)``; raises InvalidTransformError unless
+    its norm is 1 to 1e-6."""
+    w, x, y, z = np.asarray(quaternion, dtype=np.float64)
+    norm = float(np.sqrt(w * w + x * x + y * y + z * z))
+    if abs(norm - 1.0) > 1e-6:
+        raise InvalidTransformError(f"quaternion must have norm 1, has {norm:.6g}")
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 def ypr_from_rotation(R: ArrayLike) -> tuple[float, float, float]:

@@ -312,14 +312,10 @@ def _goal_poses(request: Any) -> tuple[np.ndarray, bool]:
         if goal.quaternion is not None and goal.ypr is not None:
             raise RequestError(loc, "give quaternion or ypr, not both", "goal_orientation")
         if goal.quaternion is not None:
-            w, x, y, z = goal.quaternion
-            norm = float(np.sqrt(w * w + x * x + y * y + z * z))
-            if abs(norm - 1.0) > 1e-6:
-                raise RequestError((*loc, "quaternion"), f"quaternion must have norm 1, has "
-                                   f"{norm:.6g}", "quaternion_norm")
-            R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                          [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                          [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+            try:
+                R = K.rotation_from_quaternion(goal.quaternion)
+            except K.KinematicsError as exc:
+                raise RequestError((*loc, "quaternion"), str(exc), "quaternion_norm") from None
         elif goal.ypr is not None:
             R = K.rotation_from_ypr(*goal.ypr)
         poses[i] = K.transform_from(R, goal.position)

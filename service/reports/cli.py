@@ -26,7 +26,7 @@ from ..errors import RequestError
 from ..schemas import ChainSpec
 from ..settings import get_settings
 from .context import ReportInput, build_context
-from .motion import MotionInput, build_motion_context
+from .motion import COURSE_TOOL_ORIGIN, COURSE_TOOL_YPR, MotionInput, build_motion_context
 from .pdf import TexError, compile_pdf
 from .render import render, render_motion, render_svg
 
@@ -88,19 +88,29 @@ def _frame(chain: K.Chain, text: str | None) -> str | int | None:
     return int(text)
 
 
-def _check_outputs(output: Path, figure: Path | None, force: bool) -> None:
+def _check_outputs(output: Path, figures: list[Path], force: bool) -> None:
     """Refuse an output that is a folder, a figure that would overwrite the report, and an
     existing figure file the user did not name (without ``--force``)."""
     if output.is_dir():
         raise UsageError(f"--output {output}: is a folder; give a file name, e.g. report.md")
-    if figure is None:
-        return
-    if figure.resolve() == output.resolve():
-        raise UsageError(f"--output {output}: the Markdown report's figure is written beside it "
-                         f"as {figure.name}; give the report another suffix, e.g. .md")
-    if figure.exists() and not force:
-        raise UsageError(f"{figure} exists (the figure of {output.name} would replace it); "
-                         "use --force to overwrite it")
+    for figure in figures:
+        if figure.resolve() == output.resolve():
+            raise UsageError(f"--output {output}: the Markdown report's figure is written "
+                             f"beside it as {figure.name}; give the report another suffix, "
+                             "e.g. .md")
+        if figure.exists() and not force:
+            raise UsageError(f"{figure} exists (a figure of {output.name} would replace it); "
+                             "use --force to overwrite it")
+
+
+def _write_tex(latex: str, fmt: str, output: Path | None, default_pdf: str) -> None:
+    """LaTeX to ``output`` (stdout without it), or compiled to PDF (``default_pdf``)."""
+    if fmt == "pdf":
+        target = output or Path(default_pdf)
+        target.write_bytes(compile_pdf(latex))
+        print(f"wrote {target}", file=sys.stderr)
+    else:
+        _write(latex, output)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -130,15 +140,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         output = Path(args.output) if args.output else None
         if output is not None:
-            figure = output.with_suffix(".svg") if args.format == "markdown" else None
-            _check_outputs(output, figure, args.force)
+            _check_outputs(output, [output.with_suffix(".svg")]
+                           if args.format == "markdown" else [], args.force)
         context = build_context(report_request(args))
-        if args.format == "pdf":
-            target = output or Path("report.pdf")
-            target.write_bytes(compile_pdf(render("latex", context)))
-            print(f"wrote {target}", file=sys.stderr)
-        elif args.format == "latex":
-            _write(render("latex", context), output)
+        if args.format in ("pdf", "latex"):
+            _write_tex(render("latex", context), args.format, output, "report.pdf")
         elif output is not None:
             figure = output.with_suffix(".svg")
             figure.write_text(render_svg(context), encoding="utf-8")
@@ -163,7 +169,7 @@ def _motion(args: argparse.Namespace) -> int:
         if args.goal is None:
             offset = np.array([0.3, -0.2, 0.1, 0.2, 0.3, 0.02, -0.2])[:chain.dof]
             offset = np.pad(offset, (0, chain.dof - len(offset)))
-            tool = K.with_tool(chain, ypr=(0.0, 0.0, np.pi / 10), origin=(0.2, 0.0, 0.0))
+            tool = K.with_tool(chain, ypr=COURSE_TOOL_YPR, origin=COURSE_TOOL_ORIGIN)
             goal = np.array(K.transform_wrt_base(tool, q + offset, "t"))
         else:
             values = [float(v) for v in args.goal.replace(",", " ").split()]
@@ -174,20 +180,16 @@ def _motion(args: argparse.Namespace) -> int:
                                                    k_a=gains[0], k_l=gains[1],
                                                    duration=args.duration, title=args.title))
         output = Path(args.output) if args.output else None
-        if args.format == "pdf":
-            target = output or Path("motion.pdf")
-            target.write_bytes(compile_pdf(render_motion("latex", context)))
-            print(f"wrote {target}", file=sys.stderr)
-        elif args.format == "latex":
-            _write(render_motion("latex", context), output)
+        if args.format in ("pdf", "latex"):
+            if output is not None:
+                _check_outputs(output, [], args.force)
+            _write_tex(render_motion("latex", context), args.format, output, "motion.pdf")
         elif output is None:
             _write(render_motion("markdown", context), None)
         else:
             images = {plot.name: output.with_name(f"{output.stem}-{plot.name}.svg")
                       for plot in context["plots"]}
-            existing = [str(path) for path in images.values() if path.exists()]
-            if existing and not args.force:
-                raise UsageError(f"{existing[0]} exists; use --force to overwrite it")
+            _check_outputs(output, list(images.values()), args.force)
             for plot in context["plots"]:
                 images[plot.name].write_text(plot.svg(), encoding="utf-8")
             _write(render_motion("markdown", context,

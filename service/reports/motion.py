@@ -16,6 +16,9 @@ import kinematics as K
 
 from .filters import number
 
+COURSE_TOOL_YPR = (0.0, 0.0, np.pi / 10)
+COURSE_TOOL_ORIGIN = (0.2, 0.0, 0.0)
+"""The next assignment's tool: YPR (rad) and origin (m, in the end-effector's axes)."""
 PLOT_POINTS = 200
 """Most points a plotted series keeps (evenly spaced in time, the last one always kept)."""
 COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
@@ -29,8 +32,8 @@ class MotionInput:
     chain: K.Chain
     q0: np.ndarray
     goal: np.ndarray  # 4x4, base frame
-    tool_ypr: tuple[float, float, float] = (0.0, 0.0, np.pi / 10)
-    tool_origin: tuple[float, float, float] = (0.2, 0.0, 0.0)
+    tool_ypr: tuple[float, float, float] = COURSE_TOOL_YPR
+    tool_origin: tuple[float, float, float] = COURSE_TOOL_ORIGIN
     k_a: float = 2.0
     k_l: float = 2.0
     dt: float = 0.01

@@ -44,9 +44,9 @@ def test_rotation_vector_rebuilds_the_rotation(rng):
 
 
 def test_one_control_step_of_a_planar_2r():
-    """q = (0, π/2), l1 = 1, l2 = 1: tool at (1, 1); goal 0.1 m along x, same orientation.
-    ν* = [0, 0, 0, k_l·0.1, 0, 0]; J (rows vx, vy) = [[-1, -1], [1, 0]] so q̇ = (0, -k_l·0.1)
-    … checked by hand below with the full 6-row pseudo-inverse."""
+    """q = (0, π/2), l1 = l2 = 1: the tip at (1, 1); the goal 0.1 m further along x, same
+    orientation. With k_l = 2, ν* = [0, 0, 0, 0.2, 0, 0]; the pseudo-inverse solves the
+    least-squares problem over the rows wz, vx, vy (worked by hand below)."""
     chain = K.Chain.from_transforms([np.eye(4), K.transform_from(np.eye(3), [1, 0, 0]),
                                      K.transform_from(np.eye(3), [1, 0, 0])], [0, 0, "fixed"])
     q = np.array([0.0, np.pi / 2])
@@ -155,3 +155,16 @@ def test_bad_inputs_are_named(arm):
         K.simulate(arm.chain, arm.q, np.eye(3))
     with pytest.raises(K.ConfigurationError, match="ypr"):
         K.with_tool(arm.chain, ypr=[0, 0])
+
+
+def test_rotation_from_quaternion(rng):
+    """(cos θ/2, sin θ/2 · h) is the rotation by θ about h; it inverts quaternion_from_rotation."""
+    theta = 0.7
+    np.testing.assert_allclose(K.rotation_from_quaternion(
+        [np.cos(theta / 2), np.sin(theta / 2), 0, 0]), K.rotation_x(theta), atol=1e-15)
+    for _ in range(20):
+        R = random_rotation(rng)
+        np.testing.assert_allclose(K.rotation_from_quaternion(K.quaternion_from_rotation(R)), R,
+                                   atol=1e-12)
+    with pytest.raises(K.InvalidTransformError, match="norm 1"):
+        K.rotation_from_quaternion([1, 1, 0, 0])

@@ -88,7 +88,8 @@ def test_the_latex_report_compiles_with_its_plots():
     assert "reached the goal in" in text
 
 
-@pytest.mark.parametrize("bad", [["--goal", "1 2 3"], ["--gains", "2"]])
+@pytest.mark.parametrize("bad", [["--goal", "1 2 3"], ["--gains", "2"], ["--output", "/tmp"],
+                                 ["--format", "latex", "--output", "/tmp"]])
 def test_bad_arguments(bad):
     result = run_cli(*bad)
     assert result.returncode == 2 and "error" in result.stderr
