@@ -109,31 +109,20 @@ def main() -> None:
     parser.add_argument("--batch-repeats", type=int, default=5)
     parser.add_argument("--soak", type=float, default=0.0,
                         help="seconds of mixed load after the rest (0: none; 300 for 5 min)")
+    parser.add_argument("--url", help="only the single requests, against a running service "
+                        "(e.g. a container or deploy/compose.yaml's proxy)")
     args = parser.parse_args()
 
     import kinematics as K
     arm = K.assignment_arm()
     inline_chain = K.chain_to_dict(arm.chain)
+    opts = {"requests": args.requests, "seconds": args.seconds,
+            "connections": args.connections}
+    if args.url:
+        single_requests(args.url, opts, inline_chain, arm.q.tolist(), f"at {args.url}")
+        return
     with running_server(env={"KINEMATICS_WORKERS": "1"}) as server:
-        opts = {"requests": args.requests, "seconds": args.seconds,
-                "connections": args.connections}
-        load(server.url, "GET", "/healthz", None, requests=500, seconds=2, connections=2)  # warm
-        floor = load(server.url, "GET", "/healthz", None, **opts)
-        cases = {
-            "POST /v1/jacobian, robot": {"robot": "assignment2"},
-            "POST /v1/jacobian, inline": {"chain": inline_chain, "q": arm.q.tolist()},
-            "POST /v1/geometry + J": {"robot": "assignment2", "jacobian": {"frame": "e"}},
-        }
-        print("single request, 1 worker, "
-              f"{args.connections} keep-alive connections (closed loop, loopback)")
-        print(f"  {'GET /healthz (floor)':<28} {floor['rps']:8.0f} req/s   p50 "
-              f"{floor['p50_ms']:6.2f} ms   p99 {floor['p99_ms']:6.2f} ms")
-        for name, payload in cases.items():
-            path = name.split()[1].rstrip(",")
-            r = load(server.url, "POST", path, orjson.dumps(payload), **opts)
-            print(f"  {name:<28} {r['rps']:8.0f} req/s   p50 {r['p50_ms']:6.2f} ms"
-                  f"   p99 {r['p99_ms']:6.2f} ms   {r['rps'] / floor['rps']:5.2f} of the floor")
-
+        single_requests(server.url, opts, inline_chain, arm.q.tolist(), "1 worker")
         rng = np.random.default_rng(0)
         Q = rng.uniform(-np.pi, np.pi, size=(10_000, 7)).tolist()
         body = orjson.dumps({"robot": "assignment2", "q": Q, "include_pose": True})
@@ -166,6 +155,27 @@ def main() -> None:
     t_json = min(timeit(lambda: json.dumps(as_lists)) for _ in range(3))
     print("  JSON encoding of that response: orjson (numpy arrays) "
           f"{t_orjson * 1e3:.1f} ms; tolist + json.dumps {(t_tolist + t_json) * 1e3:.1f} ms")
+
+
+def single_requests(url: str, opts: dict, inline_chain: dict, q: list[float], where: str
+                    ) -> None:
+    """Requests of one configuration against the floor (GET /healthz) of the same server."""
+    load(url, "GET", "/healthz", None, requests=500, seconds=2, connections=2)  # warm
+    floor = load(url, "GET", "/healthz", None, **opts)
+    cases = {
+        "POST /v1/jacobian, robot": {"robot": "assignment2"},
+        "POST /v1/jacobian, inline": {"chain": inline_chain, "q": q},
+        "POST /v1/geometry + J": {"robot": "assignment2", "jacobian": {"frame": "e"}},
+    }
+    print(f"single request, {where}, "
+          f"{opts['connections']} keep-alive connections (closed loop, loopback)")
+    print(f"  {'GET /healthz (floor)':<28} {floor['rps']:8.0f} req/s   p50 "
+          f"{floor['p50_ms']:6.2f} ms   p99 {floor['p99_ms']:6.2f} ms")
+    for name, payload in cases.items():
+        path = name.split()[1].rstrip(",")
+        r = load(url, "POST", path, orjson.dumps(payload), **opts)
+        print(f"  {name:<28} {r['rps']:8.0f} req/s   p50 {r['p50_ms']:6.2f} ms"
+              f"   p99 {r['p99_ms']:6.2f} ms   {r['rps'] / floor['rps']:5.2f} of the floor")
 
 
 def soak(server, seconds: float, chain: dict, q: list[float]) -> None:

@@ -8,22 +8,48 @@ from pathlib import Path
 from typing import Any, TypeVar, cast
 
 import numba
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, InTreeCacheLocator
 
-__all__ = ["CACHE", "compiled"]
+__all__ = ["CACHE", "READ_ONLY_CACHE", "compiled"]
+
+_IN_TREE = Path(__file__).parent / "__pycache__"
 
 
 def _cache_is_writable() -> bool:
     """numba caches next to the source (``__pycache__``), in ``NUMBA_CACHE_DIR`` or in the
-    user's cache folder, and needs one of them writable even to read a cache; where none is,
-    compile in memory (once per process) rather than warn at every function."""
-    here = Path(__file__).parent / "__pycache__"
-    candidates = [here if here.exists() else here.parent, Path.home() / ".cache"]
+    user's cache folder, and needs one of them writable even to read a cache."""
+    candidates = [_IN_TREE if _IN_TREE.exists() else _IN_TREE.parent, Path.home() / ".cache"]
     if os.environ.get("NUMBA_CACHE_DIR"):
         candidates.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     return any(os.access(path, os.W_OK) for path in candidates)
 
 
+class _ReadableInTreeLocator(InTreeCacheLocator):
+    """The in-tree cache, accepted when it can be read (numba asks for write access)."""
+
+    def ensure_cache_path(self) -> None:
+        if not os.access(self.get_cache_path(), os.R_OK | os.X_OK):
+            raise OSError(f"numba cache {self.get_cache_path()} cannot be read")
+
+
+class _ReadOnlyCacheImpl(CompileResultCacheImpl):
+    _locator_classes = [_ReadableInTreeLocator]  # noqa: RUF012 (numba's own attribute)
+
+
+class _ReadOnlyCache(FunctionCache):
+    """Loads the kernels compiled when the package was installed (an image with a read-only
+    root filesystem); a kernel missing from it is compiled in memory and not saved."""
+
+    _impl_class = _ReadOnlyCacheImpl
+
+    def save_overload(self, sig: Any, data: Any) -> None:
+        return None
+
+
 CACHE = _cache_is_writable()
+# Neither writable nor absent: read what installation left there.
+READ_ONLY_CACHE = (not CACHE and os.access(_IN_TREE, os.R_OK | os.X_OK)
+                   and any(_IN_TREE.glob("*.nbi")))
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
@@ -35,10 +61,12 @@ def compiled(*, inline: bool = False, parallel: bool = False) -> Callable[[_F], 
     signature, not by its flags, so it would load the serial variant of the same function.
     """
     def wrap(function: _F) -> _F:
-        return cast(_F, numba.njit(function, cache=CACHE and not parallel, nogil=True,
-                                   error_model="numpy",
-                                   boundscheck=False, parallel=parallel,
-                                   inline="always" if inline else "never"))
+        dispatcher = numba.njit(function, cache=CACHE and not parallel, nogil=True,
+                                error_model="numpy", boundscheck=False, parallel=parallel,
+                                inline="always" if inline else "never")
+        if READ_ONLY_CACHE and not parallel:
+            dispatcher._cache = _ReadOnlyCache(function)  # type: ignore[attr-defined]
+        return cast(_F, dispatcher)
     return wrap
 
 

@@ -1,5 +1,6 @@
 """The compiled code in a fresh process: it loads from numba's cache where the cache folder
-can be written, and compiles in memory, without a warning, where it cannot."""
+can be written, reads the installed cache where it can only be read (a read-only image), and
+compiles in memory, without a warning, where it can do neither."""
 
 from __future__ import annotations
 
@@ -13,13 +14,19 @@ from ..reference import TOL, PRINTED_bTe
 
 FIRST_ANSWER = """
 import json, os, sys
+access = os.access
 if sys.argv[1] == "no-cache":  # as for a user who may write nowhere (e.g. a container's)
     os.access = lambda path, mode, **kw: False
+if sys.argv[1] == "read-only":  # a read-only root filesystem holding the installed cache
+    os.access = lambda path, mode, **kw: not mode & os.W_OK and access(path, mode)
 import kinematics as K
-from kinematics import _compiled
+from kinematics import _compiled, _kernel
 arm = K.assignment_arm()
 kin = K.forward_kinematics(arm.chain, arm.q, jacobian_of="e")
-print(json.dumps({"cache": _compiled.CACHE, "bTe": kin.pose("e").tolist()}))
+stats = _kernel._single.stats
+print(json.dumps({"cache": _compiled.CACHE, "read_only": _compiled.READ_ONLY_CACHE,
+                  "hits": sum(stats.cache_hits.values()),
+                  "misses": sum(stats.cache_misses.values()), "bTe": kin.pose("e").tolist()}))
 """
 
 
@@ -37,7 +44,16 @@ def test_a_fresh_process_uses_the_cache_where_it_can():
     np.testing.assert_allclose(answer["bTe"], PRINTED_bTe, atol=TOL)
 
 
+def test_a_read_only_cache_is_read_not_written():
+    first_answer("cache")  # the cache exists, as after installation
+    answer = first_answer("read-only")
+    assert (answer["cache"], answer["read_only"]) == (False, True)
+    assert answer["hits"] >= 1 and answer["misses"] == 0
+    np.testing.assert_allclose(answer["bTe"], PRINTED_bTe, atol=TOL)
+
+
 def test_without_a_writable_cache_it_compiles_in_memory_silently():
     answer = first_answer("no-cache")
-    assert answer["cache"] is False
+    assert (answer["cache"], answer["read_only"]) == (False, False)
+    assert answer["hits"] == 0
     np.testing.assert_allclose(answer["bTe"], PRINTED_bTe, atol=TOL)
