@@ -18,6 +18,7 @@ from .differential import (
     point_jacobian,
     quaternion_from_rotation,
     radians,
+    reach,
     twist,
 )
 from .exceptions import (
@@ -145,6 +146,7 @@ __all__ = [
     "pose_error",
     "quaternion_from_rotation",
     "radians",
+    "reach",
     "reference_twist",
     "rotation_from_quaternion",
     "rotation_from_ypr",

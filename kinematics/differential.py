@@ -307,6 +307,14 @@ RANK_RTOL = 1e-9
 """The rank counts singular values above ``RANK_RTOL · max(σ_max, reach)``."""
 
 
+def reach(chain: Chain, q: ArrayLike) -> float:
+    """An upper bound of the chain's extent at one configuration q (metres): the summed
+    absolute translations of its links plus the prismatic joints' travel."""
+    q_arr = np.asarray(q, dtype=np.float64)
+    return float(np.abs(chain.zero_transforms[:, :3, 3]).sum()) + float(
+        np.abs(q_arr[list(chain.prismatic_columns)]).sum())
+
+
 def rank_tolerance(J: FloatArray, reach: float) -> float:
     """The rank tolerance of a Jacobian: ``1e-9 · max(σ_max, reach)`` — relative to the
     largest singular value and to the chain's reach (its summed translations, metres), so
@@ -343,9 +351,7 @@ def _analyze(chain: Chain, q_arr: FloatArray, frame: Frame | None, point: ArrayL
         raise ConfigurationError(f"rows: expected distinct names among {', '.join(labels)}, "
                                  f"got {list(chosen)}")
     J = J_all[[labels.index(r) for r in chosen]]
-    reach = float(np.abs(chain.zero_transforms[:, :3, 3]).sum()) + float(
-        np.abs(q_arr[list(chain.prismatic_columns)]).sum())
-    tolerance = rank_tolerance(J, reach)
+    tolerance = rank_tolerance(J, reach(chain, q_arr))
     U, sigma, _ = np.linalg.svd(J, full_matrices=True) if J.size else (
         np.eye(len(chosen)), np.zeros(0), None)
     rank = int((sigma > tolerance).sum())

@@ -282,8 +282,10 @@ def report(request: ReportRequest, context: ContextDep) -> Answer:
     if request.wrt is not None:
         wrt = frame_name(problem.chain, request.wrt, "body", "wrt")
     with at("body"):
-        context_ = build_context(ReportInput(chain=problem.chain, q=problem.q, frame=frame,
-                                             wrt=wrt, title=request.title))
+        context_ = build_context(ReportInput(
+            chain=problem.chain, q=problem.q, frame=frame, wrt=wrt, title=request.title,
+            author=request.author, group=request.group, date=request.date,
+            paper=request.paper))
     text = render(request.format, context_)
     return Answer(text.encode(), media_type=MEDIA_TYPES[request.format], configurations=1)
 

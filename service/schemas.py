@@ -658,6 +658,13 @@ class ReportRequest(ChainRequest):
     wrt: FrameRef | None = Field(None, description="Frame a of aTc (default '5').")
     title: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
         None, description="Title (default: chain name).")
+    author: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
+        None, description="Author(s) on the title page.")
+    group: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
+        None, description="Group on the title page.")
+    date: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
+        None, description="Date on the title page (default: none).")
+    paper: Literal["a4", "letter"] = Field("a4", description="Paper size of the LaTeX report.")
 
     model_config = ConfigDict(json_schema_extra=documented(
         {"robot": "assignment2"},

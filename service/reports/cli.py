@@ -10,6 +10,7 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import sys
 from collections.abc import Sequence
@@ -25,10 +26,10 @@ from ..convert import chain_from_spec
 from ..errors import RequestError
 from ..schemas import ChainSpec
 from ..settings import get_settings
-from .context import ReportInput, build_context
+from .context import ReportInput, build_context, user_text
 from .motion import COURSE_TOOL_ORIGIN, COURSE_TOOL_YPR, MotionInput, build_motion_context
 from .pdf import TexError, compile_pdf
-from .render import render, render_motion, render_svg
+from .render import FIGURES, figure_svgs, render, render_motion, templates_dir
 
 
 class UsageError(Exception):
@@ -77,7 +78,10 @@ def report_request(args: argparse.Namespace) -> ReportInput:
     if q is None:
         raise UsageError("no q: give --q, or a chain file holding {\"chain\": ..., \"q\": ...}")
     return ReportInput(chain=chain, q=q, frame=_frame(chain, args.frame),
-                       wrt=_frame(chain, args.wrt), title=args.title)
+                       wrt=_frame(chain, args.wrt), title=args.title, author=args.author,
+                       group=args.group, paper=args.paper,
+                       date=datetime.date.today().strftime("%d %B %Y")
+                       if args.date == "today" else args.date)
 
 
 def _frame(chain: K.Chain, text: str | None) -> str | int | None:
@@ -89,25 +93,22 @@ def _frame(chain: K.Chain, text: str | None) -> str | int | None:
 
 
 def _check_outputs(output: Path, figures: list[Path], force: bool) -> None:
-    """Refuse an output that is a folder, a figure that would overwrite the report, and an
-    existing figure file the user did not name (without ``--force``)."""
+    """Refuse an output that is a folder, and an existing figure file (``<stem>-<name>.svg``
+    beside the report) that the user did not name (without ``--force``)."""
     if output.is_dir():
         raise UsageError(f"--output {output}: is a folder; give a file name, e.g. report.md")
     for figure in figures:
-        if figure.resolve() == output.resolve():
-            raise UsageError(f"--output {output}: the Markdown report's figure is written "
-                             f"beside it as {figure.name}; give the report another suffix, "
-                             "e.g. .md")
         if figure.exists() and not force:
             raise UsageError(f"{figure} exists (a figure of {output.name} would replace it); "
                              "use --force to overwrite it")
 
 
-def _write_tex(latex: str, fmt: str, output: Path | None, default_pdf: str) -> None:
+def _write_tex(latex: str, fmt: str, output: Path | None, default_pdf: str,
+               fields: dict[str, str] | None = None) -> None:
     """LaTeX to ``output`` (stdout without it), or compiled to PDF (``default_pdf``)."""
     if fmt == "pdf":
         target = output or Path(default_pdf)
-        target.write_bytes(compile_pdf(latex))
+        target.write_bytes(compile_pdf(latex, fields=fields))
         print(f"wrote {target}", file=sys.stderr)
     else:
         _write(latex, output)
@@ -124,6 +125,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--frame", help="frame c of the frame-to-frame transform aTc (default 3)")
     parser.add_argument("--wrt", help="frame a of aTc (default 5)")
     parser.add_argument("--title", help="title (default: the chain's name)")
+    parser.add_argument("--author", help="author(s) on the title page")
+    parser.add_argument("--group", help="group on the title page")
+    parser.add_argument("--date", help="date on the title page: text, or 'today' "
+                        "(default: none)")
+    parser.add_argument("--paper", choices=["a4", "letter"], default="a4",
+                        help="paper size of the LaTeX and PDF report (default a4)")
+    parser.add_argument("--pandoc-filter", action="store_true",
+                        help="print the path of the pandoc Lua filter that reads the Markdown "
+                        "report's math with pandoc older than 3.1, and exit")
     parser.add_argument("--force", action="store_true",
                         help="overwrite an existing figure file beside a Markdown --output")
     parser.add_argument("--assignment", choices=["geometry", "motion"], default="geometry",
@@ -135,20 +145,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--gains", default="2,2", help="motion: 'k_a,k_l' (default 2,2)")
     parser.add_argument("--duration", type=float, default=20.0, help="motion: seconds (20)")
     args = parser.parse_args(argv)
+    if args.pandoc_filter:
+        print(templates_dir() / "gfm-math.lua")
+        return 0
     if args.assignment == "motion":
         return _motion(args)
     try:
         output = Path(args.output) if args.output else None
+        figures = {name: output.with_name(f"{output.stem}-{name}.svg")
+                   for name in FIGURES} if output is not None else {}
         if output is not None:
-            _check_outputs(output, [output.with_suffix(".svg")]
-                           if args.format == "markdown" else [], args.force)
-        context = build_context(report_request(args))
+            _check_outputs(output, list(figures.values()) if args.format == "markdown" else [],
+                           args.force)
+        request = report_request(args)
+        context = build_context(request)
         if args.format in ("pdf", "latex"):
-            _write_tex(render("latex", context), args.format, output, "report.pdf")
+            _write_tex(render("latex", context), args.format, output, "report.pdf",
+                       user_text(request))
         elif output is not None:
-            figure = output.with_suffix(".svg")
-            figure.write_text(render_svg(context), encoding="utf-8")
-            _write(render("markdown", context, figure_href=figure.name), output)
+            for name, svg in figure_svgs(context).items():
+                figures[name].write_text(svg, encoding="utf-8")
+            _write(render("markdown", context,
+                          figure_hrefs={name: path.name for name, path in figures.items()}),
+                   output)
         else:
             _write(render("markdown", context), None)
     except (UsageError, K.KinematicsError, TexError, OSError) as exc:

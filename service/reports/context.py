@@ -1,30 +1,41 @@
-"""Everything a report template shows, computed from the chain and q (never typed by hand)."""
+"""Everything a report template shows, computed from the chain and q through the library's
+public calls (never typed by hand, never re-derived here)."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 import kinematics as K
 
-from .figure import Figure, build_figure
-from .filters import angle, length, number
+from . import comments
+from .figure import Panel, build_figure
+from .filters import angle, length, number, scientific
 
-AXES = ("x", "y", "z")
-_ALIGNED = 1e-9
+Paper = Literal["a4", "letter"]
+SAMPLE_RATE = 0.1  # rad/s or m/s of every joint in the sample twist
+FD_TOLERANCE = 1e-7  # per metre of reach: central differences of step 1e-6 are ~1e-10 · reach
+JACOBIAN_BLOCK = 8  # columns of a Jacobian table on one line of the page
+_MATH_NAME = re.compile(r"[A-Za-z0-9]{1,4}")
 
 
 @dataclass(frozen=True)
 class ReportInput:
-    """What to report on: a chain, q, and the frame pair of the frame-to-frame transform."""
+    """What to report on: a chain, q, the frame pair of the frame-to-frame transform, and the
+    cover (title, author, group, date, paper)."""
 
     chain: K.Chain
     q: np.ndarray
     frame: str | int | None = None  # c in aTc; default "3"
     wrt: str | int | None = None  # a in aTc; default "5"
     title: str | None = None
+    author: str | None = None
+    group: str | None = None
+    date: str | None = None
+    paper: Paper = "a4"
 
 
 def frame_label(chain: K.Chain, index: int) -> str:
@@ -32,51 +43,16 @@ def frame_label(chain: K.Chain, index: int) -> str:
     return "the base frame" if index == 0 else f"frame {chain.frame_names[index]}"
 
 
-def aligned_axis(vector: np.ndarray) -> tuple[int, bool] | None:
-    """(index of the axis, positive?) when ``vector`` is ±x, ±y or ±z; else None."""
-    main = int(np.argmax(np.abs(vector)))
-    if abs(abs(vector[main]) - 1.0) < _ALIGNED:
-        return main, bool(vector[main] > 0)
-    return None
-
-
-def axis_sentences(chain: K.Chain, j: int) -> list[str]:
-    """The assignment's hand-written description of iTj_0, generated from its numbers."""
-    T = chain.zero_transforms[j - 1]
-    child, parent = f"frame {chain.frame_names[j]}", frame_label(chain, j - 1)
-    sentences = []
-    for k, axis in enumerate(AXES):
-        column = T[:3, k]
-        aligned = aligned_axis(column)
-        if aligned is not None:
-            sign = "positive" if aligned[1] else "negative"
-            sentences.append(f"The {axis}-axis of {child} is aligned with the {sign} "
-                             f"{AXES[aligned[0]]}-axis of {parent}.")
-        else:
-            vector = ", ".join(number(c) for c in column)
-            sentences.append(f"The {axis}-axis of {child} points along ({vector}) in {parent}.")
-    p = T[:3, 3]
-    nonzero = [i for i in range(3) if abs(p[i]) > _ALIGNED]
-    if not nonzero:
-        sentences.append(f"The origin of {child} coincides with the origin of {parent}.")
-    elif len(nonzero) == 1:
-        i = nonzero[0]
-        sign = "" if p[i] > 0 else "negative "
-        sentences.append(f"The translation is along the {sign}{AXES[i]}-axis of {parent}"
-                         f" by {length(abs(p[i]))} m.")
-    else:
-        vector = ", ".join(length(c) for c in p)
-        sentences.append(f"The origin of {child} is at ({vector}) m in {parent}.")
-    return sentences
-
-
-def joint_axis(chain: K.Chain, j: int) -> str:
-    """Joint j's axis (z of frame j) in frame j-1, e.g. '+y of frame 1'."""
-    column = chain.zero_transforms[j - 1][:3, 2]
-    aligned = aligned_axis(column)
-    if aligned is not None:
-        return f"{'+' if aligned[1] else '-'}{AXES[aligned[0]]} of {chain.frame_names[j - 1]}"
-    return f"({', '.join(number(c) for c in column)}) in {chain.frame_names[j - 1]}"
+def math_labels(chain: K.Chain) -> list[str]:
+    """The symbol of each frame in formulas: its name where that is 1-4 letters or digits
+    and unique, else its index (the nomenclature table gives the key). The base is 'b' and
+    the last frame 'e', as the assignment writes bTe."""
+    names = list(chain.frame_names)
+    labels = [name if _MATH_NAME.fullmatch(name) else str(k) for k, name in enumerate(names)]
+    labels[0], labels[-1] = "b", "e"
+    if len(set(labels)) != len(labels):
+        labels = ["b", *(str(k) for k in range(1, len(names) - 1)), "e"]
+    return labels
 
 
 def default_pair(chain: K.Chain) -> tuple[int, int]:
@@ -86,6 +62,93 @@ def default_pair(chain: K.Chain) -> tuple[int, int]:
     if "3" in names and "5" in names:
         return names.index("3"), names.index("5")
     return min(1, chain.n_links), chain.n_links
+
+
+def joint_axis(chain: K.Chain, j: int) -> str | None:
+    """Joint j's axis (z of frame j) in frame j-1, e.g. '+y of frame 1'; None when fixed."""
+    if chain.joint_types[j - 1] is K.JointType.FIXED:
+        return None
+    column = chain.zero_transforms[j - 1][:3, 2]
+    aligned = comments.aligned_axis(column)
+    if aligned is not None:
+        return f"{'+' if aligned[1] else '-'}{comments.AXES[aligned[0]]} of " \
+               f"{frame_label(chain, j - 1)}"
+    return f"{comments.vector_text(column)} in {frame_label(chain, j - 1)}"
+
+
+def _links(chain: K.Chain, q: np.ndarray, kin: K.Kinematics, labels: list[str]
+           ) -> list[dict[str, Any]]:
+    names = list(chain.frame_names)
+    q_of = {link: float(q[col]) for col, link in enumerate(chain.moving_links)}
+    links = []
+    for j in range(1, chain.n_links + 1):
+        joint = chain.joint_types[j - 1]
+        value = q_of.get(j)
+        zero, updated = chain.zero_transforms[j - 1], kin.link_transforms[j - 1]
+        links.append({
+            "index": j, "name": names[j], "parent": names[j - 1],
+            "label": labels[j], "parent_label": labels[j - 1],
+            "joint": joint.value, "code": joint.course_code, "axis": joint_axis(chain, j),
+            "column": None if value is None else chain.moving_links.index(j) + 1,
+            "q": value,
+            "q_text": None if value is None else (
+                angle(value) if joint is K.JointType.REVOLUTE else f"{length(value)} m"),
+            "zero": zero.tolist(), "updated": updated.tolist(),
+            "sentences": comments.axis_sentences(zero, f"frame {names[j]}",
+                                                 frame_label(chain, j - 1)),
+            "motion": comments.link_motion(joint, j, zero, updated, value),
+        })
+    return links
+
+
+def _jacobian(chain: K.Chain, q: np.ndarray, kin: K.Kinematics) -> dict[str, Any]:
+    J = kin.jacobian()
+    fd_error = float(np.abs(J - K.numerical_jacobian(chain, q)).max())
+    reach = K.reach(chain, q)
+    tolerance = FD_TOLERANCE * max(1.0, reach)
+    at_q = K.analyze(chain, q)
+    at_zero = K.analyze(chain, np.zeros(chain.dof))
+    assert isinstance(at_q, K.Analysis) and isinstance(at_zero, K.Analysis)
+    qdot = np.full(chain.dof, SAMPLE_RATE)
+    columns = list(range(chain.dof))
+    return {
+        "matrix": J.tolist(),
+        "rows": list(K.row_labels()),
+        "columns": list(chain.joint_names),
+        "blocks": [columns[i:i + JACOBIAN_BLOCK] for i in range(0, chain.dof, JACOBIAN_BLOCK)],
+        "fd_error": fd_error, "fd_error_text": scientific(fd_error),
+        "fd_tolerance_text": scientific(tolerance), "reach_text": length(reach),
+        "fd_pass": fd_error <= tolerance,
+        "column_sentences": comments.column_sentences(chain, J),
+        "analysis": at_q, "analysis_sentences": comments.analysis_sentences(at_q, "at q"),
+        "zero_rank": at_zero.rank,
+        "zero_sentences": comments.analysis_sentences(at_zero, "at the zero configuration"),
+        "sample_rate": number(SAMPLE_RATE, 1),
+        "sample_twist": K.twist(chain, q, qdot).tolist(),
+    }
+
+
+def _pair(chain: K.Chain, kin: K.Kinematics, c: int, a: int, labels: list[str]
+          ) -> dict[str, Any]:
+    """aTc, and the check bTa · aTc = bTc."""
+    T = kin.transform(c, a)
+    residual = float(np.abs(kin.pose(a) @ T - kin.pose(c)).max())
+    return {"frame": chain.frame_names[c], "wrt": chain.frame_names[a],
+            "frame_label": labels[c], "wrt_label": labels[a], "wrt_is_base": a == 0,
+            "T": T.tolist(), "check_residual": scientific(residual),
+            "sentences": comments.pose_sentences(T, frame_label(chain, c), frame_label(chain, a))}
+
+
+def user_text(request: ReportInput) -> dict[str, str]:
+    """The user's own text in the report, by field (to name it in an error)."""
+    fields = {name: value for name, value in (("title", request.title),
+                                              ("author", request.author),
+                                              ("group", request.group),
+                                              ("date", request.date)) if value}
+    fields["chain name"] = request.chain.name or ""
+    for k, name in enumerate(request.chain.frame_names):
+        fields[f"the name of frame {k}"] = name
+    return fields
 
 
 def build_context(request: ReportInput) -> dict[str, Any]:
@@ -99,47 +162,33 @@ def build_context(request: ReportInput) -> dict[str, Any]:
     c = c_default if request.frame is None else chain.frame_index(request.frame)
     a = a_default if request.wrt is None else chain.frame_index(request.wrt)
     kin = K.forward_kinematics(chain, q, jacobian_of=chain.n_links)
+    zero = K.forward_kinematics(chain, np.zeros(chain.dof))
     names = list(chain.frame_names)
-    q_of = {link: float(q[col]) for col, link in enumerate(chain.moving_links)}
-    links = []
-    for j in range(1, chain.n_links + 1):
-        joint = chain.joint_types[j - 1]
-        value = q_of.get(j)
-        links.append({
-            "index": j,
-            "name": names[j],
-            "parent": names[j - 1],
-            "joint": joint.value,
-            "code": joint.course_code,
-            "axis": joint_axis(chain, j),
-            "q": value,
-            "q_text": None if value is None else (
-                angle(value) if joint is K.JointType.REVOLUTE else f"{number(value)} m"),
-            "zero": chain.zero_transforms[j - 1].tolist(),
-            "updated": kin.link_transforms[j - 1].tolist(),
-            "sentences": axis_sentences(chain, j),
-        })
-    J = kin.jacobian()
-    fd_error = float(np.abs(J - K.numerical_jacobian(chain, q)).max())
-    figure: Figure = build_figure(kin.base_transforms, names)
+    labels = math_labels(chain)
+    bTe = kin.pose(chain.n_links)
+    rotation_error = float(np.abs(bTe[:3, :3].T @ bTe[:3, :3] - np.eye(3)).max())
+    figures: dict[str, list[Panel]] = {
+        "zero": build_figure(zero.base_transforms, labels),
+        "q": build_figure(kin.base_transforms, labels),
+    }
     return {
         "title": request.title or chain.name or "Serial manipulator",
-        "n_links": chain.n_links,
-        "dof": chain.dof,
-        "base": names[0],
-        "end": names[-1],
-        "links": links,
-        "joint_codes": [link["code"] for link in links],
+        "author": request.author, "group": request.group, "date": request.date,
+        "paper": request.paper,
+        "n_links": chain.n_links, "dof": chain.dof,
+        "base": names[0], "end": names[-1],
+        "frames": [{"index": k, "name": name, "label": labels[k]}
+                   for k, name in enumerate(names)],
+        "long_names": any(labels[k] != name for k, name in enumerate(names)
+                          if 0 < k < len(names) - 1),
+        "links": _links(chain, q, kin, labels),
+        "has_fixed": K.JointType.FIXED in chain.joint_types,
         "q": [float(v) for v in q],
-        "bTe": kin.pose(chain.n_links).tolist(),
-        "pair": {"frame": names[c], "wrt": names[a],
-                 "T": kin.transform(c, a).tolist()},
-        "jacobian": {
-            "matrix": J.tolist(),
-            "rows": list(K.row_labels()),
-            "columns": list(chain.joint_names),
-            "fd_error": fd_error,
-            "fd_error_text": f"{fd_error:.1e}",
-        },
-        "figure": figure,
+        "bTe": bTe.tolist(),
+        "bTe_sentences": comments.pose_sentences(bTe, frame_label(chain, chain.n_links),
+                                                 "the base frame"),
+        "bTe_rotation_error": scientific(rotation_error),
+        "pair": _pair(chain, kin, c, a, labels),
+        "jacobian": _jacobian(chain, q, kin),
+        "figures": figures,
     }

@@ -1,83 +1,214 @@
-"""The arm drawn in configuration q: one projection of the frames' 3D points, for TikZ and SVG.
+"""The arm's frames drawn in four views (front, side, top, isometric), for TikZ and SVG.
 
-Both the LaTeX (TikZ) and the Markdown (SVG) figure are written from the same
-:class:`Figure`, so they show the same picture.
+One :class:`Panel` per view holds 2-D geometry in centimetres (y up): the links, each frame's
+axes, the frame labels placed so that no two overlap (frames whose origins meet in the view
+share one label, "1, 2"), a world triad and a scale bar. The LaTeX and the Markdown figure
+are both written from these panels, so they cannot disagree; the words (captions, legend)
+are in the templates.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-AXIS_COLOURS = ("red", "green", "blue")  # x, y, z
-AXIS_NAMES = ("x", "y", "z")
-AZIMUTH, ELEVATION = np.radians(-55.0), np.radians(25.0)
-WIDTH = 12.0  # figure units: centimetres in TikZ
+AXIS_COLOURS = ("axisx", "axisy", "axisz")  # x, y, z: the names both templates define
+COLOURS = {"axisx": "D62728", "axisy": "1A7F37", "axisz": "1F5FBF", "link": "9A9A9A",
+           "leader": "777777", "black": "000000"}  # hex RGB
+PANEL_WIDTH = 8.0  # cm: two panels side by side on A4 or letter
+MAX_HEIGHT = 8.0  # cm
+MARGIN = 0.6  # cm around the drawing (labels may use it)
+FONT_PT = 7.0  # frame labels
+_CM_PER_PT = 2.54 / 72.27
+_CHAR_WIDTH = 0.65  # of the font size: an upper bound for digits, letters and ", "
+_TRIAD_CM = 0.7
+_SAME_POINT_CM = 0.05
+
+# name: (camera right, camera up) in world coordinates; the camera looks along
+# -(right x up). The isometric camera sits on the (1, 1, 1) diagonal.
+_ISO_RIGHT = np.array([-1.0, 1.0, 0.0]) / math.sqrt(2)
+_ISO_UP = np.array([-1.0, -1.0, 2.0]) / math.sqrt(6)
+VIEWS: dict[str, tuple[np.ndarray, np.ndarray]] = {
+    "front": (np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])),  # looking along +y
+    "side": (np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])),  # looking along -x
+    "top": (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])),  # looking along -z
+    "isometric": (_ISO_RIGHT, _ISO_UP),  # from (1, 1, 1) towards the origin
+}
 
 
 @dataclass(frozen=True)
-class Arrow:
+class Segment:
     x0: float
     y0: float
     x1: float
     y1: float
-    colour: str
-    label: str
+    colour: str = "link"
+    frame: int | None = None  # the frame whose axis this is
+    axis: int | None = None  # 0, 1, 2: x, y, z
 
 
 @dataclass(frozen=True)
-class Figure:
-    """2-D geometry in figure units (y up), inside ``[0, width] x [0, height]``."""
+class Label:
+    """A label centred at (x, y), its box ``width`` x ``height``; ``leader`` joins it to the
+    origin it names when it had to be placed away from it."""
 
+    text: str
+    x: float
+    y: float
     width: float
     height: float
-    links: list[tuple[float, float, float, float]]
-    arrows: list[Arrow]
-    origins: list[tuple[float, float, str]]
+    anchor: tuple[float, float]
+    leader: bool
+    frames: tuple[int, ...]
+
+    def box(self) -> tuple[float, float, float, float]:
+        return (self.x - self.width / 2, self.y - self.height / 2,
+                self.x + self.width / 2, self.y + self.height / 2)
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One view, in cm, inside ``[0, width] x [0, height]`` (y up)."""
+
+    view: str
+    width: float
+    height: float
+    links: list[Segment]
+    axes: list[Segment]
+    origins: list[tuple[float, float]]
+    labels: list[Label]
+    triad: list[tuple[Segment, str]]  # world axes that the view does not look along
+    scale_bar: Segment
+    scale_text: str
+    font_pt: float = FONT_PT
 
     def svg_y(self, y: float) -> float:
         """SVG's y grows downwards."""
         return round(self.height - y, 3)
 
-
-def projection() -> np.ndarray:
-    """The (2, 3) orthographic view: the camera turned by AZIMUTH about z, tilted by ELEVATION."""
-    ca, sa, ce, se = np.cos(AZIMUTH), np.sin(AZIMUTH), np.cos(ELEVATION), np.sin(ELEVATION)
-    right = np.array([-sa, ca, 0.0])
-    up = np.array([-se * ca, -se * sa, ce])
-    return np.vstack([right, up])
+    @property
+    def font_cm(self) -> float:
+        return round(self.font_pt * _CM_PER_PT, 4)
 
 
-def build_figure(poses: np.ndarray, names: list[str]) -> Figure:
-    """Figure of frames with base poses ``poses`` (n + 1, 4, 4) and their ``names``."""
-    P = projection()
+def text_size(text: str, font_pt: float = FONT_PT) -> tuple[float, float]:
+    """(width, height) in cm of ``text`` set at ``font_pt``: an upper bound, with padding."""
+    em = font_pt * _CM_PER_PT
+    return len(text) * _CHAR_WIDTH * em + 0.1, 1.15 * em + 0.06
+
+
+def _overlaps(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _nice_length(span: float) -> float:
+    """1, 2 or 5 times a power of ten, about a quarter of ``span``."""
+    target = max(span / 4, 1e-12)
+    power = 10 ** math.floor(math.log10(target))
+    return max((m * power for m in (1, 2, 5) if m * power <= target), default=power)
+
+
+def _metres(value: float) -> str:
+    return f"{value:g} m" if 1e-3 <= value < 1e4 else f"{value:.0e} m"
+
+
+def _groups(points: np.ndarray) -> list[list[int]]:
+    """Indices of points that meet (within _SAME_POINT_CM), in order of first index."""
+    groups: list[list[int]] = []
+    for k, p in enumerate(points):
+        for group in groups:
+            if np.hypot(*(points[group[0]] - p)) < _SAME_POINT_CM:
+                group.append(k)
+                break
+        else:
+            groups.append([k])
+    return groups
+
+
+def _place_labels(points: np.ndarray, names: list[str], width: float, height: float,
+                  avoid: list[tuple[float, float, float, float]]) -> list[Label]:
+    """Greedy placement: for each group of meeting origins, the first candidate position
+    around it (nearest first) whose box stays in the panel and clears the labels placed and
+    the boxes in ``avoid``; beyond the nearest ring, a leader line joins label and origin."""
+    placed: list[Label] = []
+    directions = [(1, 1), (-1, 1), (1, -1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
+    for group in _groups(points):
+        text = ", ".join(names[k] for k in group)
+        w, h = text_size(text)
+        ox, oy = points[group[0]]
+        chosen = None
+        for ring in itertools.count():
+            radius = 0.12 + 0.35 * ring
+            for dx, dy in directions:
+                x = ox + dx * (radius + w / 2)
+                y = oy + dy * (radius + h / 2)
+                box = (x - w / 2, y - h / 2, x + w / 2, y + h / 2)
+                inside = box[0] >= 0 and box[1] >= 0 and box[2] <= width and box[3] <= height
+                if inside and not any(_overlaps(box, other.box()) for other in placed) \
+                        and not any(_overlaps(box, a) for a in avoid):
+                    chosen = (x, y, ring > 0)
+                    break
+            if chosen is not None or radius > width + height:
+                break
+        if chosen is None:  # no room anywhere: stack under the drawing, joined by a leader
+            y = -h * (len(placed) + 1)
+            chosen = (w / 2, y, True)
+        placed.append(Label(text, round(chosen[0], 3), round(chosen[1], 3), round(w, 3),
+                            round(h, 3), (round(float(ox), 3), round(float(oy), 3)),
+                            chosen[2], tuple(group)))
+    return placed
+
+
+def build_panel(poses: np.ndarray, names: list[str], view: str) -> Panel:
+    """The frames with base poses ``poses`` (n + 1, 4, 4), labelled ``names``, seen in
+    ``view`` (a key of :data:`VIEWS`)."""
+    right, up = VIEWS[view]
+    P = np.vstack([right, up])
     origins3 = poses[:, :3, 3]
     extent = float(np.ptp(origins3, axis=0).max()) if len(origins3) > 1 else 0.0
-    axis_length = max(0.15 * extent, 0.05)
-    ends3 = origins3[:, None, :] + axis_length * np.swapaxes(poses[:, :3, :3], 1, 2)  # (n+1, 3, 3)
+    extent = max(extent, 0.1)
+    axis_length = 0.15 * extent
+    ends3 = origins3[:, None, :] + axis_length * np.swapaxes(poses[:, :3, :3], 1, 2)
     origins2 = origins3 @ P.T
     ends2 = ends3 @ P.T
     everything = np.vstack([origins2, ends2.reshape(-1, 2)])
     low, high = everything.min(axis=0), everything.max(axis=0)
-    span = max(float((high - low).max()), 1e-9)
-    margin = 0.08 * WIDTH
-    scale = (WIDTH - 2 * margin) / span
-    height = float((high - low)[1]) * scale + 2 * margin
+    span = np.maximum(high - low, 1e-9)
+    bottom = 1.2  # room for the triad and the scale bar
+    scale = min((PANEL_WIDTH - 2 * MARGIN) / span[0],
+                (MAX_HEIGHT - 2 * MARGIN - bottom) / span[1])
+    height = float(span[1] * scale + 2 * MARGIN + bottom)
+    offset = np.array([(PANEL_WIDTH - span[0] * scale) / 2, MARGIN + bottom]) - low * scale
 
     def place(point: np.ndarray) -> tuple[float, float]:
-        x, y = (point - low) * scale + margin
+        x, y = point * scale + offset
         return round(float(x), 3), round(float(y), 3)
 
-    links = [(*place(a), *place(b)) for a, b in itertools.pairwise(origins2)]
-    arrows = []
-    origins = []
-    for k, name in enumerate(names):
-        ox, oy = place(origins2[k])
-        origins.append((ox, oy, name))
-        for axis in range(3):
-            ex, ey = place(ends2[k, axis])
-            arrows.append(Arrow(ox, oy, ex, ey, AXIS_COLOURS[axis], f"{AXIS_NAMES[axis]}{name}"))
-    return Figure(width=WIDTH, height=round(height, 3), links=links, arrows=arrows,
-                  origins=origins)
+    links = [Segment(*place(a), *place(b)) for a, b in itertools.pairwise(origins2)]
+    axes = [Segment(*place(origins2[k]), *place(ends2[k, axis]), AXIS_COLOURS[axis], k, axis)
+            for k in range(len(names)) for axis in range(3)
+            if np.hypot(*(ends2[k, axis] - origins2[k])) * scale > 1e-3]
+    points = np.array([place(p) for p in origins2])
+    bar_length = _nice_length(float(span.max()))
+    bar = Segment(round(PANEL_WIDTH - MARGIN - bar_length * scale, 3), 0.45,
+                  round(PANEL_WIDTH - MARGIN, 3), 0.45, "black")
+    triad = []
+    for axis, name in enumerate("xyz"):
+        direction = P[:, axis]
+        if np.hypot(*direction) > 1e-9:
+            end = np.array([0.75, 0.45]) + _TRIAD_CM * direction
+            triad.append((Segment(0.75, 0.45, round(float(end[0]), 3), round(float(end[1]), 3),
+                                  AXIS_COLOURS[axis]), name))
+    avoid = [(0.0, 0.0, PANEL_WIDTH, bottom)]  # the triad and scale-bar strip
+    labels = _place_labels(points, names, PANEL_WIDTH, height, avoid)
+    return Panel(view=view, width=PANEL_WIDTH, height=round(height, 3), links=links, axes=axes,
+                 origins=[(float(x), float(y)) for x, y in points], labels=labels, triad=triad,
+                 scale_bar=bar, scale_text=_metres(bar_length))
+
+
+def build_figure(poses: np.ndarray, names: list[str]) -> list[Panel]:
+    """The four views of one configuration."""
+    return [build_panel(poses, names, view) for view in VIEWS]

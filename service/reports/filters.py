@@ -39,20 +39,65 @@ def escape_markdown(text: object) -> str:
     return str(text).translate(_MARKDOWN)
 
 
-def number(value: float, decimals: int = 4) -> str:
-    """Fixed decimals as in the assignment; negative zero prints as zero."""
+def number(value: float, decimals: int = 4, *, exact: bool = False) -> str:
+    """Fixed decimals as in the assignment; negative zero prints as zero. ``exact``: a value
+    that is exactly an integer prints as one (``0``, ``1``, ``-1``: zero-configuration
+    matrices) and others as lengths. Magnitudes of 10^6 and more print in scientific
+    notation (never hundreds of digits)."""
+    if not math.isfinite(value):
+        return str(value)
+    if exact and value == int(value) and abs(value) < 1e6:
+        return str(int(value)) if value != 0 else "0"
+    if abs(value) >= 1e6:
+        return f"{value:.{decimals}e}"
+    if exact:
+        return length(value)
     text = f"{value:.{decimals}f}"
     if text.startswith("-") and float(text) == 0.0:
         text = text[1:]
     return text
 
 
+def exact(value: float) -> str:
+    """:func:`number` with ``exact=True``."""
+    return number(value, exact=True)
+
+
 def length(value: float) -> str:
     """A length in metres: 3 decimals, or 4 where the 4th is needed (0.110, 0.1055)."""
     text = number(value, 4)
-    return text[:-1] if text.endswith("0") else text
+    return text[:-1] if text.endswith("0") and "e" not in text else text
+
+
+def wrap_angle(value: float) -> float:
+    """The same angle in (-pi, pi]."""
+    wrapped = math.remainder(value, 2 * math.pi)
+    return math.pi if wrapped == -math.pi else wrapped
 
 
 def angle(value: float) -> str:
-    """Radians with 4 decimals and the degrees beside them."""
-    return f"{number(value)} rad ({number(math.degrees(value), 2)}°)"
+    """Radians with 4 decimals and the degrees beside them; outside (-pi, pi] the wrapped
+    angle too, e.g. '7.0000 rad (401.07°, i.e. 0.7168 rad = 41.07°)'."""
+    text = f"{number(value)} rad ({number(math.degrees(value), 2)}°"
+    wrapped = wrap_angle(value)
+    if abs(wrapped - value) > 1e-12:
+        text += f", i.e. {number(wrapped)} rad = {number(math.degrees(wrapped), 2)}°"
+    return text + ")"
+
+
+def scientific(value: float) -> str:
+    """Two significant digits: 3.1e-10."""
+    return f"{value:.1e}"
+
+
+def breakable_latex(text: object, longest: int = 12) -> str:
+    """:func:`escape_latex`, with a line break allowed after every character of a word longer
+    than ``longest`` (names of up to 64 characters in a table cell, a heading or a
+    sentence)."""
+    words = []
+    for word in str(text).split(" "):
+        if len(word) > longest:
+            words.append(r"\allowbreak{}".join(escape_latex(c) for c in word))
+        else:
+            words.append(escape_latex(word))
+    return " ".join(words)

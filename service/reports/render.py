@@ -10,7 +10,8 @@ from typing import Any, Literal
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 from markupsafe import escape
 
-from .filters import escape_latex, escape_markdown, length, number
+from .figure import COLOURS, Panel
+from .filters import breakable_latex, escape_latex, escape_markdown, exact, length, number
 
 Format = Literal["markdown", "latex"]
 
@@ -24,8 +25,10 @@ def templates_dir() -> Path:
 
 
 def _filters(env: Environment) -> Environment:
-    env.filters.update(num=number, length=length, tex=escape_latex, md=escape_markdown,
+    env.filters.update(num=number, exact=exact, length=length, tex=escape_latex,
+                       texbreak=breakable_latex, md=escape_markdown,
                        xml=lambda text: str(escape(str(text))))
+    env.globals.update(colours=COLOURS)
     return env
 
 
@@ -52,19 +55,33 @@ def markdown_environment() -> Environment:
     ))
 
 
-def render_svg(context: dict[str, Any]) -> str:
-    """The figure as a standalone SVG document."""
-    return markdown_environment().get_template("figure.svg.jinja").render(context)
+FIGURES = ("zero", "q")  # the report's figures: frames at the zero configuration and at q
 
 
-def render(fmt: Format, context: dict[str, Any], *, figure_href: str | None = None) -> str:
-    """The report as Markdown or LaTeX. In Markdown the figure is the SVG file ``figure_href``
-    when given, else embedded inline."""
+def render_svg(panels: list[Panel]) -> str:
+    """One figure (its four views, two by two) as a standalone SVG document."""
+    return markdown_environment().get_template("figure.svg.jinja").render(panels=panels)
+
+
+def figure_svgs(context: dict[str, Any]) -> dict[str, str]:
+    """The report's figures as SVG documents, by name (:data:`FIGURES`)."""
+    return {name: render_svg(context["figures"][name]) for name in FIGURES}
+
+
+def data_uri(svg: str) -> str:
+    return "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode()
+
+
+def render(fmt: Format, context: dict[str, Any], *,
+           figure_hrefs: dict[str, str] | None = None) -> str:
+    """The report as Markdown or LaTeX. In Markdown each figure is the image
+    ``figure_hrefs[name]`` (an SVG file beside the report) when given, else a data URI."""
     if fmt == "latex":
         return latex_environment().get_template("report.tex.jinja").render(context)
-    svg = None if figure_href is not None else render_svg(context)
+    if figure_hrefs is None:
+        figure_hrefs = {name: data_uri(svg) for name, svg in figure_svgs(context).items()}
     return markdown_environment().get_template("report.md.jinja").render(
-        context, figure_href=figure_href, figure_svg=svg)
+        context, figure_hrefs=figure_hrefs)
 
 
 def render_motion(fmt: Format, context: dict[str, Any], images: dict[str, str] | None = None
@@ -74,7 +91,6 @@ def render_motion(fmt: Format, context: dict[str, Any], images: dict[str, str] |
     if fmt == "latex":
         return latex_environment().get_template("motion.tex.jinja").render(context)
     if images is None:
-        images = {plot.name: "data:image/svg+xml;base64,"
-                  + base64.b64encode(plot.svg().encode()).decode() for plot in context["plots"]}
+        images = {plot.name: data_uri(plot.svg()) for plot in context["plots"]}
     return markdown_environment().get_template("motion.md.jinja").render(context,
                                                                          images=images)

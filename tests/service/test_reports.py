@@ -18,15 +18,20 @@ import kinematics as K
 from service.reports import pdf
 from service.reports.context import ReportInput, build_context
 from service.reports.filters import escape_latex, escape_markdown, number
-from service.reports.render import latex_environment, markdown_environment, render, render_svg
+from service.reports.render import (
+    figure_svgs,
+    latex_environment,
+    markdown_environment,
+    render,
+)
 
 from ..reference import PRINTED_5T3, PRINTED_UPDATED, PRINTED_bTe
 
 ARM = K.assignment_arm()
-HAVE_TEX = shutil.which("pdflatex") is not None and shutil.which("pdftotext") is not None
+HAVE_TEX = shutil.which("lualatex") is not None and shutil.which("pdftotext") is not None
 needs_tex = pytest.mark.skipif(
     not HAVE_TEX and os.environ.get("CI") != "true",  # in CI a missing TeX is a failure
-    reason="pdflatex/pdftotext not installed (bash .ci/system-packages installs them)",
+    reason="lualatex/pdftotext not installed (bash .ci/system-packages installs them)",
 )
 
 
@@ -98,16 +103,19 @@ def test_general_statement_when_axes_are_not_aligned():
 
 def test_joint_values_and_types_are_named(context):
     text = render("markdown", context)
-    assert "revolute, q = 0.7854 rad (45.00°)" in text
-    assert "prismatic, q = 0.1500 m" in text
+    assert "revolute, q1 = 0.7854 rad (45.00°)" in text
+    assert "prismatic, q6 = 0.150 m" in text
 
 
 def test_jacobian_section_is_labelled_and_checked(context):
     text = render("markdown", context)
-    assert "| wx |" in text and "| vz |" in text and "q7 (7)" in text
-    match = re.search(r"finite-difference Jacobian of the forward\s+kinematics is "
-                      r"([0-9.]+e[+-][0-9]+)", text)
+    assert "| wx |" in text and "| vz |" in text and "| q7 |" in text
+    match = re.search(r"finite-difference Jacobian of the forward\s+kinematics \(step 1e-6\) "
+                      r"is ([0-9.]+e[+-][0-9]+), against a tolerance of\s+([0-9.]+e[+-][0-9]+)",
+                      text)
     assert match and float(match.group(1)) < 1e-8
+    assert float(match.group(2)) == pytest.approx(1e-7 * 1.335, rel=0.05)  # reach by hand
+    assert "**pass**" in text
 
 
 @pytest.mark.parametrize(("raw", "escaped"), [
@@ -149,10 +157,9 @@ def context_variables(env: jinja2.Environment, name: str) -> set[str]:
 
 def test_every_template_variable_is_defined(context):
     for env, name, extra in ((latex_environment(), "report.tex.jinja", set()),
-                             (markdown_environment(), "report.md.jinja",
-                              {"figure_href", "figure_svg"}),
-                             (markdown_environment(), "figure.svg.jinja", set())):
-        missing = context_variables(env, name) - set(context) - extra
+                             (markdown_environment(), "report.md.jinja", {"figure_hrefs"}),
+                             (markdown_environment(), "figure.svg.jinja", {"panels"})):
+        missing = context_variables(env, name) - set(context) - set(env.globals) - extra
         assert not missing, (name, missing)
 
 
@@ -173,47 +180,42 @@ def test_latex_delimiters_leave_tex_alone():
 
 
 def test_tikz_and_svg_draw_the_same_figure(context):
+    """Every axis arrow of every view, in the LaTeX and in the SVG, at the same place."""
     tex = render("latex", context)
-    svg = render_svg(context)
-    figure = context["figure"]
-    tikz_arrows = re.findall(r"\\draw\[->, (\w+)[^\]]*\] \(([-\d.]+), ([-\d.]+)\) -- "
-                             r"\(([-\d.]+), ([-\d.]+)\)", tex)
-    svg_arrows = re.findall(r'<line x1="([-\d.]+)" y1="([-\d.]+)" x2="([-\d.]+)" '
-                            r'y2="([-\d.]+)" stroke="(\w+)" stroke-width="0.025"', svg)
-    assert len(tikz_arrows) == len(svg_arrows) == 3 * (ARM.chain.n_links + 1)
-    for (c1, x0, y0, x1, y1), (sx0, sy0, sx1, sy1, c2) in zip(tikz_arrows, svg_arrows,
-                                                             strict=True):
-        assert c1 == c2
-        assert float(x0) == pytest.approx(float(sx0)) and float(x1) == pytest.approx(float(sx1))
-        assert float(y0) == pytest.approx(figure.height - float(sy0), abs=2e-3)
-        assert float(y1) == pytest.approx(figure.height - float(sy1), abs=2e-3)
-    assert [c for c, *_ in tikz_arrows[:3]] == ["red", "green", "blue"]
+    for name, svg in figure_svgs(context).items():
+        panels = context["figures"][name]
+        for panel in panels:
+            for s in panel.axes:
+                assert (f"\\draw[->, color={s.colour}, line width=0.6pt] ({s.x0}, {s.y0}) -- "
+                        f"({s.x1}, {s.y1});") in tex
+                assert (f'<line class="axis" x1="{s.x0}" y1="{panel.svg_y(s.y0)}" '
+                        f'x2="{s.x1}" y2="{panel.svg_y(s.y1)}"') in svg
+        drawn = sum(len(p.axes) for p in panels)
+        assert svg.count('class="axis"') == drawn and drawn >= 3 * (ARM.chain.n_links + 1) * 3
 
 
-def test_figure_is_a_projection_of_the_frame_origins(context):
-    """Without the code's own projection: the 2-D axis arrows fit one linear map M of the
-    frames' 3-D axes (from bTk), M has orthogonal rows of equal length (an orthographic view),
-    the 2-D origins are the same map of the 3-D origins, and the base's z axis points up."""
-    poses = K.base_transforms(ARM.chain, ARM.q)
-    figure = context["figure"]
-    directions, arrows2 = [], []
-    for arrow in figure.arrows:
-        k = ARM.chain.frame_names.index(arrow.label[1:])
-        directions.append(poses[k, :3, "xyz".index(arrow.label[0])])
-        arrows2.append((arrow.x1 - arrow.x0, arrow.y1 - arrow.y0))
-    D, V = np.array(directions), np.array(arrows2)
-    Mt, *_ = np.linalg.lstsq(D, V, rcond=None)  # V ≈ D @ Mᵀ
-    np.testing.assert_allclose(D @ Mt, V, atol=5e-3)  # coordinates are rounded to 1e-3
-    MMt = Mt.T @ Mt
-    scale2 = np.trace(MMt) / 2
-    np.testing.assert_allclose(MMt, scale2 * np.eye(2), atol=2e-3 * scale2)
-    pts = np.array([(x, y) for x, y, _ in figure.origins])
-    projected = poses[:, :3, 3] @ Mt  # origins through the same map, up to a scale and shift
-    X = np.column_stack([projected.ravel(), np.tile(np.eye(2), (len(pts), 1))])
-    coef, *_ = np.linalg.lstsq(X, pts.ravel(), rcond=None)
-    np.testing.assert_allclose(X @ coef, pts.ravel(), atol=5e-3)
-    z_base = next(a for a in figure.arrows if a.label == "zb")
-    assert z_base.y1 > z_base.y0 and abs(z_base.x1 - z_base.x0) < 1e-3
+@pytest.mark.parametrize("figure", ["zero", "q"])
+def test_every_view_is_a_projection_of_the_frames(context, figure):
+    """Without the code's own projection: in each view, the 2-D axis arrows fit one linear
+    map M of the frames' 3-D axes (from bTk), M has orthogonal rows of equal length (an
+    orthographic view), and the 2-D origins are the same map of the 3-D origins."""
+    q = ARM.q if figure == "q" else np.zeros(7)
+    poses = K.base_transforms(ARM.chain, q)
+    for panel in context["figures"][figure]:
+        D = np.array([poses[s.frame, :3, s.axis] for s in panel.axes])
+        V = np.array([(s.x1 - s.x0, s.y1 - s.y0) for s in panel.axes])
+        Mt, *_ = np.linalg.lstsq(D, V, rcond=None)  # V ≈ D @ Mᵀ
+        np.testing.assert_allclose(D @ Mt, V, atol=5e-3)  # coordinates are rounded to 1e-3
+        MMt = Mt.T @ Mt
+        scale2 = np.trace(MMt) / 2
+        np.testing.assert_allclose(MMt, scale2 * np.eye(2), atol=2e-3 * scale2)
+        pts = np.array(panel.origins)
+        projected = poses[:, :3, 3] @ Mt
+        X = np.column_stack([projected.ravel(), np.tile(np.eye(2), (len(pts), 1))])
+        coef, *_ = np.linalg.lstsq(X, pts.ravel(), rcond=None)
+        np.testing.assert_allclose(X @ coef, pts.ravel(), atol=5e-3)
+        up = {"front": 2, "side": 2, "top": 1, "isometric": 2}[panel.view]  # world axis up
+        assert Mt[up, 1] > 0 and abs(Mt[up, 0]) < 1e-3 * np.sqrt(scale2), panel.view
 
 
 def tool_chain(n_links: int) -> K.Chain:
@@ -283,7 +285,7 @@ def test_hostile_names_print_literally(name, tmp_path):
 
 def test_missing_tex_engine_says_what_to_install(monkeypatch):
     monkeypatch.setattr(pdf.shutil, "which", lambda name: None)
-    with pytest.raises(pdf.TexEngineMissingError, match="apt-get install texlive-latex-base"):
+    with pytest.raises(pdf.TexEngineMissingError, match="apt-get install texlive-luatex"):
         pdf.compile_pdf(r"\documentclass{article}\begin{document}x\end{document}")
 
 
@@ -296,14 +298,18 @@ def test_cli_markdown_to_stdout():
     result = run_cli()
     assert result.returncode == 0, result.stderr
     assert entries_in_order(result.stdout, printed(PRINTED_bTe))
-    assert "<svg" in result.stdout
+    assert "<svg" not in result.stdout  # GitHub strips inline SVG: data URIs instead
+    assert result.stdout.count("](data:image/svg+xml;base64,") == 2
 
 
-def test_cli_markdown_file_with_svg_beside(tmp_path):
+def test_cli_markdown_file_with_svgs_beside(tmp_path):
     out = tmp_path / "arm.md"
     assert run_cli("--output", str(out)).returncode == 0
-    assert "![The arm in configuration q](arm.svg)" in out.read_text()
-    assert (tmp_path / "arm.svg").read_text().startswith("<svg")
+    text = out.read_text()
+    assert "![Figure 1: the frames at the zero configuration](arm-zero.svg)" in text
+    assert "![Figure 2: the frames at the configuration q](arm-q.svg)" in text
+    for name in ("zero", "q"):
+        assert (tmp_path / f"arm-{name}.svg").read_text().startswith("<svg")
 
 
 def test_cli_chain_file_and_q_override(tmp_path):
@@ -365,14 +371,12 @@ def test_cli_frames_by_index_as_over_http(tmp_path, client):
 
 
 def test_cli_refuses_outputs_it_cannot_write_well(tmp_path):
-    result = run_cli("--output", str(tmp_path / "x.svg"))
-    assert result.returncode == 2 and "figure is written beside it as x.svg" in result.stderr
     result = run_cli("--output", str(tmp_path))
     assert result.returncode == 2 and "is a folder" in result.stderr
     notes = tmp_path / "notes.md"
-    (tmp_path / "notes.svg").write_text("my own drawing")
+    (tmp_path / "notes-q.svg").write_text("my own drawing")
     result = run_cli("--output", str(notes))
     assert result.returncode == 2 and "use --force" in result.stderr
-    assert (tmp_path / "notes.svg").read_text() == "my own drawing" and not notes.exists()
+    assert (tmp_path / "notes-q.svg").read_text() == "my own drawing" and not notes.exists()
     result = run_cli("--output", str(notes), "--force")
-    assert result.returncode == 0 and (tmp_path / "notes.svg").read_text().startswith("<svg")
+    assert result.returncode == 0 and (tmp_path / "notes-q.svg").read_text().startswith("<svg")

@@ -1,0 +1,344 @@
+"""The report read as a grader reads it: every page typeset without overfull boxes for any
+chain the service accepts, figures whose labels never overlap, comments that say what the
+numbers say, Markdown that pandoc and a CommonMark parser read, and any name that prints."""
+
+from __future__ import annotations
+
+import base64
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from markdown_it import MarkdownIt
+
+import kinematics as K
+from service.reports import pdf
+from service.reports.cli import main as report_main
+from service.reports.context import ReportInput, build_context, user_text
+from service.reports.figure import text_size
+from service.reports.filters import angle, number
+from service.reports.render import figure_svgs, render, templates_dir
+
+from ..reference import PRINTED_bTe
+from .test_reports import needs_tex, tool_chain
+
+ARM = K.assignment_arm()
+VIEW_CAPTIONS = ["Front view, looking along", "Side view, looking along",
+                 "Top view, looking down along", "Isometric view, from the"]
+
+
+def long_names_chain() -> K.Chain:
+    """Five links whose frames have names of 64 characters (the service's longest)."""
+    links = []
+    for j in range(5):
+        name = f"{'very_long_urdf_style_link_name_' * 3}"[:62] + f"{j:02d}"
+        T = K.transform_from(K.rotation_x(np.pi / 2 if j % 2 else 0.0), [0.1, 0.0, 0.2])
+        links.append(K.Link(T, "revolute", name=name))
+    return K.Chain(links=tuple(links), name="L" * 200, base_name="b" * 64)
+
+
+CHAINS = {
+    **{name: (K.get_robot(name).chain, K.get_robot(name).q) for name in K.ROBOTS},
+    "30 links": (tool_chain(29), np.linspace(-1.0, 1.0, 29)),
+    "64-character names": (long_names_chain(), np.full(5, 0.3)),
+}
+
+
+def pages_as_gray(data: bytes, folder: Path) -> list[np.ndarray]:
+    """Every page rendered by pdftoppm (PGM, 30 dpi) as an array of grey levels."""
+    (folder / "r.pdf").write_bytes(data)
+    subprocess.run(["pdftoppm", "-r", "30", "-gray", str(folder / "r.pdf"), str(folder / "p")],
+                   check=True, timeout=120)
+    pages = []
+    for path in sorted(folder.glob("p*.pgm")):
+        raw = path.read_bytes()
+        header = raw.split(b"\n", 3)  # P5, width height, maxval, pixels
+        width, height = map(int, header[1].split())
+        pages.append(np.frombuffer(header[3], dtype=np.uint8)[:width * height]
+                     .reshape(height, width))
+    return pages
+
+
+def pdf_text(data: bytes) -> str:
+    result = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
+                            check=True, timeout=60)
+    return result.stdout.decode().replace("\u2212", "-")
+
+
+@needs_tex
+@pytest.mark.parametrize("name", list(CHAINS))
+def test_every_page_typesets_within_the_margins(name, tmp_path):
+    chain, q = CHAINS[name]
+    request = ReportInput(chain=chain, q=q)
+    context = build_context(request)
+    compiled = pdf.compile_tex(render("latex", context), fields=user_text(request))
+    assert all(width <= 1.0 for width in compiled.overfull_boxes()), compiled.overfull_boxes()
+    pages = pages_as_gray(compiled.pdf, tmp_path)
+    assert len(pages) >= 5
+    assert all(page.std() > 1.0 for page in pages)  # no blank page
+    text = " ".join(pdf_text(compiled.pdf).split())
+    for caption in VIEW_CAPTIONS:
+        assert text.count(caption) == 2, caption  # in both figures
+    assert "Figure 1: The frames at the zero configuration" in text
+    assert "Figure 2: The frames at the configuration q" in text
+    for panel in context["figures"]["q"]:
+        for label in panel.labels:
+            assert label.text in text
+
+
+def boxes_overlap(a, b) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+@pytest.mark.parametrize("name", list(CHAINS))
+def test_figure_labels_never_overlap_and_name_every_frame(name):
+    chain, q = CHAINS[name]
+    context = build_context(ReportInput(chain=chain, q=q))
+    for figure in ("zero", "q"):
+        for panel in context["figures"][figure]:
+            labelled = sorted(k for label in panel.labels for k in label.frames)
+            assert labelled == list(range(chain.n_links + 1)), panel.view
+            for label in panel.labels:
+                w, h = text_size(label.text)  # the box from the text, not the code's own box
+                box = (label.x - w / 2, label.y - h / 2, label.x + w / 2, label.y + h / 2)
+                assert box[0] >= 0 and box[2] <= panel.width and box[1] >= 0
+                assert box[3] <= panel.height
+                for other in panel.labels:
+                    if other is not label:
+                        assert not boxes_overlap(box, other.box()), (label.text, other.text)
+                if not label.leader:  # beside its origin
+                    assert abs(label.x - label.anchor[0]) < w / 2 + 0.5
+                    assert abs(label.y - label.anchor[1]) < h / 2 + 0.5
+
+
+def test_frames_that_meet_share_one_label():
+    """At q = 0 every origin of the assignment arm lies on the base's z-axis: seen from the
+    top they all meet in one point, so one label names all eight frames."""
+    context = build_context(ReportInput(chain=ARM.chain, q=np.zeros(7)))
+    top = next(p for p in context["figures"]["zero"] if p.view == "top")
+    assert [label.text for label in top.labels] == ["b, 1, 2, 3, 4, 5, 6, e"]
+    front = next(p for p in context["figures"]["zero"] if p.view == "front")
+    assert len(front.labels) == 8  # every origin at its own height
+
+
+def test_scale_bar_is_to_scale():
+    context = build_context(ReportInput(chain=ARM.chain, q=ARM.q))
+    for panel in context["figures"]["q"]:
+        # b -> 1 is 0.105 m along z: the same length in cm per metre as the bar
+        b, one = np.array(panel.origins[0]), np.array(panel.origins[1])
+        metres = float(panel.scale_text.split()[0])
+        bar = panel.scale_bar.x1 - panel.scale_bar.x0
+        if panel.view != "top":
+            drawn = np.hypot(*(one - b))
+            expected = 0.105 * bar / metres * (np.sqrt(2 / 3) if panel.view == "isometric"
+                                               else 1.0)
+            assert drawn == pytest.approx(expected, abs=2e-3), panel.view
+
+
+# ---- comments from the numbers ------------------------------------------------------------
+
+def joined(text: str) -> str:
+    return " ".join(text.split())
+
+
+def test_coincident_and_parallel_axes_sentences_follow_the_configuration():
+    """At q = 0 joints 1, 3, 5 and 7 turn about the base's z-axis (hand: every origin is on
+    it and their z-axes are vertical), so their columns are identical; at the assignment's q
+    only joints 5 and 7 still share a line (joint 6 slides along it), and 2 and 4 are
+    parallel (both along (-0.7071, 0.7071, 0) by the printed matrices)."""
+    zero = joined(render("markdown", build_context(ReportInput(chain=ARM.chain, q=ARM.q))))
+    assert ("Joints 1, 3, 5 and 7 have identical columns at the zero configuration" in zero)
+    assert "Joints 5 and 7 have identical columns at q" in zero
+    assert "Joints 1, 3, 5 and 7 have identical columns at q" not in zero
+    assert "The axes of joints 2 and 4 are parallel at q." in zero
+    rng = np.random.default_rng(3)
+    other = joined(render("markdown", build_context(ReportInput(
+        chain=ARM.chain, q=rng.uniform(-2, 2, 7)))))
+    assert "The axes of joints 2 and 4 are parallel at q." not in other
+    assert "Joints 5 and 7 have identical columns at q" in other  # structural, at every q
+
+
+def test_rank_sentences_match_an_svd_computed_here():
+    J0 = K.jacobian(ARM.chain, np.zeros(7))
+    sigma = np.linalg.svd(J0, compute_uv=False)
+    assert int((sigma > 1e-9).sum()) == 4
+    text = joined(render("markdown", build_context(ReportInput(chain=ARM.chain, q=ARM.q))))
+    assert "J is rank-deficient at the zero configuration (rank 4, less than 6)" in text
+    assert "its rank is 6" in text and "J has full rank 6 at q" in text
+    assert "1-dimensional null space" in text
+    sigma_q = np.linalg.svd(K.jacobian(ARM.chain, ARM.q), compute_uv=False)
+    assert ", ".join(f"{s:.4f}" for s in sigma_q) in text
+    manipulability = np.sqrt(np.linalg.det(K.jacobian(ARM.chain, ARM.q)
+                                           @ K.jacobian(ARM.chain, ARM.q).T))
+    assert f"is {manipulability:.4f}." in text
+
+
+def test_end_effector_and_link_motion_sentences_come_from_the_printed_matrices():
+    text = joined(render("markdown", build_context(ReportInput(chain=ARM.chain, q=ARM.q))))
+    x, y, z = (PRINTED_bTe[i][3] for i in range(3))
+    match = re.search(r"The origin of frame 7 is at \((\S+), (\S+), (\S+)\) m in the base "
+                      r"frame, (\S+) m from its origin\.", text)
+    assert match
+    np.testing.assert_allclose([float(v) for v in match.groups()[:3]], [x, y, z], atol=1e-4)
+    assert float(match.group(4)) == pytest.approx(np.sqrt(x * x + y * y + z * z), abs=2e-4)
+    assert "Its z-axis points along (-0.7071, -0.7071, 0.0000) in the base frame." in text
+    # frame 1 turns by q1 = pi/4 about z: 45.00 degrees between 1T0 and 1T(q)
+    assert "frame 1 is turned by 0.7854 rad (45.00°) about its own z-axis" in text
+    assert "differs from the zero configuration's by a rotation of 45.00°" in text
+    # frame 6 slides 0.15 m along its z: origin from (0, 0, 0.095) to (0, 0, 0.245) in frame 5
+    assert "frame 6 slides 0.150 m along its own z-axis" in text
+    assert "moves from (0.000, 0.000, 0.095) to (0.000, 0.000, 0.245) m" in text
+    assert "q3 = 0 (modulo a full turn)" in text
+
+
+def test_sample_twist_is_J_times_the_stated_rates():
+    text = joined(render("markdown", build_context(ReportInput(chain=ARM.chain, q=ARM.q))))
+    twist = K.jacobian(ARM.chain, ARM.q) @ np.full(7, 0.1)
+    assert f"J q' = [{', '.join(number(v) for v in twist)}]" in text
+
+
+def test_frame_to_frame_check_and_base_case():
+    text = joined(render("latex", build_context(ReportInput(chain=ARM.chain, q=ARM.q))))
+    assert re.search(r"holds to \d\.\de-\d\d \(largest difference", text)
+    base = joined(render("latex", build_context(ReportInput(chain=ARM.chain, q=ARM.q,
+                                                            frame=3, wrt=0))))
+    assert "Frame $a$ is the base" in base and r"\right)^{-1}" not in base.split(
+        "with respect to frame b")[1].split("Check")[0]
+
+
+def test_fixed_links_have_no_joint_axis():
+    chain = tool_chain(3)
+    text = render("markdown", build_context(ReportInput(chain=chain, q=np.zeros(3))))
+    assert "| fixed | none: the link is rigidly attached |" in text
+    assert "a fixed link has no joint, no code and no entry in q" in " ".join(text.split())
+
+
+# ---- numbers a human reads ------------------------------------------------------------------
+
+def test_huge_values_print_short_and_angles_wrapped():
+    assert angle(7.0) == "7.0000 rad (401.07°, i.e. 0.7168 rad = 41.07°)"
+    assert angle(-np.pi) == "-3.1416 rad (-180.00°, i.e. 3.1416 rad = 180.00°)"
+    assert angle(0.5) == "0.5000 rad (28.65°)"
+    assert number(1.7e127) == "1.7000e+127" and number(-2.5e6) == "-2.5000e+06"
+    chain = K.Chain.from_transforms([K.transform_from(np.eye(3), [0, 0, 1e8])], [1])
+    text = render("markdown", build_context(ReportInput(chain=chain, q=[1e9])))
+    assert max(len(token) for token in text.split() if "data:image" not in token) < 200
+    assert "**pass**" in text  # the finite-difference tolerance scales with the reach
+
+
+def test_zero_configuration_matrices_print_exact_integers():
+    text = render("latex", build_context(ReportInput(chain=ARM.chain, q=ARM.q)))
+    # the assignment prints 1T0 as [1 0 0 0; 0 1 0 0; 0 0 1 0.105; 0 0 0 1]
+    assert "1 & 0 & 0 & 0 \\\\\n0 & 1 & 0 & 0 \\\\\n0 & 0 & 1 & 0.105 \\\\\n0 & 0 & 0 & 1" in text
+
+
+def test_cover_paper_author_group_date():
+    context = build_context(ReportInput(chain=ARM.chain, q=ARM.q, author="Ada Lovelace",
+                                        group="7", date="14 December 2026", paper="letter"))
+    tex = render("latex", context)
+    assert "letterpaper" in tex and "Ada Lovelace" in tex and "Group 7" in tex
+    assert r"\date{14 December 2026}" in tex
+    assert "a4paper" in render("latex", build_context(ReportInput(chain=ARM.chain, q=ARM.q)))
+    md = render("markdown", context)
+    assert "Ada Lovelace, group 7, 14 December 2026" in md
+
+
+# ---- Markdown where students put it ---------------------------------------------------------
+
+def test_every_matrix_is_in_a_math_block_for_commonmark():
+    text = render("markdown", build_context(ReportInput(chain=ARM.chain, q=ARM.q)))
+    tokens = MarkdownIt("commonmark").enable("table").parse(text)
+    math_blocks = [t.content for t in tokens if t.type == "fence" and t.info == "math"]
+    matrices = [b for b in math_blocks if b.startswith("{}^") and r"\begin{bmatrix}" in b]
+    assert len(matrices) == 2 * 7 + 2  # 7 iTj_0, 7 iTj(q), bTe, 5T3
+    assert len(math_blocks) == len(matrices) + 3  # the formulas of Q1.2 (two) and Q1.4
+    outside = re.sub(r"\$`[^`]*`\$", "", re.sub(r"```math\n.*?```", "", text, flags=re.S))
+    assert "\\begin" not in outside and "\\\\" not in outside  # no math left to CommonMark
+    inline = [t for t in tokens if t.type == "inline"]
+    assert not any("\\\\" in child.content for t in inline for child in t.children or []
+                   if child.type == "text")  # no math left to CommonMark's escapes
+
+
+def test_names_in_math_are_math_safe():
+    chain = K.Chain(links=(K.Link(K.transform_from(np.eye(3), [0, 0, 0.1]), "revolute",
+                                  name="base_link2"),
+                           K.Link(K.transform_from(np.eye(3), [0, 0, 0.1]), "revolute",
+                                  name="a"),), base_name="world")
+    text = render("markdown", build_context(ReportInput(chain=chain, q=[0.1, 0.2])))
+    for block in re.findall(r"```math\n(.*?)```", text, re.S):
+        assert "base" not in block and "\\_" not in block and "world" not in block
+    assert "| 1 | $`1`$ | base\\_link2 |" in text  # the key: symbol 1 stands for base_link2
+
+
+@pytest.fixture(scope="module")
+def markdown_report(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("md")
+    assert report_main(["--output", str(folder / "report.md")]) == 0
+    return folder / "report.md"
+
+
+@pytest.mark.skipif(shutil.which("pandoc") is None, reason="pandoc missing: "
+                    "bash .ci/system-packages installs it")
+def test_pandoc_reads_the_math_and_writes_html(markdown_report):
+    lua = templates_dir() / "gfm-math.lua"
+    html = subprocess.run(["pandoc", "-f", "gfm", "--lua-filter", str(lua), "-t", "html",
+                           "--mathjax", str(markdown_report)], capture_output=True, text=True,
+                          check=True, timeout=60).stdout
+    assert html.count('<span class="math display">') == 2 * 7 + 2 + 3
+    assert html.count('<span class="math inline">') >= 10
+    assert "```" not in html and "$`" not in html
+    assert 'src="report-zero.svg"' in html and 'src="report-q.svg"' in html
+
+
+@needs_tex
+@pytest.mark.skipif(shutil.which("pandoc") is None, reason="pandoc missing")
+def test_pandoc_writes_a_pdf_with_its_default_engine(markdown_report, tmp_path):
+    """pandoc's default engine is pdflatex: the Markdown's text is plain enough for it (no
+    U+2212 and the like); its SVG figures need rsvg, so a copy without them is converted."""
+    text = re.sub(r"!\[[^\]]*\]\([^)]*\.svg\)", "", markdown_report.read_text())
+    source = tmp_path / "report.md"
+    source.write_text(text)
+    lua = templates_dir() / "gfm-math.lua"
+    out = tmp_path / "report.pdf"
+    result = subprocess.run(["pandoc", "-f", "gfm", "--lua-filter", str(lua), str(source),
+                             "-o", str(out)], capture_output=True, text=True, timeout=180,
+                            check=False)
+    assert result.returncode == 0, result.stderr
+    pdf_words = pdf_text(out.read_bytes())
+    assert "-0.7039" in pdf_words and "Q1.4" in pdf_words
+
+
+def test_stdout_figures_are_data_uris_of_the_svgs():
+    context = build_context(ReportInput(chain=ARM.chain, q=ARM.q))
+    text = render("markdown", context)
+    uris = re.findall(r"\]\(data:image/svg\+xml;base64,([A-Za-z0-9+/=]+)\)", text)
+    assert [base64.b64decode(u).decode() for u in uris] == list(figure_svgs(context).values())
+
+
+# ---- any name prints ------------------------------------------------------------------------
+
+@needs_tex
+def test_greek_accents_and_symbols_print():
+    names = ["θ1", "épaule", "∑-joint"]
+    links = tuple(K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute", name=n)
+                  for n in names)
+    chain = K.Chain(links=links, name="Bras à θ variable ∑")
+    request = ReportInput(chain=chain, q=[0.1, 0.2, 0.3], author="Zoë Ångström")
+    data = pdf.compile_pdf(render("latex", build_context(request)), fields=user_text(request))
+    text = pdf_text(data)
+    for word in [*names, "Bras à θ variable ∑", "Zoë Ångström"]:
+        assert word in text, word
+
+
+@needs_tex
+def test_a_character_no_font_has_is_a_named_error():
+    links = (K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute", name="肘"),)
+    chain = K.Chain(links=links, name="arm")
+    request = ReportInput(chain=chain, q=[0.1])
+    with pytest.raises(pdf.MissingCharacterError) as caught:
+        pdf.compile_pdf(render("latex", build_context(request)), fields=user_text(request))
+    assert caught.value.character == "肘" and caught.value.field == "the name of frame 1"
+    assert "U+8098" in str(caught.value) and "the name of frame 1" in str(caught.value)
