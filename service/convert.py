@@ -13,7 +13,7 @@ import orjson
 import kinematics as K
 
 from .errors import RequestError, at
-from .schemas import ChainRequest, ChainSpec, JacobianOptions
+from .schemas import ChainQuery, ChainRequest, ChainSpec, JacobianOptions
 from .settings import Settings
 
 
@@ -37,6 +37,8 @@ class Problem:
             "configurations": int(self.q.shape[0]) if self.batch else 1,
             "frames": list(self.chain.frame_names),
             "joints": list(self.chain.joint_names),
+            "joint_types": [self.chain.joint_types[j - 1].value
+                            for j in self.chain.moving_links],
         }
         limits = {self.chain.frame_names[j]: {k: v for k, v in asdict(link.limits).items()
                                               if v is not None}
@@ -134,8 +136,9 @@ def _too_many_links(count: int, settings: Settings) -> RequestError:
                         f"links, got {count} (setting KINEMATICS_MAX_LINKS)", "too_many_links")
 
 
-def resolve_chain(request: ChainRequest, settings: Settings, cache: ChainCache | None = None,
-                  key: bytes | None = None) -> tuple[K.Chain, str | None, np.ndarray | None]:
+def resolve_chain(request: ChainRequest | ChainQuery, settings: Settings,
+                  cache: ChainCache | None = None, key: bytes | None = None
+                  ) -> tuple[K.Chain, str | None, np.ndarray | None]:
     """The request's chain (inline, through ``cache``, or built-in), its display name and
     its default q (built-in robots only)."""
     if request.chain is None:

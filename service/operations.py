@@ -31,11 +31,13 @@ from .convert import (
     resolve_chain,
 )
 from .errors import RequestError, at, error_body, json_error, validation_details
-from .reports.context import ReportInput, build_context
+from .reports.context import ReportInput, build_context, user_text
+from .reports.pdf import MissingCharacterError, TexEngineMissingError, compile_pdf
 from .reports.render import render
 from .responses import dumps
 from .schemas import (
     AnalysisRequest,
+    ChainQuery,
     GeometryRequest,
     IKRequest,
     JacobianRequest,
@@ -57,7 +59,8 @@ INLINE_LINK_STEPS = 50_000
 """…and whose configurations × links stay below this."""
 
 JSON = "application/json"
-MEDIA_TYPES = {"markdown": "text/markdown; charset=utf-8", "latex": "application/x-latex"}
+MEDIA_TYPES = {"markdown": "text/markdown; charset=utf-8", "latex": "application/x-latex",
+               "pdf": "application/pdf"}
 
 
 @dataclass
@@ -116,6 +119,17 @@ def _count(problem: Problem) -> int:
 
 def _problem(request: Any, context: Context) -> Problem:
     return problem_from(request, context.settings, context.cache, context.chain_key)
+
+
+def describe(request: ChainQuery, context: ContextDep) -> Answer:
+    """The chain in course form (from any form it was given in: course, DH or URDF), its
+    frames, moving joints with their types and limits, and a default q: the robot's, else
+    zeros. What a client needs before it asks for any configuration."""
+    chain, name, default_q = resolve_chain(request, context.settings, context.cache,
+                                           context.chain_key)
+    q = default_q if default_q is not None else np.zeros(chain.dof)
+    info = Problem(chain=chain, q=np.asarray(q, dtype=np.float64), robot=name).info()
+    return Answer(dumps({**info, "chain": K.chain_to_dict(chain), "q": q}), configurations=1)
 
 
 def geometry(request: GeometryRequest, context: ContextDep) -> Answer:
@@ -281,13 +295,29 @@ def report(request: ReportRequest, context: ContextDep) -> Answer:
         frame = frame_name(problem.chain, request.frame, "body", "frame")
     if request.wrt is not None:
         wrt = frame_name(problem.chain, request.wrt, "body", "wrt")
+    report_input = ReportInput(
+        chain=problem.chain, q=problem.q, frame=frame, wrt=wrt, title=request.title,
+        author=request.author, group=request.group, date=request.date, paper=request.paper)
     with at("body"):
-        context_ = build_context(ReportInput(
-            chain=problem.chain, q=problem.q, frame=frame, wrt=wrt, title=request.title,
-            author=request.author, group=request.group, date=request.date,
-            paper=request.paper))
-    text = render(request.format, context_)
-    return Answer(text.encode(), media_type=MEDIA_TYPES[request.format], configurations=1)
+        context_ = build_context(report_input)
+    if request.format != "pdf":
+        text = render(request.format, context_)
+        return Answer(text.encode(), media_type=MEDIA_TYPES[request.format], configurations=1)
+    return Answer(_pdf(render("latex", context_), report_input),
+                  media_type=MEDIA_TYPES["pdf"], configurations=1)
+
+
+def _pdf(tex: str, report_input: ReportInput) -> bytes:
+    """The report compiled by LuaLaTeX; a server without TeX answers 501."""
+    try:
+        return compile_pdf(tex, fields=user_text(report_input))
+    except TexEngineMissingError as exc:
+        raise RequestError(("body", "format"), f"this server cannot make PDFs: {exc}",
+                           "pdf_unavailable", status=501) from exc
+    except MissingCharacterError as exc:
+        field = {"title": "title", "author": "author", "group": "group", "date": "date"}
+        raise RequestError(("body", field.get(exc.field or "", "chain")), str(exc),
+                           "unsupported_character") from exc
 
 
 def _goal_problem(request: Any, context: Context) -> tuple[K.Chain, str | None, Any]:
@@ -422,6 +452,7 @@ class Operation:
 
 
 OPERATIONS: dict[str, Operation] = {
+    "describe": Operation(describe, ChainQuery),
     "geometry": Operation(geometry, GeometryRequest),
     "transform": Operation(transform, TransformRequest),
     "jacobian": Operation(jacobian, JacobianRequest),

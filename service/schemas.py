@@ -278,6 +278,26 @@ class JacobianOptions(Model):
     )
 
 
+class ChainQuery(Model):
+    """A chain to describe: inline, in any accepted form, or built-in."""
+
+    chain: ChainSpec = Field(None, description="The chain; give this or `robot`.")  # type: ignore[assignment]
+    robot: Name = Field(None, description="A built-in robot.")  # type: ignore[assignment]
+
+    @model_validator(mode="after")
+    def _one_chain(self) -> ChainQuery:
+        if (self.chain is None) == (self.robot is None):
+            raise ValueError("give exactly one of 'chain' or 'robot'")
+        return self
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"robot": "assignment2"},
+        {"chain": {"dh": {"convention": "standard", "rows": [
+            {"a": 0.0, "alpha": 1.5708, "d": 0.3, "theta": 0.0, "joint": "revolute"},
+            {"a": 0.4, "alpha": 0.0, "d": 0.0, "theta": 0.0, "joint": "revolute"}]}}},
+    ]})
+
+
 class GeometryRequest(ChainRequest):
     """Direct geometry: link transforms iTj(q) and base transforms bTk(q)."""
 
@@ -501,9 +521,20 @@ class ChainInfo(BaseModel):
     configurations: int = Field(description="Number of configurations answered.")
     frames: list[str] = Field(description="Names of frames 0..n (0 is the base).")
     joints: list[str] = Field(description="Names of the moving joints, in q order.")
+    joint_types: list[Literal["revolute", "prismatic"]] | None = Field(
+        None, description="Type of each moving joint, in q order: which entries of q are "
+        "radians (revolute) and which metres (prismatic).")
     limits: dict[str, LimitsSpec] | None = Field(
         None, description="Limits of the joints that have them (from URDF or the chain), by "
         "joint name; reported, not enforced.")
+
+
+class ChainDescription(ChainInfo):
+    """A chain in course form with its labels and a default q."""
+
+    chain: ChainSpec = Field(description="The chain in course form: links with iTj_0, joint "
+                             "type, name and limits.")
+    q: list[float] = Field(description="The robot's default q; zeros for an inline chain.")
 
 
 class GeometryResponse(ChainInfo):
@@ -652,7 +683,8 @@ class ErrorResponse(BaseModel):
 class ReportRequest(ChainRequest):
     """The assignment-style report of a chain at one configuration."""
 
-    format: Literal["markdown", "latex"] = Field("markdown", description="Output format.")
+    format: Literal["markdown", "latex", "pdf"] = Field(
+        "markdown", description="Output format; pdf where the server has LuaLaTeX (else 501).")
     frame: FrameRef | None = Field(
         None, description="Frame c of the frame-to-frame transform aTc (default '3').")
     wrt: FrameRef | None = Field(None, description="Frame a of aTc (default '5').")

@@ -12,6 +12,7 @@ from ..responses import ArrayJSONResponse
 from ..routing import WorkRoute
 from ..schemas import (
     AnalysisResponse,
+    ChainDescription,
     ErrorResponse,
     GeometryResponse,
     IKResponse,
@@ -35,6 +36,8 @@ ERRORS: dict[int | str, dict[str, Any]] = {
 router = APIRouter(prefix="/v1", tags=["kinematics"], responses=ERRORS,
                    default_response_class=ArrayJSONResponse, route_class=WorkRoute)
 
+router.post("/chain", response_model=ChainDescription, summary="Describe a chain",
+            operation_id="describe_chain")(operations.describe)
 router.post("/geometry", response_model=GeometryResponse, summary="Direct geometry",
             operation_id="get_geometry")(operations.geometry)
 router.post("/transform", response_model=TransformResponse, summary="Frame-to-frame transform",

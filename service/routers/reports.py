@@ -13,14 +13,17 @@ router = APIRouter(prefix="/v1", tags=["reports"], route_class=WorkRoute)
 
 router.post(
     "/report",
-    summary="The assignment-style report (Markdown or LaTeX)",
+    summary="The assignment-style report (Markdown, LaTeX or PDF)",
     operation_id="get_report",
     response_class=Response,
     response_model=None,
     responses={**ERRORS, 200: {
-        "description": "The report. Markdown embeds the figure as inline SVG; LaTeX draws it "
-        "with TikZ.",
+        "description": "The report. Markdown shows the figures as data-URI SVG images; LaTeX "
+        "draws them with TikZ; PDF is the LaTeX compiled by LuaLaTeX.",
         "content": {"text/markdown": {"schema": {"type": "string"}},
-                    "application/x-latex": {"schema": {"type": "string"}}},
-    }},
+                    "application/x-latex": {"schema": {"type": "string"}},
+                    "application/pdf": {"schema": {"type": "string", "format": "binary"}}},
+    }, 501: {"description": "PDF asked of a server without a TeX engine.",
+             "content": {"application/json": {"schema": {
+                 "$ref": "#/components/schemas/ErrorResponse"}}}}},
 )(operations.report)

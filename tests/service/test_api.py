@@ -99,7 +99,8 @@ def test_batch_equals_single_requests(client, rng):
 def test_batch_end_effector_only(client):
     body = client.post("/v1/jacobian", json={
         "robot": "assignment2", "q": [Q, Q], "include_pose": True}).json()
-    assert set(body) == {"robot", "batch", "configurations", "frames", "joints", "jacobian"}
+    assert set(body) == {"robot", "batch", "configurations", "frames", "joints", "joint_types",
+                         "jacobian"}
     np.testing.assert_allclose(body["jacobian"]["pose"], [PRINTED_bTe] * 2, atol=TOL)
 
 

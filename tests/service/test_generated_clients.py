@@ -12,7 +12,6 @@ from __future__ import annotations
 import importlib
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -23,6 +22,7 @@ import pytest
 import kinematics as K
 
 from ..kinematics.finite_differences import numerical_jacobian
+from ..npm import npm_install
 from ..reference import TOL, PRINTED_bTe
 
 SNAPSHOT = Path(__file__).with_name("openapi.snapshot.json")
@@ -124,6 +124,11 @@ def calls_through(client) -> set[str]:
     from_urdf = jacobian.sync(client=client, body=models.JacobianRequest(
         chain=models.ChainSpec.from_dict({"urdf": urdf}), q=[0.0] * 6))
     assert len(from_urdf.jacobian.columns) == 6
+    # the URDF described: in course form, its joint types and zero q
+    described = op("kinematics", "describe_chain").sync(client=client, body=models.ChainQuery(
+        chain=models.ChainSpec.from_dict({"urdf": urdf})))
+    assert described.joint_types == ["revolute"] * 6 and described.q == [0.0] * 6
+    assert K.chain_from_dict(described.chain.to_dict()).dof == 6
     # frame to frame, velocity, analysis, report
     transform = op("kinematics", "get_transform").sync(client=client, body=models.TransformRequest(
         robot="assignment2", frame="3", wrt="5"))
@@ -180,15 +185,8 @@ export async function jacobian(base: string): Promise<string[]> {
 
 @pytest.fixture(scope="module")
 def typescript(document, tmp_path_factory) -> Path:
-    npm = shutil.which("npm")
-    if npm is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("npm is missing: .ci/system-packages installs it")
-        pytest.skip("npm not installed")
-    work = tmp_path_factory.mktemp("typescript")
-    subprocess.run([npm, "install", "--no-audit", "--no-fund", "--silent",
-                    "openapi-typescript@7", "typescript@5"], cwd=work, check=True,
-                   timeout=600, capture_output=True)
+    work = npm_install(tmp_path_factory.mktemp("typescript"), "openapi-typescript@7",
+                       "typescript@5")
     subprocess.run([str(work / "node_modules/.bin/openapi-typescript"), str(document), "-o",
                     str(work / "schema.d.ts"), "--default-non-nullable", "false"],
                    cwd=work, check=True, timeout=300,

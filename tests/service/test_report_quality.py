@@ -8,8 +8,10 @@ import base64
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
+import httpx
 import numpy as np
 import pytest
 from markdown_it import MarkdownIt
@@ -23,6 +25,7 @@ from service.reports.filters import angle, number
 from service.reports.render import figure_svgs, render, templates_dir
 
 from ..reference import PRINTED_bTe
+from .server import running_server
 from .test_reports import needs_tex, tool_chain
 
 ARM = K.assignment_arm()
@@ -342,3 +345,30 @@ def test_a_character_no_font_has_is_a_named_error():
         pdf.compile_pdf(render("latex", build_context(request)), fields=user_text(request))
     assert caught.value.character == "肘" and caught.value.field == "the name of frame 1"
     assert "U+8098" in str(caught.value) and "the name of frame 1" in str(caught.value)
+
+
+# ---- the report over HTTP -------------------------------------------------------------------
+
+@needs_tex
+def test_api_report_as_pdf(client):
+    r = client.post("/v1/report", json={"robot": "assignment2", "format": "pdf",
+                                        "author": "Ada", "paper": "letter"}, timeout=120)
+    assert r.status_code == 200 and r.headers["content-type"] == "application/pdf"
+    text = pdf_text(r.content)
+    assert "Ada" in text and "-0.7039" in text
+    r = client.post("/v1/report", json={"robot": "assignment2", "format": "pdf",
+                                        "title": "arm 肘"}, timeout=120)
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "title"]
+    assert r.json()["detail"][0]["type"] == "unsupported_character"
+
+
+def test_api_pdf_without_tex_is_a_501_naming_the_format():
+    """The server started with a PATH that holds no TeX engine."""
+    with running_server(env={"PATH": str(Path(sys.executable).parent)}) as server:
+        r = httpx.post(server.url + "/v1/report", json={"robot": "assignment2",
+                                                        "format": "pdf"}, timeout=60)
+    assert r.status_code == 501
+    detail = r.json()["detail"][0]
+    assert detail["loc"] == ["body", "format"] and detail["type"] == "pdf_unavailable"
+    assert "lualatex" in detail["msg"]
