@@ -14,7 +14,7 @@ from .convert import ChainCache
 from .limits import BodyGuard
 from .observability import METRICS, Observability, configure_logging
 from .pool import ComputePool
-from .routers import health, kinematics, reports, robots
+from .routers import health, kinematics, reports, robots, web
 from .settings import Settings, get_settings
 
 DESCRIPTION = """
@@ -49,7 +49,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     configure_logging(settings.log_level)
     app = FastAPI(title="Kinematics service", version="0.2.0", description=DESCRIPTION,
-                  lifespan=lifespan)
+                  lifespan=lifespan, docs_url=None, redoc_url=None)  # web.py serves both
     app.state.settings = settings
     app.state.pool = None
     app.state.chain_cache = ChainCache(settings.chain_cache_size,
@@ -62,4 +62,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(kinematics.router)
     app.include_router(robots.router)
     app.include_router(reports.router)
+    app.include_router(web.router)
+    app.mount("/static", web.static_files(), name="static")
     return app

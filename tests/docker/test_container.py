@@ -85,6 +85,15 @@ def test_jacobian_by_post_matches_finite_differences_of_the_served_poses(service
         assert np.allclose(J[:, k], [*omega, *v], atol=1e-6), k
 
 
+def test_the_page_and_docs_are_served_from_the_image(service):
+    page = httpx.get(service.url + "/")
+    assert page.status_code == 200 and 'src="/static/app.js"' in page.text
+    for path in ("/static/app.js", "/static/vendor/three/three.module.js",
+                 "/static/vendor/swagger-ui/swagger-ui-bundle.js"):
+        assert httpx.get(service.url + path).status_code == 200, path
+    assert "/static/vendor/swagger-ui/" in httpx.get(service.url + "/docs").text
+
+
 def test_bad_frame_is_a_422_naming_it(service):
     r = httpx.post(service.url + "/v1/jacobian",
                    json={"robot": "assignment2", "q": Q, "frame": "nope"})

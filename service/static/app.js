@@ -1,0 +1,540 @@
+// The robot page: pick or paste a chain, move its joints, see its frames in 3D and its
+// matrices. Every number shown comes from the service's API; this file computes no
+// kinematics (it only places what /v1/geometry returns).
+import * as THREE from "three";
+import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import { CSS2DObject, CSS2DRenderer } from "three/addons/renderers/CSS2DRenderer.js";
+
+const $ = (id) => document.getElementById(id);
+const DEG = 180 / Math.PI;
+const PRISMATIC_RANGE = 1.0; // m, each way, where a prismatic joint has no limits
+const AXIS_COLOURS = [0xc1121f, 0x1a7431, 0x1f4fa8];
+const ERROR_FIELDS = { robot: "robot-error", chain: "chain-error", q: "q-error",
+  frame: "pair-error", wrt: "pair-error", format: "report-error" };
+
+const state = {
+  source: { robot: "assignment2" }, // the request's chain part: {robot} or {chain}
+  info: null, // /v1/chain's answer: frames, joints, joint_types, limits, q
+  q: [], // radians and metres, as the API takes them
+  units: "deg",
+  generation: 0, // answers of superseded requests are dropped
+};
+
+// ---- the API ---------------------------------------------------------------------------
+
+class ApiError extends Error {
+  constructor(status, detail) {
+    super(typeof detail === "string" ? detail : `HTTP ${status}`);
+    this.status = status;
+    this.detail = Array.isArray(detail) ? detail : [{ loc: ["body"], msg: String(detail) }];
+  }
+}
+
+async function post(path, body, accept = "json") {
+  const response = await fetch(path, {
+    method: "POST",
+    headers: { "content-type": "application/json" },
+    body: JSON.stringify(body),
+  });
+  if (!response.ok) {
+    let detail = `HTTP ${response.status}`;
+    try {
+      detail = (await response.json()).detail;
+    } catch {
+      // not JSON: keep the status
+    }
+    throw new ApiError(response.status, detail);
+  }
+  if (accept === "blob") return response.blob();
+  return response.json();
+}
+
+function clearErrors() {
+  for (const id of new Set(Object.values(ERROR_FIELDS))) {
+    $(id).hidden = true;
+    $(id).textContent = "";
+  }
+}
+
+// Each problem is shown next to the field its `loc` names (body.chain... at the chain).
+function showError(error, fallback = "chain-error") {
+  const items = error instanceof ApiError ? error.detail : [{ loc: [], msg: error.message }];
+  for (const item of items) {
+    const loc = item.loc || [];
+    const field = loc[0] === "body" ? loc[1] : loc[0];
+    const target = $(ERROR_FIELDS[field] || fallback);
+    const where = loc.filter((part) => part !== "body").join(".");
+    target.textContent += `${where ? `${where}: ` : ""}${item.msg}\n`;
+    target.hidden = false;
+  }
+}
+
+// ---- the chain -------------------------------------------------------------------------
+
+// A DH table as JSON ({rows}, or a list of rows) or as text rows "a alpha d theta joint".
+function parseDH(text) {
+  const trimmed = text.trim();
+  if (trimmed.startsWith("{") || trimmed.startsWith("[")) {
+    const value = JSON.parse(trimmed);
+    return Array.isArray(value) ? { rows: value } : value;
+  }
+  const rows = [];
+  for (const line of trimmed.split("\n")) {
+    const words = line.split("#")[0].trim().split(/[\s,]+/).filter(Boolean);
+    if (words.length === 0) continue;
+    if (words.length !== 5 || words.slice(0, 4).some((w) => Number.isNaN(Number(w)))) {
+      throw new Error(`DH row "${line.trim()}": expected "a alpha d theta joint"`);
+    }
+    const [a, alpha, d, theta] = words.slice(0, 4).map(Number);
+    const joint = { r: "revolute", p: "prismatic", 0: 0, 1: 1 }[words[4].toLowerCase()[0]]
+      ?? words[4];
+    rows.push({ a, alpha, d, theta, joint });
+  }
+  return { rows };
+}
+
+function chainFromText(format, text) {
+  if (!text.trim()) throw new Error("the chain definition is empty");
+  if (format === "urdf") return { urdf: text };
+  if (format === "dh") return { dh: parseDH(text) };
+  const value = JSON.parse(text);
+  return value.chain ?? value; // a whole request body, or the chain alone
+}
+
+async function useSource(source) {
+  clearErrors();
+  document.body.dataset.pending = "true";
+  const info = await post("/v1/chain", source);
+  state.source = source;
+  state.info = info;
+  state.q = info.q.slice();
+  buildJointControls();
+  buildFrameMenus();
+  scene.build(info.frames);
+  scene.fit = true;
+  await refresh();
+}
+
+// ---- joints ----------------------------------------------------------------------------
+
+function jointRange(k) {
+  const name = state.info.joints[k];
+  const limits = (state.info.limits || {})[name] || {};
+  const prismatic = state.info.joint_types[k] === "prismatic";
+  const span = prismatic ? PRISMATIC_RANGE : Math.PI;
+  return {
+    prismatic,
+    lower: limits.lower ?? -span,
+    upper: limits.upper ?? span,
+  };
+}
+
+function shown(k, value) {
+  return jointRange(k).prismatic || state.units === "rad" ? value : value * DEG;
+}
+
+function fromShown(k, value) {
+  return jointRange(k).prismatic || state.units === "rad" ? value : value / DEG;
+}
+
+function buildJointControls() {
+  const box = $("joints");
+  box.replaceChildren();
+  state.info.joints.forEach((name, k) => {
+    const { prismatic, lower, upper } = jointRange(k);
+    const unit = prismatic ? "m" : state.units === "deg" ? "°" : "rad";
+    const row = document.createElement("div");
+    row.className = "joint";
+    row.dataset.frame = String(state.info.frames.indexOf(name));
+    const label = document.createElement("label");
+    label.htmlFor = `q-${k}`;
+    label.textContent = `q${k + 1} ${name} (${unit})`;
+    const slider = document.createElement("input");
+    Object.assign(slider, { type: "range", id: `q-${k}`, min: shown(k, lower),
+      max: shown(k, upper), step: prismatic || state.units === "rad" ? 0.0001 : 0.01 });
+    const number = document.createElement("input");
+    Object.assign(number, { type: "number", id: `qn-${k}`, step: "any" });
+    number.setAttribute("aria-label", `q${k + 1} ${name} value (${unit})`);
+    const set = (value, from) => {
+      if (!Number.isFinite(value)) return;
+      state.q[k] = fromShown(k, value);
+      if (from !== slider) slider.value = String(value);
+      if (from !== number) number.value = String(Number(value.toFixed(6)));
+      schedule();
+    };
+    slider.addEventListener("input", () => set(Number(slider.value), slider));
+    number.addEventListener("change", () => set(Number(number.value), number));
+    slider.value = String(shown(k, state.q[k]));
+    number.value = String(Number(shown(k, state.q[k]).toFixed(6)));
+    row.append(label, slider, number);
+    box.append(row);
+  });
+}
+
+function setQ(values) {
+  state.q = values.slice();
+  buildJointControls();
+  schedule();
+}
+
+// ---- the 3D view -----------------------------------------------------------------------
+
+class Scene {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio);
+    this.renderer.setClearColor(0xffffff);
+    container.append(this.renderer.domElement);
+    this.labels = new CSS2DRenderer();
+    Object.assign(this.labels.domElement.style, { position: "absolute", top: "0", left: "0",
+      pointerEvents: "none" });
+    container.append(this.labels.domElement);
+    this.scene = new THREE.Scene();
+    this.perspective = new THREE.PerspectiveCamera(45, 1, 0.001, 1000);
+    this.orthographic = new THREE.OrthographicCamera(-1, 1, 1, -1, -1000, 1000);
+    for (const camera of [this.perspective, this.orthographic]) camera.up.set(0, 0, 1);
+    this.camera = this.perspective;
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.addEventListener("change", () => this.render());
+    this.world = new THREE.Group();
+    this.scene.add(this.world);
+    const grid = new THREE.GridHelper(2, 20, 0xb0b0b0, 0xe0e0e0);
+    grid.rotation.x = Math.PI / 2; // the base's x-y plane
+    this.scene.add(grid, this.triad(0.15, null));
+    this.frames = [];
+    this.extent = 1;
+    this.view = "perspective";
+    new ResizeObserver(() => this.resize()).observe(container);
+  }
+
+  triad(length, name) {
+    const group = new THREE.Group();
+    AXIS_COLOURS.forEach((colour, axis) => {
+      const direction = new THREE.Vector3().setComponent(axis, 1);
+      group.add(new THREE.ArrowHelper(direction, new THREE.Vector3(), length, colour,
+        0.2 * length, 0.1 * length));
+    });
+    if (name !== null) {
+      const div = document.createElement("div");
+      div.className = "frame-label";
+      div.textContent = name;
+      const label = new CSS2DObject(div);
+      label.position.set(0.05 * length, 0.05 * length, 0.05 * length);
+      group.add(label);
+      group.userData.label = div;
+    }
+    return group;
+  }
+
+  build(names) {
+    this.world.clear();
+    for (const frame of this.frames) frame.userData.label?.remove();
+    this.frames = names.map((name, k) => {
+      const triad = this.triad(0.1, name);
+      triad.userData.label.dataset.frame = String(k);
+      triad.matrixAutoUpdate = false;
+      this.world.add(triad);
+      return triad;
+    });
+    this.links = new THREE.Line(new THREE.BufferGeometry(),
+      new THREE.LineBasicMaterial({ color: 0x8a8a8a }));
+    this.world.add(this.links);
+  }
+
+  // Poses bTk from /v1/geometry (row-major 4x4 lists).
+  update(poses) {
+    const points = [];
+    let extent = 0;
+    poses.forEach((T, k) => {
+      const m = new THREE.Matrix4().set(...T.flat());
+      this.frames[k].matrix.copy(m);
+      const p = new THREE.Vector3(T[0][3], T[1][3], T[2][3]);
+      points.push(p);
+      extent = Math.max(extent, p.length());
+    });
+    this.extent = Math.max(extent, 0.2);
+    const size = 0.12 * this.extent;
+    for (const frame of this.frames) {
+      frame.matrix.multiply(new THREE.Matrix4().makeScale(size / 0.1, size / 0.1,
+        size / 0.1));
+    }
+    this.links.geometry.setFromPoints(points);
+    if (this.fit) {
+      this.fit = false;
+      this.setView(this.view);
+    }
+    this.render();
+  }
+
+  highlight(index) {
+    this.frames.forEach((frame, k) => {
+      frame.userData.label.classList.toggle("highlight", k === index);
+    });
+  }
+
+  setView(view) {
+    this.view = view;
+    const r = 1.7 * this.extent;
+    const target = new THREE.Vector3(0, 0, 0.4 * this.extent);
+    const positions = { front: [0, -r, target.z], side: [r, 0, target.z],
+      top: [0, 0, r + target.z], perspective: [r, -r, r] };
+    this.camera = view === "perspective" ? this.perspective : this.orthographic;
+    this.camera.position.set(...positions[view]);
+    this.camera.up.set(0, view === "top" ? 1 : 0, view === "top" ? 0 : 1);
+    this.controls.dispose();
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.copy(view === "top" ? new THREE.Vector3() : target);
+    this.controls.enableRotate = view === "perspective";
+    this.controls.addEventListener("change", () => this.render());
+    this.resize();
+  }
+
+  resize() {
+    const width = this.container.clientWidth;
+    const height = this.container.clientHeight;
+    this.renderer.setSize(width, height);
+    this.labels.setSize(width, height);
+    const aspect = width / Math.max(height, 1);
+    this.perspective.aspect = aspect;
+    this.perspective.updateProjectionMatrix();
+    const half = 1.1 * this.extent;
+    Object.assign(this.orthographic, { left: -half * aspect, right: half * aspect,
+      top: half, bottom: -half });
+    this.orthographic.updateProjectionMatrix();
+    this.controls.update();
+    this.render();
+  }
+
+  render() {
+    this.renderer.render(this.scene, this.camera);
+    this.labels.render(this.scene, this.camera);
+  }
+}
+
+const scene = new Scene($("view"));
+
+// ---- results ---------------------------------------------------------------------------
+
+const format = (value) => (Math.abs(value) < 5e-5 ? 0 : value).toFixed(4);
+
+function fillMatrix(table, matrix, rows = null, columns = null) {
+  table.replaceChildren();
+  if (columns) {
+    const head = table.insertRow();
+    head.append(document.createElement("th"));
+    columns.forEach((name, k) => {
+      const th = document.createElement("th");
+      th.scope = "col";
+      th.textContent = name;
+      th.dataset.frame = String(state.info.frames.indexOf(state.info.joints[k]));
+      head.append(th);
+    });
+  }
+  matrix.forEach((row, i) => {
+    const tr = table.insertRow();
+    if (rows) {
+      const th = document.createElement("th");
+      th.scope = "row";
+      th.textContent = rows[i];
+      tr.append(th);
+    }
+    for (const value of row) tr.insertCell().textContent = format(value);
+  });
+}
+
+function buildFrameMenus() {
+  const frames = state.info.frames;
+  for (const [id, chosen] of [["frame-a", Math.min(5, frames.length - 1)],
+    ["frame-c", Math.min(3, frames.length - 1)]]) {
+    const menu = $(id);
+    menu.replaceChildren(...frames.map((name, k) => new Option(`${name}`, String(k),
+      k === chosen, k === chosen)));
+  }
+}
+
+function fillFrames(names, poses) {
+  const body = $("frames").tBodies[0];
+  body.replaceChildren();
+  poses.forEach((T, k) => {
+    const tr = body.insertRow();
+    tr.dataset.frame = String(k);
+    const th = document.createElement("th");
+    th.scope = "row";
+    th.textContent = names[k];
+    tr.append(th);
+    for (let i = 0; i < 3; i += 1) tr.insertCell().textContent = format(T[i][3]);
+  });
+}
+
+function fillAnalysis(result) {
+  const entries = [
+    ["rank", `${result.rank} of ${Math.min(result.rows.length, state.q.length)}`
+      + (result.singular ? " (singular)" : "")],
+    ["manipulability", result.manipulability.all.toFixed(4)],
+    ["condition number", result.condition_number === null ? "∞"
+      : result.condition_number.toFixed(2)],
+    ["singular values", result.singular_values.map((s) => s.toFixed(4)).join(", ")],
+  ];
+  if (result.coincident.length) {
+    entries.push(["identical columns", result.coincident.map((g) => g.join(", ")).join("; ")]);
+  }
+  const list = $("analysis");
+  list.replaceChildren();
+  for (const [term, value] of entries) {
+    const dt = document.createElement("dt");
+    dt.textContent = term;
+    const dd = document.createElement("dd");
+    dd.textContent = value;
+    dd.dataset.term = term;
+    list.append(dt, dd);
+  }
+}
+
+let timer = null;
+function schedule() {
+  document.body.dataset.pending = "true"; // cleared when the latest answer is shown
+  clearTimeout(timer);
+  timer = setTimeout(refresh, 60);
+}
+
+async function refresh() {
+  if (!state.info) return;
+  const generation = ++state.generation;
+  const base = { ...state.source, q: state.q };
+  const last = state.info.frames.length - 1;
+  $("status").textContent = "computing…";
+  try {
+    const [geometry, pair, analysis] = await Promise.all([
+      post("/v1/geometry", { ...base, include: ["base_transforms"],
+        jacobian: { frame: last, reference: $("jac-reference").value,
+          rows: $("jac-rows").value } }),
+      post("/v1/transform", { ...base, frame: Number($("frame-c").value),
+        wrt: Number($("frame-a").value) }),
+      post("/v1/analysis", base),
+    ]);
+    if (generation !== state.generation) return;
+    clearErrors();
+    const poses = geometry.base_transforms;
+    scene.update(poses);
+    fillMatrix($("bTe"), poses[last]);
+    fillMatrix($("aTc"), pair.transform);
+    $("aTc").setAttribute("aria-label", `${pair.wrt}T${pair.frame}`);
+    const J = geometry.jacobian;
+    fillMatrix($("jacobian"), J.matrix, J.rows, J.columns);
+    fillFrames(geometry.base_frames, poses);
+    fillAnalysis(analysis.analysis);
+    $("status").textContent = `${state.info.robot ?? "chain"}: ${state.info.frames.length - 1}`
+      + ` links, ${state.q.length} joints`;
+  } catch (error) {
+    if (generation !== state.generation) return;
+    clearErrors();
+    showError(error, "q-error");
+    $("status").textContent = "";
+  }
+  delete document.body.dataset.pending;
+}
+
+// ---- wiring ----------------------------------------------------------------------------
+
+async function loadRobots() {
+  const robots = await (await fetch("/v1/robots")).json();
+  const menu = $("robot");
+  for (const robot of robots) {
+    menu.add(new Option(`${robot.name}: ${robot.description}`, robot.name));
+  }
+  menu.value = "assignment2";
+}
+
+async function download() {
+  const fmt = $("report-format").value;
+  try {
+    $("report-error").hidden = true;
+    const blob = await post("/v1/report", { ...state.source, q: state.q, format: fmt }, "blob");
+    const link = document.createElement("a");
+    link.href = URL.createObjectURL(blob);
+    link.download = `report.${{ markdown: "md", latex: "tex", pdf: "pdf" }[fmt]}`;
+    link.id = "report-link";
+    document.body.append(link);
+    link.click();
+    setTimeout(() => { URL.revokeObjectURL(link.href); link.remove(); }, 60000);
+  } catch (error) {
+    showError(error, "report-error");
+  }
+}
+
+function onHover(event) {
+  const cell = event.target.closest("[data-frame]");
+  scene.highlight(cell ? Number(cell.dataset.frame) : -1);
+  for (const row of document.querySelectorAll("#frames tr, #jacobian th, .joint")) {
+    row.classList.toggle("highlight", cell !== null && row.dataset.frame === cell.dataset.frame);
+  }
+}
+
+$("robot").addEventListener("change", async () => {
+  const name = $("robot").value;
+  if (!name) return;
+  try {
+    await useSource({ robot: name });
+  } catch (error) {
+    showError(error, "robot-error");
+    delete document.body.dataset.pending;
+  }
+});
+$("use-chain").addEventListener("click", async () => {
+  clearErrors();
+  let chain;
+  try {
+    chain = chainFromText($("chain-format").value, $("chain-text").value);
+  } catch (error) {
+    showError(new ApiError(422, [{ loc: ["body", "chain"], msg: error.message }]));
+    return;
+  }
+  try {
+    await useSource({ chain });
+    $("robot").value = "";
+  } catch (error) {
+    showError(error, "chain-error");
+    delete document.body.dataset.pending;
+  }
+});
+$("chain-file").addEventListener("change", async () => {
+  const file = $("chain-file").files[0];
+  if (!file) return;
+  const text = await file.text();
+  $("chain-text").value = text;
+  const trimmed = text.trimStart();
+  $("chain-format").value = trimmed.startsWith("<") ? "urdf"
+    : /"rows"|^\s*[-\d.]/.test(trimmed) && !/"links"/.test(trimmed) ? "dh" : "course";
+  $("use-chain").click();
+});
+for (const input of document.querySelectorAll('input[name="units"]')) {
+  input.addEventListener("change", () => {
+    state.units = document.querySelector('input[name="units"]:checked').value;
+    buildJointControls();
+  });
+}
+$("zero-q").addEventListener("click", () => setQ(state.q.map(() => 0)));
+$("robot-q").addEventListener("click", () => setQ(state.info.q));
+for (const id of ["frame-a", "frame-c", "jac-reference", "jac-rows"]) {
+  $(id).addEventListener("change", schedule);
+}
+for (const button of document.querySelectorAll("[data-view]")) {
+  button.addEventListener("click", () => {
+    for (const other of document.querySelectorAll("[data-view]")) {
+      other.setAttribute("aria-pressed", String(other === button));
+    }
+    scene.setView(button.dataset.view);
+  });
+}
+$("download-report").addEventListener("click", download);
+$("results").addEventListener("mouseover", onHover);
+$("joints").addEventListener("mouseover", onHover);
+
+try {
+  await loadRobots();
+  await useSource({ robot: "assignment2" });
+  document.body.dataset.ready = "true";
+} catch (error) {
+  showError(error, "robot-error");
+}

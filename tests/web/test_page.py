@@ -1,0 +1,267 @@
+"""The web page in a real browser: headless Chromium (Debian's) driven by Playwright, against
+the real server on 127.0.0.1. The page's numbers are read back from the page and compared
+with the assignment's printed matrices and with finite differences of the forward
+kinematics; no request may leave the server."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import numpy as np
+import pytest
+
+import kinematics as K
+from tests.reference import PRINTED_5T3, TOL, PRINTED_bTe
+from tests.service.server import Server, running_server
+
+ROOT = Path(__file__).resolve().parents[2]
+ARTIFACTS = Path(os.environ.get("KINEMATICS_TEST_ARTIFACTS", ROOT / "build" / "test-artifacts"))
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+# As the machine's notes advise: no background traffic, software WebGL.
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+ARM = K.assignment_arm()
+Q_DEGREES = [45, -45, 0, -45, 0, 0.15, 45]  # the assignment's q (q6 in metres)
+
+playwright_api = pytest.importorskip("playwright.sync_api")
+pytestmark = pytest.mark.skipif(not Path(CHROMIUM).exists() and os.environ.get("CI") != "true",
+                                reason="chromium missing: bash .ci/system-packages installs it")
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[Server]:
+    with running_server() as running:
+        yield running
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator:
+    with playwright_api.sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield chromium
+        chromium.close()
+
+
+@pytest.fixture
+def page(browser, server):
+    """The page, loaded, with every request it made recorded in ``page.requests``."""
+    context = browser.new_context(viewport={"width": 1400, "height": 1000},
+                                  accept_downloads=True)
+    page = context.new_page()
+    page.requests = []
+    page.errors = []
+    page.on("request", lambda request: page.requests.append(request.url))
+    page.on("pageerror", lambda error: page.errors.append(str(error)))
+    page.goto(server.url + "/")
+    page.wait_for_selector("body[data-ready=true]", timeout=30_000)
+    settle(page)
+    yield page
+    assert not page.errors, page.errors
+    context.close()
+
+
+def settle(page) -> None:
+    """Wait until the page shows the answer to its latest request."""
+    page.wait_for_function("!document.body.dataset.pending", timeout=30_000)
+
+
+def matrix(page, selector: str) -> np.ndarray:
+    rows = page.eval_on_selector_all(
+        f"{selector} tr", "rows => rows.map(r => [...r.cells].filter(c => c.tagName === 'TD')"
+        ".map(c => Number(c.textContent))).filter(r => r.length)")
+    return np.array(rows)
+
+
+def set_q(page, values) -> None:
+    for k, value in enumerate(values):
+        page.fill(f"#qn-{k}", str(value))
+        page.dispatch_event(f"#qn-{k}", "change")
+    settle(page)
+
+
+def frame_labels(page) -> list[str]:
+    return page.eval_on_selector_all(".frame-label", "els => els.map(e => e.textContent)")
+
+
+def off_server(page, server) -> list[str]:
+    return [url for url in page.requests
+            if not url.startswith((server.url, "data:", "blob:"))]
+
+
+def test_assignment_arm_at_its_q_shows_the_printed_matrices(page, server):
+    page.select_option("#robot", "assignment2")
+    settle(page)
+    page.click("#zero-q")
+    settle(page)
+    # by hand: at q = 0 the arm stands straight up, its offsets (section 2.1.2) summed
+    height = 0.105 + 0.110 + 0.100 + 0.325 + 0.095 + 0.095 + 0.355
+    np.testing.assert_allclose(matrix(page, "#bTe")[:3, 3], [0, 0, height], atol=TOL)
+    page.click("#robot-q")  # the robot's own q is the assignment's
+    settle(page)
+    np.testing.assert_allclose(matrix(page, "#bTe"), PRINTED_bTe, atol=TOL)
+    page.click("#zero-q")
+    set_q(page, Q_DEGREES)
+    np.testing.assert_allclose(matrix(page, "#bTe"), PRINTED_bTe, atol=TOL)
+    page.select_option("#frame-a", "5")
+    page.select_option("#frame-c", "3")
+    settle(page)
+    np.testing.assert_allclose(matrix(page, "#aTc"), PRINTED_5T3, atol=TOL)
+    J = matrix(page, "#jacobian")
+    np.testing.assert_allclose(J, K.numerical_jacobian(ARM.chain, ARM.q), atol=TOL)
+    headers = page.eval_on_selector_all("#jacobian th", "els => els.map(e => e.textContent)")
+    assert headers[1:8] == list(ARM.chain.joint_names)
+    assert {"wx", "wy", "wz", "vx", "vy", "vz"} <= set(headers)
+    page.select_option("#jac-rows", "linear_first")
+    settle(page)
+    np.testing.assert_allclose(matrix(page, "#jacobian")[:3], J[3:], atol=TOL)
+    rank = page.text_content('#analysis dd[data-term="rank"]')
+    assert rank.startswith("6 of 6")
+    page.click("#zero-q")
+    settle(page)
+    assert page.text_content('#analysis dd[data-term="rank"]').startswith("4 of 6 (singular)")
+
+
+def test_the_3d_view_draws_every_frame(page, server):
+    set_q(page, Q_DEGREES)
+    assert frame_labels(page) == list(ARM.chain.frame_names)
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    page.locator("#view").screenshot(path=str(ARTIFACTS / "view-assignment2-q.png"))
+    spread = page.evaluate("""() => {
+        const canvas = document.querySelector('#view canvas');
+        const copy = document.createElement('canvas');
+        copy.width = canvas.width; copy.height = canvas.height;
+        const ctx = copy.getContext('2d');
+        ctx.drawImage(canvas, 0, 0);
+        const data = ctx.getImageData(0, 0, copy.width, copy.height).data;
+        let sum = 0, sum2 = 0, n = 0;
+        for (let i = 0; i < data.length; i += 16) {
+            const v = (data[i] + data[i + 1] + data[i + 2]) / 3;
+            sum += v; sum2 += v * v; n += 1;
+        }
+        const mean = sum / n;
+        return {variance: sum2 / n - mean * mean, coloured: [...Array(data.length / 4).keys()]
+            .filter(i => data[4 * i] > 150 && data[4 * i + 1] < 90 && data[4 * i + 2] < 90)
+            .length};
+    }""")
+    assert spread["variance"] > 20  # not a blank canvas
+    assert spread["coloured"] > 20  # red x-axes drawn
+    for view in ("front", "side", "top", "perspective"):
+        page.click(f'[data-view="{view}"]')
+        assert page.get_attribute(f'[data-view="{view}"]', "aria-pressed") == "true"
+    page.hover('#frames tr[data-frame="3"]')
+    assert page.eval_on_selector_all(".frame-label.highlight",
+                                     "els => els.map(e => e.textContent)") == ["3"]
+
+
+DH_TEXT = """# a alpha d theta joint
+0    1.5708  0.3  0  R
+0.4  0       0    0  R
+0.3  0       0    0  P
+"""
+URDF = """<robot name="two">
+  <link name="base"/><link name="upper"/><link name="fore"/>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="elbow" type="continuous"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize("fmt, text, chain", [
+    ("dh", DH_TEXT, {"dh": {"rows": [
+        {"a": 0, "alpha": 1.5708, "d": 0.3, "theta": 0, "joint": "revolute"},
+        {"a": 0.4, "alpha": 0, "d": 0, "theta": 0, "joint": "revolute"},
+        {"a": 0.3, "alpha": 0, "d": 0, "theta": 0, "joint": "prismatic"}]}}),
+    ("urdf", URDF, {"urdf": URDF}),
+])
+def test_pasted_chains_show_their_frames(page, server, fmt, text, chain):
+    expected = httpx.post(server.url + "/v1/chain", json={"chain": chain}).json()
+    page.select_option("#chain-format", fmt)
+    page.fill("#chain-text", text)
+    page.click("#use-chain")
+    settle(page)
+    assert frame_labels(page) == expected["frames"]
+    assert page.locator(".joint").count() == len(expected["joints"])
+    q = [0.3] * len(expected["joints"])
+    answer = httpx.post(server.url + "/v1/geometry", json={"chain": chain, "q": q,
+                                                          "frames": ["e"]}).json()
+    shown = [0.3 * 180 / np.pi if kind == "revolute" else 0.3
+             for kind in expected["joint_types"]]
+    set_q(page, shown)
+    np.testing.assert_allclose(matrix(page, "#bTe"), answer["base_transforms"][0], atol=TOL)
+    if fmt == "urdf":  # the shoulder's limits bound its slider (degrees)
+        assert float(page.get_attribute("#q-0", "max")) == pytest.approx(np.degrees(1))
+
+
+def test_an_uploaded_urdf_file_is_used(page, server, tmp_path):
+    expected = httpx.post(server.url + "/v1/chain", json={"chain": {"urdf": URDF}}).json()
+    path = tmp_path / "two.urdf"
+    path.write_text(URDF)
+    page.set_input_files("#chain-file", str(path))
+    page.wait_for_function(f"document.querySelectorAll('.frame-label').length === "
+                           f"{len(expected['frames'])}")
+    settle(page)
+    assert page.input_value("#chain-format") == "urdf"
+    assert frame_labels(page) == expected["frames"]
+
+
+def test_a_broken_chain_shows_the_error_at_its_field(page):
+    broken = {"links": [{"transform": [[1, 0, 0, 0], [0, 2, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
+                         "joint": "revolute"}]}
+    page.select_option("#chain-format", "course")
+    page.fill("#chain-text", json.dumps(broken))
+    page.click("#use-chain")
+    page.wait_for_selector("#chain-error:not([hidden])")
+    error = page.text_content("#chain-error")
+    assert "chain.links.0" in error and "orthonormal" in error
+    page.fill("#chain-text", "{not json")
+    page.click("#use-chain")
+    page.wait_for_selector("#chain-error:not([hidden])")
+    assert page.text_content("#chain-error").startswith("chain: ")
+    assert frame_labels(page) == list(ARM.chain.frame_names)  # the last good chain stays
+
+
+def test_download_the_markdown_report(page, tmp_path):
+    set_q(page, Q_DEGREES)
+    page.select_option("#report-format", "markdown")
+    with page.expect_download() as download:
+        page.click("#download-report")
+    path = tmp_path / "report.md"
+    download.value.save_as(path)
+    text = path.read_text()
+    assert "{}^{b}_{e}T = \\begin{bmatrix}" in text
+    assert "-0.5000 & -0.5000 & -0.7071 & -0.7039" in text
+
+
+def test_keyboard_operates_the_sliders_and_every_control_is_labelled(page):
+    before = float(page.input_value("#q-0"))
+    page.focus("#q-0")
+    page.keyboard.press("ArrowRight")
+    settle(page)
+    assert float(page.input_value("#q-0")) > before
+    assert float(page.input_value("#qn-0")) == pytest.approx(float(page.input_value("#q-0")))
+    unlabelled = page.evaluate("""() => [...document.querySelectorAll('input, select, textarea')]
+        .filter(e => e.type !== 'radio' || !e.closest('label'))
+        .filter(e => !(e.labels && e.labels.length) && !e.getAttribute('aria-label'))
+        .map(e => e.id || e.outerHTML)""")
+    assert unlabelled == []
+
+
+def test_nothing_is_fetched_from_another_host(page, server, browser):
+    set_q(page, Q_DEGREES)
+    assert page.requests and not off_server(page, server)
+    for path, ready in (("/docs", ".swagger-ui .info"),):
+        other = browser.new_page()
+        other.requests = []
+        other.on("request", lambda request, p=other: p.requests.append(request.url))
+        other.goto(server.url + path)
+        other.wait_for_selector(ready, timeout=30_000)
+        assert other.requests and not off_server(other, server), path
+        other.close()
