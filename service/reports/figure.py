@@ -170,7 +170,8 @@ def build_panel(poses: np.ndarray, names: list[str], view: str) -> Panel:
     origins3 = poses[:, :3, 3]
     extent = float(np.ptp(origins3, axis=0).max()) if len(origins3) > 1 else 0.0
     extent = max(extent, 0.1)
-    axis_length = 0.15 * extent
+    # shorter axes as frames crowd: 15 % of the drawing up to 8 frames, then less
+    axis_length = 0.15 * extent * min(1.0, math.sqrt(8 / len(names)))
     ends3 = origins3[:, None, :] + axis_length * np.swapaxes(poses[:, :3, :3], 1, 2)
     origins2 = origins3 @ P.T
     ends2 = ends3 @ P.T

@@ -204,6 +204,8 @@ class Scene {
     this.scene.add(grid, this.triad(0.15, null));
     this.frames = [];
     this.extent = 1;
+    this.center = new THREE.Vector3();
+    this.radius = 1;
     this.view = "perspective";
     new ResizeObserver(() => this.resize()).observe(container);
   }
@@ -237,9 +239,13 @@ class Scene {
       this.world.add(triad);
       return triad;
     });
-    this.links = new THREE.Line(new THREE.BufferGeometry(),
-      new THREE.LineBasicMaterial({ color: 0x8a8a8a }));
-    this.world.add(this.links);
+    // links as thin cylinders (WebGL draws lines 1 px wide whatever their width)
+    const material = new THREE.MeshBasicMaterial({ color: 0x9a9a9a });
+    this.links = names.slice(1).map(() => {
+      const link = new THREE.Mesh(new THREE.CylinderGeometry(1, 1, 1, 12), material);
+      this.world.add(link);
+      return link;
+    });
   }
 
   // Poses bTk from /v1/geometry (row-major 4x4 lists).
@@ -254,12 +260,23 @@ class Scene {
       extent = Math.max(extent, p.length());
     });
     this.extent = Math.max(extent, 0.2);
+    const box = new THREE.Box3().setFromPoints(points);
+    this.center = box.getCenter(new THREE.Vector3());
+    this.radius = Math.max(0.5 * box.getSize(new THREE.Vector3()).length(), 0.1);
     const size = 0.12 * this.extent;
     for (const frame of this.frames) {
       frame.matrix.multiply(new THREE.Matrix4().makeScale(size / 0.1, size / 0.1,
         size / 0.1));
     }
-    this.links.geometry.setFromPoints(points);
+    const up = new THREE.Vector3(0, 1, 0);
+    this.links.forEach((link, k) => {
+      const along = new THREE.Vector3().subVectors(points[k + 1], points[k]);
+      const length = along.length();
+      link.visible = length > 1e-9;
+      link.position.copy(points[k]).addScaledVector(along, 0.5);
+      link.quaternion.setFromUnitVectors(up, along.normalize());
+      link.scale.set(0.008 * this.extent, Math.max(length, 1e-9), 0.008 * this.extent);
+    });
     if (this.fit) {
       this.fit = false;
       this.setView(this.view);
@@ -275,16 +292,16 @@ class Scene {
 
   setView(view) {
     this.view = view;
-    const r = 1.7 * this.extent;
-    const target = new THREE.Vector3(0, 0, 0.4 * this.extent);
-    const positions = { front: [0, -r, target.z], side: [r, 0, target.z],
-      top: [0, 0, r + target.z], perspective: [r, -r, r] };
+    const r = 2.6 * this.radius;
+    const target = this.center;
+    const offsets = { front: [0, -r, 0], side: [r, 0, 0], top: [0, 0, r],
+      perspective: [0.9 * r, -0.9 * r, 0.7 * r] };
     this.camera = view === "perspective" ? this.perspective : this.orthographic;
-    this.camera.position.set(...positions[view]);
+    this.camera.position.copy(target).add(new THREE.Vector3(...offsets[view]));
     this.camera.up.set(0, view === "top" ? 1 : 0, view === "top" ? 0 : 1);
     this.controls.dispose();
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.target.copy(view === "top" ? new THREE.Vector3() : target);
+    this.controls.target.copy(target);
     this.controls.enableRotate = view === "perspective";
     this.controls.addEventListener("change", () => this.render());
     this.resize();
@@ -298,7 +315,7 @@ class Scene {
     const aspect = width / Math.max(height, 1);
     this.perspective.aspect = aspect;
     this.perspective.updateProjectionMatrix();
-    const half = 1.1 * this.extent;
+    const half = 1.15 * this.radius;
     Object.assign(this.orthographic, { left: -half * aspect, right: half * aspect,
       top: half, bottom: -half });
     this.orthographic.updateProjectionMatrix();
