@@ -78,15 +78,17 @@ def link_motion(joint: K.JointType, index: int, zero: np.ndarray, updated: np.nd
         if abs(wrap_angle(value)) < 1e-12:
             return (f"q{index} = 0 (modulo a full turn): the transform equals its "
                     "zero-configuration value.")
+        origin = ("the origin stays where it was" if np.linalg.norm(moved) < ALIGNED else
+                  f"the origin moved by {scientific(float(np.linalg.norm(moved)))} m")
         return (f"Joint {index} is revolute: frame {index} is turned by {angle(value)} about its "
                 f"own z-axis, so the rotation block differs from the zero configuration's by a "
-                f"rotation of {number(np.degrees(turned), 2)}° and the origin stays where it "
-                f"was (moved by {scientific(float(np.linalg.norm(moved)))} m).")
+                f"rotation of {number(np.degrees(turned), 2)}° and {origin}.")
     direction = zero[:3, 2]
+    rotation = ("the rotation block is unchanged" if turned < ALIGNED else
+                f"the rotation block turned by {number(np.degrees(turned), 2)}°")
     return (f"Joint {index} is prismatic: frame {index} slides {length(value)} m along its own "
-            f"z-axis, {vector_text(direction)} in its parent, so the rotation block is unchanged "
-            f"(turned by {number(np.degrees(turned), 2)}°) and the origin moves from "
-            f"({', '.join(length(c) for c in zero[:3, 3])}) to "
+            f"z-axis, {vector_text(direction)} in its parent, so {rotation} and the origin "
+            f"moves from ({', '.join(length(c) for c in zero[:3, 3])}) to "
             f"({', '.join(length(c) for c in updated[:3, 3])}) m.")
 
 
