@@ -5,6 +5,7 @@ numbers say, Markdown that pandoc and a CommonMark parser read, and any name tha
 from __future__ import annotations
 
 import base64
+import json
 import re
 import shutil
 import subprocess
@@ -24,6 +25,7 @@ from service.reports.figure import text_size
 from service.reports.filters import angle, number
 from service.reports.render import figure_svgs, render, templates_dir
 
+from ..npm import npm_install
 from ..reference import PRINTED_bTe
 from .server import running_server
 from .test_reports import needs_tex, tool_chain
@@ -372,3 +374,31 @@ def test_api_pdf_without_tex_is_a_501_naming_the_format():
     detail = r.json()["detail"][0]
     assert detail["loc"] == ["body", "format"] and detail["type"] == "pdf_unavailable"
     assert "lualatex" in detail["msg"]
+
+
+VSCODE_PREVIEW = """
+import fs from "node:fs";
+import MarkdownIt from "markdown-it";
+import plugin from "@vscode/markdown-it-katex";
+// as VS Code's markdown-math extension configures it
+const md = new MarkdownIt({ html: true });
+md.use(plugin.default ?? plugin, { enableFencedBlocks: true, globalGroup: true });
+const html = md.render(fs.readFileSync(process.argv[2], "utf8"));
+const count = (re) => (html.match(re) || []).length;
+console.log(JSON.stringify({ display: count(/class="katex-display"/g),
+  katex: count(/class="katex"/g), errors: count(/katex-error/g),
+  code: count(/language-math/g), raw: count(/\\$`/g) }));
+"""
+
+
+def test_vs_code_preview_renders_every_formula(markdown_report, tmp_path_factory):
+    """VS Code's own math plugin (@vscode/markdown-it-katex, from npm), as VS Code sets it."""
+    work = npm_install(tmp_path_factory.mktemp("vscode"), "@vscode/markdown-it-katex@1",
+                       "markdown-it@14")
+    (work / "render.mjs").write_text(VSCODE_PREVIEW)
+    result = subprocess.run(["node", "render.mjs", str(markdown_report)], cwd=work,
+                            capture_output=True, text=True, timeout=60, check=True)
+    counts = json.loads(result.stdout)
+    assert counts["display"] == 2 * 7 + 2 + 3 and counts["errors"] == 0
+    assert counts["katex"] - counts["display"] >= 10  # inline formulas
+    assert counts["code"] == 0 and counts["raw"] == 0
