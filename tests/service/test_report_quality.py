@@ -52,19 +52,25 @@ CHAINS = {
 }
 
 
-def pages_as_gray(data: bytes, folder: Path) -> list[np.ndarray]:
-    """Every page rendered by pdftoppm (PGM, 30 dpi) as an array of grey levels."""
+def pages_as_rgb(data: bytes, folder: Path) -> list[np.ndarray]:
+    """Every page rendered by pdftoppm (PPM, 40 dpi) as an (h, w, 3) array, in page order."""
     (folder / "r.pdf").write_bytes(data)
-    subprocess.run(["pdftoppm", "-r", "30", "-gray", str(folder / "r.pdf"), str(folder / "p")],
+    subprocess.run(["pdftoppm", "-r", "40", str(folder / "r.pdf"), str(folder / "p")],
                    check=True, timeout=120)
     pages = []
-    for path in sorted(folder.glob("p*.pgm")):
+    for path in sorted(folder.glob("p*.ppm"), key=lambda p: int(p.stem.split("-")[-1])):
         raw = path.read_bytes()
-        header = raw.split(b"\n", 3)  # P5, width height, maxval, pixels
+        header = raw.split(b"\n", 3)  # P6, width height, maxval, pixels
         width, height = map(int, header[1].split())
-        pages.append(np.frombuffer(header[3], dtype=np.uint8)[:width * height]
-                     .reshape(height, width))
+        pages.append(np.frombuffer(header[3], dtype=np.uint8)[:width * height * 3]
+                     .reshape(height, width, 3))
     return pages
+
+
+def page_text(data: bytes, page: int) -> str:
+    result = subprocess.run(["pdftotext", "-f", str(page), "-l", str(page), "-", "-"],
+                            input=data, capture_output=True, check=True, timeout=60)
+    return result.stdout.decode()
 
 
 def pdf_text(data: bytes) -> str:
@@ -81,9 +87,13 @@ def test_every_page_typesets_within_the_margins(name, tmp_path):
     context = build_context(request)
     compiled = pdf.compile_tex(render("latex", context), fields=user_text(request))
     assert all(width <= 1.0 for width in compiled.overfull_boxes()), compiled.overfull_boxes()
-    pages = pages_as_gray(compiled.pdf, tmp_path)
+    pages = pages_as_rgb(compiled.pdf, tmp_path)
     assert len(pages) >= 5
     assert all(page.std() > 1.0 for page in pages)  # no blank page
+    for index, page in enumerate(pages, start=1):  # the figures' pages show red x-axes
+        if re.search(r"Figure [12]: The frames", page_text(compiled.pdf, index)):
+            red = (page[..., 0] > 150) & (page[..., 1] < 110) & (page[..., 2] < 110)
+            assert red.sum() > 20, index
     text = " ".join(pdf_text(compiled.pdf).split())
     for caption in VIEW_CAPTIONS:
         assert text.count(caption) == 2, caption  # in both figures
