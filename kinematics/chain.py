@@ -238,10 +238,15 @@ class Chain:
         return tuple(j for j, jt in enumerate(self.joint_types, start=1) if jt.is_moving)
 
     @cached_property
+    def moving_joint_types(self) -> tuple[JointType, ...]:
+        """Type of each moving joint, in q order."""
+        return tuple(self.joint_types[j - 1] for j in self.moving_links)
+
+    @cached_property
     def prismatic_columns(self) -> tuple[int, ...]:
         """Entries of q that belong to prismatic joints (metres); the others are radians."""
-        return tuple(col for col, j in enumerate(self.moving_links)
-                     if self.joint_types[j - 1] is JointType.PRISMATIC)
+        return tuple(col for col, joint in enumerate(self.moving_joint_types)
+                     if joint is JointType.PRISMATIC)
 
     @property
     def dof(self) -> int:

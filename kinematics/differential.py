@@ -386,8 +386,7 @@ def _parallel_axes(chain: Chain, q: FloatArray, names: tuple[str, ...]) -> tuple
     """Groups of revolute joints whose axes are parallel (or antiparallel) at q."""
     poses = forward_kinematics(chain, q).base_transforms
     axes = poses[list(chain.moving_links)][:, :3, 2]
-    revolute = np.array([chain.joint_types[j - 1] is JointType.REVOLUTE
-                         for j in chain.moving_links])
+    revolute = np.array([joint is JointType.REVOLUTE for joint in chain.moving_joint_types])
     crossing = np.linalg.norm(np.cross(axes[:, None, :], axes[None, :, :]), axis=-1)
     return _clusters(names, (crossing <= 1e-9) & revolute[:, None] & revolute[None, :])
 

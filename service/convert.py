@@ -37,8 +37,7 @@ class Problem:
             "configurations": int(self.q.shape[0]) if self.batch else 1,
             "frames": list(self.chain.frame_names),
             "joints": list(self.chain.joint_names),
-            "joint_types": [self.chain.joint_types[j - 1].value
-                            for j in self.chain.moving_links],
+            "joint_types": [joint.value for joint in self.chain.moving_joint_types],
         }
         limits = {self.chain.frame_names[j]: {k: v for k, v in asdict(link.limits).items()
                                               if v is not None}

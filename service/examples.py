@@ -17,8 +17,7 @@ ASSIGNMENT_Q: list[Any] = [round(value, 10) for value in _ROBOT.q.tolist()]
 _KIN = K.forward_kinematics(_ROBOT.chain, _ROBOT.q, jacobian_of="e")
 _INFO: dict[str, Any] = {"robot": _ROBOT.name, "batch": False, "configurations": 1,
          "frames": list(_ROBOT.chain.frame_names), "joints": list(_ROBOT.chain.joint_names),
-         "joint_types": [_ROBOT.chain.joint_types[j - 1].value
-                         for j in _ROBOT.chain.moving_links]}
+         "joint_types": [joint.value for joint in _ROBOT.chain.moving_joint_types]}
 
 
 def _rounded(array: np.ndarray) -> list[Any]:

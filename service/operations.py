@@ -314,10 +314,9 @@ def _pdf(tex: str, report_input: ReportInput) -> bytes:
     except TexEngineMissingError as exc:
         raise RequestError(("body", "format"), f"this server cannot make PDFs: {exc}",
                            "pdf_unavailable", status=501) from exc
-    except MissingCharacterError as exc:
-        field = {"title": "title", "author": "author", "group": "group", "date": "date"}
-        raise RequestError(("body", field.get(exc.field or "", "chain")), str(exc),
-                           "unsupported_character") from exc
+    except MissingCharacterError as exc:  # a cover field, else a name in the chain
+        field = exc.field if exc.field in ("title", "author", "group", "date") else "chain"
+        raise RequestError(("body", field), str(exc), "unsupported_character") from exc
 
 
 def _goal_problem(request: Any, context: Context) -> tuple[K.Chain, str | None, Any]:

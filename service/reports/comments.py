@@ -113,10 +113,10 @@ def joint_list(names: Sequence[str]) -> str:
 def column_sentences(chain: K.Chain, J: np.ndarray) -> list[str]:
     """What each column of the end-effector Jacobian means, with its numbers (Q1.4)."""
     sentences = []
-    for col, j in enumerate(chain.moving_links):
+    for col, joint in enumerate(chain.moving_joint_types):
         w, v = J[:3, col], J[3:, col]
         name = chain.joint_names[col]
-        if chain.joint_types[j - 1] is K.JointType.PRISMATIC:
+        if joint is K.JointType.PRISMATIC:
             sentences.append(
                 f"q{col + 1} (joint {name}, prismatic): at 1 m/s the end-effector does not turn "
                 f"(angular part {vector_text(w)}) and its origin moves at 1 m/s along the "

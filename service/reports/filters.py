@@ -47,7 +47,7 @@ def number(value: float, decimals: int = 4, *, exact: bool = False) -> str:
     if not math.isfinite(value):
         return str(value)
     if exact and value == int(value) and abs(value) < 1e6:
-        return str(int(value)) if value != 0 else "0"
+        return str(int(value))  # -0.0 too prints "0"
     if abs(value) >= 1e6:
         return f"{value:.{decimals}e}"
     if exact:

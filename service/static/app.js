@@ -241,8 +241,9 @@ class Scene {
     });
     // links as thin cylinders (WebGL draws lines 1 px wide whatever their width)
     const material = new THREE.MeshBasicMaterial({ color: 0x9a9a9a });
+    const cylinder = new THREE.CylinderGeometry(1, 1, 1, 12); // unit: scaled per link
     this.links = names.slice(1).map(() => {
-      const link = new THREE.Mesh(new THREE.CylinderGeometry(1, 1, 1, 12), material);
+      const link = new THREE.Mesh(cylinder, material);
       this.world.add(link);
       return link;
     });

@@ -87,8 +87,7 @@ def test_vendored_libraries_are_pinned_and_licensed():
         assert (vendor / folder / "LICENSE").stat().st_size > 500
     imports = re.findall(r"from \"(three[^\"]*)\"", (STATIC / "app.js").read_text())
     for module in imports:
-        path = module.replace("three/addons/", "three/addons/") if module != "three" else \
-            "three/three.module.js"
+        path = "three/three.module.js" if module == "three" else module
         assert (vendor / path).exists(), module
 
 
