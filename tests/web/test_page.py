@@ -44,8 +44,10 @@ def server() -> Iterator[Server]:
 def browser() -> Iterator:
     with playwright_api.sync_playwright() as p:
         chromium = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        yield chromium
-        chromium.close()
+        try:
+            yield chromium
+        finally:
+            chromium.close()
 
 
 @pytest.fixture
@@ -58,12 +60,14 @@ def page(browser, server):
     page.errors = []
     page.on("request", lambda request: page.requests.append(request.url))
     page.on("pageerror", lambda error: page.errors.append(str(error)))
-    page.goto(server.url + "/")
-    page.wait_for_selector("body[data-ready=true]", timeout=30_000)
-    settle(page)
-    yield page
+    try:
+        page.goto(server.url + "/")
+        page.wait_for_selector("body[data-ready=true]", timeout=30_000)
+        settle(page)
+        yield page
+    finally:
+        context.close()
     assert not page.errors, page.errors
-    context.close()
 
 
 def settle(page) -> None:
@@ -259,9 +263,11 @@ def test_nothing_is_fetched_from_another_host(page, server, browser):
     assert page.requests and not off_server(page, server)
     for path, ready in (("/docs", ".swagger-ui .info"),):
         other = browser.new_page()
-        other.requests = []
-        other.on("request", lambda request, p=other: p.requests.append(request.url))
-        other.goto(server.url + path)
-        other.wait_for_selector(ready, timeout=30_000)
-        assert other.requests and not off_server(other, server), path
-        other.close()
+        try:
+            other.requests = []
+            other.on("request", lambda request, p=other: p.requests.append(request.url))
+            other.goto(server.url + path)
+            other.wait_for_selector(ready, timeout=30_000)
+            assert other.requests and not off_server(other, server), path
+        finally:
+            other.close()
