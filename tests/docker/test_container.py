@@ -172,8 +172,9 @@ def test_docker_stop_is_graceful_within_the_bound():
         docker("stop", "--time", str(int(SHUTDOWN_BOUND) + 5), container.id)
         took = time.monotonic() - start
         state = container.state()
-        # uvicorn re-raises SIGTERM after its graceful shutdown: 143 = 128 + SIGTERM.
-        assert state["ExitCode"] in (0, 143), container.logs()
+        # uvicorn re-raises SIGTERM after its graceful shutdown (exit 143 outside a
+        # container); as PID 1 the re-raised signal has no default action, so it exits 0.
+        assert state["ExitCode"] == 0, container.logs()
         assert not state["OOMKilled"]
         assert took < SHUTDOWN_BOUND, f"docker stop took {took:.1f} s"
         assert "Application shutdown complete" in container.logs()
