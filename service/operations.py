@@ -32,7 +32,8 @@ from .convert import (
 )
 from .errors import RequestError, at, error_body, json_error, validation_details
 from .reports.context import ReportInput, build_context, user_text
-from .reports.pdf import MissingCharacterError, TexEngineMissingError, compile_pdf
+from .reports.engines import EngineMissingError, MissingCharacterError, PdfEngine
+from .reports.pdf import report_pdf
 from .reports.render import render
 from .responses import dumps
 from .schemas import (
@@ -303,17 +304,17 @@ def report(request: ReportRequest, context: ContextDep) -> Answer:
     if request.format != "pdf":
         text = render(request.format, context_)
         return Answer(text.encode(), media_type=MEDIA_TYPES[request.format], configurations=1)
-    return Answer(_pdf(render("latex", context_), report_input),
+    return Answer(_pdf(context_, report_input, request.pdf_engine),
                   media_type=MEDIA_TYPES["pdf"], configurations=1)
 
 
-def _pdf(tex: str, report_input: ReportInput) -> bytes:
-    """The report compiled by LuaLaTeX; a server without TeX answers 501."""
+def _pdf(context_: dict[str, Any], report_input: ReportInput, engine: PdfEngine) -> bytes:
+    """The report as a PDF by ``engine``; 501 when this server lacks that engine."""
     try:
-        return compile_pdf(tex, fields=user_text(report_input))
-    except TexEngineMissingError as exc:
-        raise RequestError(("body", "format"), f"this server cannot make PDFs: {exc}",
-                           "pdf_unavailable", status=501) from exc
+        return report_pdf(context_, fields=user_text(report_input), engine=engine)
+    except EngineMissingError as exc:
+        raise RequestError(("body", "pdf_engine"), f"this server cannot make PDFs with "
+                           f"{engine}: {exc}", "pdf_unavailable", status=501) from exc
     except MissingCharacterError as exc:  # a cover field, else a name in the chain
         field = exc.field if exc.field in ("title", "author", "group", "date") else "chain"
         raise RequestError(("body", field), str(exc), "unsupported_character") from exc

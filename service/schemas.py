@@ -36,6 +36,7 @@ from .examples import (
     JACOBIAN_RESULT_EXAMPLE,
     TRANSFORM_EXAMPLE,
 )
+from .reports.engines import DEFAULT_ENGINE, PdfEngine
 from .settings import get_settings
 
 LIMITS = get_settings()
@@ -684,7 +685,11 @@ class ReportRequest(ChainRequest):
     """The assignment-style report of a chain at one configuration."""
 
     format: Literal["markdown", "latex", "pdf"] = Field(
-        "markdown", description="Output format; pdf where the server has LuaLaTeX (else 501).")
+        "markdown", description="Output format. The LaTeX compiles with pdfLaTeX (Overleaf's "
+        "default), XeLaTeX and LuaLaTeX.")
+    pdf_engine: PdfEngine = Field(
+        DEFAULT_ENGINE, description="PDF engine: typst (built in, always there) or lualatex "
+        "(the LaTeX report compiled by the server's TeX Live; 501 where it has none).")
     frame: FrameRef | None = Field(
         None, description="Frame c of the frame-to-frame transform aTc (default '3').")
     wrt: FrameRef | None = Field(None, description="Frame a of aTc (default '5').")
@@ -696,7 +701,8 @@ class ReportRequest(ChainRequest):
         None, description="Group on the title page.")
     date: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
         None, description="Date on the title page (default: none).")
-    paper: Literal["a4", "letter"] = Field("a4", description="Paper size of the LaTeX report.")
+    paper: Literal["a4", "letter"] = Field("a4", description="Paper size of the LaTeX and PDF "
+                                           "report.")
 
     model_config = ConfigDict(json_schema_extra=documented(
         {"robot": "assignment2"},

@@ -27,8 +27,9 @@ from ..errors import RequestError
 from ..schemas import ChainSpec
 from ..settings import get_settings
 from .context import ReportInput, build_context, user_text
+from .engines import DEFAULT_ENGINE, ENGINES, PdfError
 from .motion import COURSE_TOOL_ORIGIN, COURSE_TOOL_YPR, MotionInput, build_motion_context
-from .pdf import TexError, compile_pdf
+from .pdf import motion_pdf, report_pdf
 from .render import FIGURES, figure_svgs, render, render_motion, templates_dir
 
 
@@ -103,15 +104,10 @@ def _check_outputs(output: Path, figures: list[Path], force: bool) -> None:
                              "use --force to overwrite it")
 
 
-def _write_tex(latex: str, fmt: str, output: Path | None, default_pdf: str,
-               fields: dict[str, str] | None = None) -> None:
-    """LaTeX to ``output`` (stdout without it), or compiled to PDF (``default_pdf``)."""
-    if fmt == "pdf":
-        target = output or Path(default_pdf)
-        target.write_bytes(compile_pdf(latex, fields=fields))
-        print(f"wrote {target}", file=sys.stderr)
-    else:
-        _write(latex, output)
+def _write_pdf(pdf: bytes, output: Path | None, default: str) -> None:
+    target = output or Path(default)
+    target.write_bytes(pdf)
+    print(f"wrote {target}", file=sys.stderr)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -131,6 +127,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "(default: none)")
     parser.add_argument("--paper", choices=["a4", "letter"], default="a4",
                         help="paper size of the LaTeX and PDF report (default a4)")
+    parser.add_argument("--pdf-engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                        help="pdf: typst (built in, the default) or lualatex (the .tex "
+                        "compiled by the system's TeX Live)")
     parser.add_argument("--pandoc-filter", action="store_true",
                         help="print the path of the pandoc Lua filter that reads the Markdown "
                         "report's math with pandoc older than 3.1, and exit")
@@ -159,9 +158,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                            args.force)
         request = report_request(args)
         context = build_context(request)
-        if args.format in ("pdf", "latex"):
-            _write_tex(render("latex", context), args.format, output, "report.pdf",
-                       user_text(request))
+        if args.format == "pdf":
+            _write_pdf(report_pdf(context, fields=user_text(request), engine=args.pdf_engine),
+                       output, "report.pdf")
+        elif args.format == "latex":
+            _write(render("latex", context), output)
         elif output is not None:
             for name, svg in figure_svgs(context).items():
                 figures[name].write_text(svg, encoding="utf-8")
@@ -170,7 +171,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                    output)
         else:
             _write(render("markdown", context), None)
-    except (UsageError, K.KinematicsError, TexError, OSError) as exc:
+    except (UsageError, K.KinematicsError, PdfError, OSError) as exc:
         print(f"kinematics-report: error: {exc}", file=sys.stderr)
         return 2
     return 0
@@ -199,10 +200,12 @@ def _motion(args: argparse.Namespace) -> int:
                                                    k_a=gains[0], k_l=gains[1],
                                                    duration=args.duration, title=args.title))
         output = Path(args.output) if args.output else None
-        if args.format in ("pdf", "latex"):
-            if output is not None:
-                _check_outputs(output, [], args.force)
-            _write_tex(render_motion("latex", context), args.format, output, "motion.pdf")
+        if args.format in ("pdf", "latex") and output is not None:
+            _check_outputs(output, [], args.force)
+        if args.format == "pdf":
+            _write_pdf(motion_pdf(context, engine=args.pdf_engine), output, "motion.pdf")
+        elif args.format == "latex":
+            _write(render_motion("latex", context), output)
         elif output is None:
             _write(render_motion("markdown", context), None)
         else:
@@ -213,7 +216,7 @@ def _motion(args: argparse.Namespace) -> int:
                 images[plot.name].write_text(plot.svg(), encoding="utf-8")
             _write(render_motion("markdown", context,
                                  {name: path.name for name, path in images.items()}), output)
-    except (UsageError, ValueError, K.KinematicsError, TexError, OSError) as exc:
+    except (UsageError, ValueError, K.KinematicsError, PdfError, OSError) as exc:
         print(f"kinematics-report: error: {exc}", file=sys.stderr)
         return 2
     return 0

@@ -4,6 +4,7 @@ public calls (never typed by hand, never re-derived here)."""
 from __future__ import annotations
 
 import re
+import unicodedata
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -12,8 +13,11 @@ import numpy as np
 import kinematics as K
 
 from . import comments
+from .comments import angle, metres, scientific
 from .figure import Panel, build_figure
-from .filters import angle, length, number, scientific
+from .filters import length, number
+from .prose import math
+from .tex_characters import math_characters, needs_lualatex
 
 Paper = Literal["a4", "letter"]
 SAMPLE_RATE = 0.1  # rad/s or m/s of every joint in the sample twist
@@ -91,7 +95,7 @@ def _links(chain: K.Chain, q: np.ndarray, kin: K.Kinematics, labels: list[str]
             "joint": joint.value, "code": joint.course_code, "axis": joint_axis(chain, j),
             "column": None if value is None else chain.moving_links.index(j) + 1,
             "q_text": None if value is None else (
-                angle(value) if joint is K.JointType.REVOLUTE else f"{length(value)} m"),
+                angle(value) if joint is K.JointType.REVOLUTE else metres(value)),
             "zero": zero.tolist(), "updated": updated.tolist(),
             "sentences": comments.axis_sentences(zero, f"frame {names[j]}",
                                                  frame_label(chain, j - 1)),
@@ -119,7 +123,7 @@ def _jacobian(chain: K.Chain, q: np.ndarray, kin: K.Kinematics) -> dict[str, Any
         "fd_tolerance_text": scientific(tolerance), "reach_text": length(reach),
         "fd_pass": fd_error <= tolerance,
         "column_sentences": comments.column_sentences(chain, J),
-        "analysis_sentences": comments.analysis_sentences(at_q, "at q"),
+        "analysis_sentences": comments.analysis_sentences(at_q, f"at {math('q')}"),
         "zero_sentences": comments.analysis_sentences(at_zero, "at the zero configuration"),
         "sample_rate": number(SAMPLE_RATE, 1),
         "sample_twist": K.twist(chain, q, qdot).tolist(),
@@ -169,7 +173,12 @@ def build_context(request: ReportInput) -> dict[str, Any]:
         "zero": build_figure(zero.base_transforms, labels),
         "q": build_figure(kin.base_transforms, labels),
     }
+    texts = list(user_text(request).values())
+    lualatex_only = needs_lualatex(texts)
     return {
+        "math_characters": math_characters(texts),
+        "lualatex_only": None if lualatex_only is None else
+        f"U+{ord(lualatex_only):04X} {unicodedata.name(lualatex_only, 'unnamed character')}",
         "title": request.title or chain.name or "Serial manipulator",
         "author": request.author, "group": request.group, "date": request.date,
         "paper": request.paper,

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+import re
+
+from . import prose
 
 _LATEX = str.maketrans({
     "\\": r"\textbackslash{}",
@@ -18,6 +21,8 @@ _LATEX = str.maketrans({
     "<": r"\textless{}",
     ">": r"\textgreater{}",
     "|": r"\textbar{}",
+    "`": r"\textasciigrave{}",
+    '"': r"\textquotedbl{}",
     "\n": " ",
     "\r": " ",
 })
@@ -29,14 +34,54 @@ _MARKDOWN = str.maketrans({c: f"\\{c}" for c in "\\`*_{}[]|~$"} | {
 })
 
 
+# Typst markup: every ASCII character with a meaning of its own is escaped by a backslash.
+# Quotes too, so that a name prints as typed (Typst would make them typographic).
+_TYPST = str.maketrans({c: f"\\{c}" for c in "\\#$*_`<>@=-+/[]~{}:.\"'"} | {
+    "\n": " ", "\r": " ",
+})
+_ZERO_WIDTH_SPACE = "\u200b"
+
+
+def _latex_words(text: str) -> str:
+    return text.translate(_LATEX)
+
+
+def _latex_formula(formula: str) -> str:
+    """Inline math, with a line break allowed after each comma of a vector."""
+    return "$" + formula.replace(", ", ",\\allowbreak ") + "$"
+
+
+_NUMBERS = re.compile(r"[-\d., ()\[\]]+")
+
+
+def _typst_formula(formula: str) -> str:
+    """Typst math; numbers and vectors of numbers as text with real minus signs instead,
+    so that a long vector may break after a comma."""
+    if _NUMBERS.fullmatch(formula):
+        return formula.replace("-", "\u2212").translate(_TYPST)
+    return f"${prose.typst_math(formula)}$"
+
+
 def escape_latex(text: object) -> str:
-    """Text that prints literally in LaTeX text mode (and inside ``\\text{}`` in math)."""
-    return str(text).translate(_LATEX)
+    """Text that prints literally in LaTeX text mode (and inside ``\\text{}`` in math); the
+    formulas of a sentence (:mod:`.prose`) in ``$…$``."""
+    return prose.render(str(text), _latex_words, _latex_formula)
 
 
 def escape_markdown(text: object) -> str:
-    """Text that prints literally in Markdown, with no HTML or markup of its own."""
-    return str(text).translate(_MARKDOWN)
+    """Text that prints literally in Markdown, with no HTML or markup of its own; formulas
+    as GitHub's inline math ``$`…`$``."""
+    return prose.render(str(text), lambda words: words.translate(_MARKDOWN),
+                        lambda formula: f"$`{formula}`$")
+
+
+def escape_typst(text: object, longest: int = 12) -> str:
+    """Text that prints literally in Typst markup, formulas in ``$…$`` (Typst's math), and a
+    line break allowed inside words longer than ``longest`` (long names in table cells)."""
+    def words(part: str) -> str:
+        return " ".join(_ZERO_WIDTH_SPACE.join(word) if len(word) > longest else word
+                        for word in part.split(" ")).translate(_TYPST)
+    return prose.render(str(text), words, _typst_formula)
 
 
 def number(value: float, decimals: int = 4, *, exact: bool = False) -> str:
@@ -90,14 +135,24 @@ def scientific(value: float) -> str:
     return f"{value:.1e}"
 
 
+def typst_label(label: object) -> str:
+    """A frame's math label in Typst math: one letter or a number as it is, a longer name
+    quoted (Typst reads letters side by side as one variable)."""
+    text = str(label)
+    return text if len(text) == 1 or text.isdigit() else f'italic("{text}")'
+
+
+def typst_string(text: object) -> str:
+    """The inside of a Typst string literal."""
+    return str(text).replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ")
+
+
 def breakable_latex(text: object, longest: int = 12) -> str:
     """:func:`escape_latex`, with a line break allowed after every character of a word longer
     than ``longest`` (names of up to 64 characters in a table cell, a heading or a
     sentence)."""
-    words = []
-    for word in str(text).split(" "):
-        if len(word) > longest:
-            words.append(r"\allowbreak{}".join(escape_latex(c) for c in word))
-        else:
-            words.append(escape_latex(word))
-    return " ".join(words)
+    def words(part: str) -> str:
+        return " ".join(r"\allowbreak{}".join(_latex_words(c) for c in word)
+                        if len(word) > longest else _latex_words(word)
+                        for word in part.split(" "))
+    return prose.render(str(text), words, _latex_formula)

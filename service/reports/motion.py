@@ -14,6 +14,7 @@ import numpy as np
 
 import kinematics as K
 
+from .comments import scientific
 from .filters import number
 
 COURSE_TOOL_YPR = (0.0, 0.0, np.pi / 10)
@@ -154,7 +155,7 @@ def build_motion_context(spec: MotionInput) -> dict[str, Any]:
                                                                strict=True)))], log_y=True),
     ]
     for a, b, view in ((0, 1, "top (x, y)"), (0, 2, "front (x, z)"), (1, 2, "side (y, z)")):
-        plots.append(Plot(f"path_{'xyz'[a]}{'xyz'[b]}", f"The tool's path, {view} view (m); "
+        plots.append(Plot(f"path_{'xyz'[a]}{'xyz'[b]}", f"Path of the tool, {view} view (m); "
                           "the goal's position is the last point.", f"{'xyz'[a]} (m)",
                           f"{'xyz'[b]} (m)", [("path", list(zip(position[picks, a],
                                                                  position[picks, b],
@@ -163,12 +164,15 @@ def build_motion_context(spec: MotionInput) -> dict[str, Any]:
     clamped = [names[j] for j in np.flatnonzero(run.clamped)]
     speeds = np.abs(run.qdot).max(axis=0) if len(run.qdot) else np.zeros(chain.dof)
     fastest = int(np.argmax(speeds))
+    final = steps if converged else -1
+    linear = scientific(float(run.linear_error[final]))
+    angular = scientific(float(run.angular_error[final]))
     comments = [
         (f"The tool reached the goal in {number(steps * spec.dt, 3)} s ({steps} steps of "
-         f"{number(spec.dt, 3)} s): the linear error fell to {run.linear_error[steps]:.1e} m "
-         f"and the angular error to {run.angular_error[steps]:.1e} rad.") if converged else
+         f"{number(spec.dt, 3)} s): the linear error fell to {linear} m and the angular error "
+         f"to {angular} rad.") if converged else
         (f"The tool did not reach the goal within {number(spec.duration, 3)} s: the errors "
-         f"ended at {run.linear_error[-1]:.1e} m and {run.angular_error[-1]:.1e} rad."),
+         f"ended at {linear} m and {angular} rad."),
         (f"Joint {clamped[0]} was held at its position limit." if len(clamped) == 1 else
          f"Joints {', '.join(clamped)} were held at their position limits." if clamped else
          "No joint reached a position limit."),

@@ -1,107 +1,35 @@
-"""Compile a LaTeX report to PDF with a real TeX engine (LuaLaTeX), without shell escape.
+"""The report as a PDF, by one of two engines.
 
-LuaLaTeX rather than pdflatex: names may hold any Unicode character (Greek, accented Latin,
-mathematical symbols), which pdflatex cannot typeset without a package per script; LuaLaTeX
-takes them from OpenType fonts (Latin Modern, with Debian's DejaVu for what it lacks). A
-character that no font has is reported by TeX as a "Missing character"; :func:`compile_pdf`
-turns that into :class:`MissingCharacterError`, naming the character and the field.
+- ``typst`` (the default): Typst in process, from the ``typst`` wheel with the fonts it
+  embeds; nothing to install beyond ``pip install .``, a page in a few milliseconds.
+- ``lualatex``: the ``.tex`` report compiled by the system's LuaLaTeX, for the PDF of the very
+  ``.tex`` a student hands in.
 """
 
 from __future__ import annotations
 
-import os
-import re
-import shutil
-import subprocess
-import tempfile
-import unicodedata
 from collections.abc import Mapping
-from dataclasses import dataclass
-from pathlib import Path
+from typing import Any
 
-ENGINE = "lualatex"
-INSTALL_HINT = ("install TeX Live with LuaLaTeX and the DejaVu fonts, e.g. on Debian or Ubuntu: "
-                "apt-get install texlive-luatex texlive-latex-recommended texlive-pictures "
-                "lmodern fonts-dejavu-core")
-_RUNS = 3
-_RERUN = re.compile(r"Rerun (LaTeX|to get)")
-_MISSING = re.compile(r"Missing character: There is no (.+?) \(U\+([0-9A-F]{4,6})\)")
+from . import lualatex, typeset
+from .engines import DEFAULT_ENGINE, PdfEngine
+from .render import figure_inputs, plot_inputs, render, render_motion
 
 
-class TexError(RuntimeError):
-    """The PDF could not be made."""
+def report_pdf(context: dict[str, Any], *, fields: Mapping[str, str] | None = None,
+               engine: PdfEngine = DEFAULT_ENGINE) -> bytes:
+    """The geometry report as a PDF; ``fields`` (name -> the user's text) name the field of
+    a character that no font has (:class:`.engines.MissingCharacterError`)."""
+    if engine == "lualatex":
+        return lualatex.compile_pdf(render("latex", context), fields=fields)
+    return typeset.compile_typst(render("typst", context), inputs=figure_inputs(context),
+                                 fields=fields)
 
 
-class TexEngineMissingError(TexError):
-    """No TeX engine on PATH."""
-
-
-class MissingCharacterError(TexError):
-    """A character of the user's text is in none of the fonts."""
-
-    def __init__(self, character: str, field: str | None) -> None:
-        self.character, self.field = character, field
-        name = unicodedata.name(character, "unnamed character")
-        where = f" in {field}" if field else ""
-        super().__init__(f"the character {character!r} (U+{ord(character):04X} {name}){where} "
-                         "is in none of the report's fonts (Latin Modern, DejaVu Serif, "
-                         "DejaVu Sans); remove it or replace it")
-
-
-@dataclass(frozen=True)
-class Compiled:
-    pdf: bytes
-    log: str
-
-    def overfull_boxes(self) -> list[float]:
-        """Widths (pt) by which boxes stick out, from the TeX log."""
-        return [float(w) for w in re.findall(r"Overfull \\[hv]box \(([\d.]+)pt too", self.log)]
-
-
-def find_engine() -> str | None:
-    """Path of lualatex, or None."""
-    return shutil.which(ENGINE)
-
-
-def compile_tex(tex: str, *, fields: Mapping[str, str] | None = None,
-                timeout: float = 180.0) -> Compiled:
-    """The PDF of ``tex`` and TeX's log. LuaLaTeX runs in a scratch folder with shell escape
-    off and kpathsea's paranoid file access (no reading or writing outside that folder by
-    name). ``fields`` (name -> the user's text) lets a missing character be traced to the
-    field that holds it."""
-    engine = find_engine()
-    if engine is None:
-        raise TexEngineMissingError(f"no TeX engine found ({ENGINE} is not on PATH): "
-                                    f"{INSTALL_HINT}")
-    with tempfile.TemporaryDirectory(prefix="kinematics-report-") as folder:
-        source = Path(folder, "report.tex")
-        source.write_text(tex, encoding="utf-8")
-        env = {**os.environ, "openin_any": "p", "openout_any": "p", "shell_escape": "f"}
-        command = [engine, "--no-shell-escape", "--interaction=nonstopmode", "--halt-on-error",
-                   "--file-line-error", source.name]
-        pdf, log_file = Path(folder, "report.pdf"), Path(folder, "report.log")
-        for _ in range(_RUNS):  # again while references or table widths settle
-            try:
-                result = subprocess.run(command, cwd=folder, env=env, capture_output=True,
-                                        timeout=timeout, stdin=subprocess.DEVNULL, check=False)
-            except subprocess.TimeoutExpired as exc:
-                raise TexError(f"{ENGINE} did not finish within {timeout:.0f} s") from exc
-            log = log_file.read_text("utf-8", "replace") if log_file.exists() else ""
-            if result.returncode != 0 or not pdf.exists():
-                lines = result.stdout.decode("utf-8", "replace").strip().splitlines()[-15:]
-                raise TexError(f"{ENGINE} failed:\n" + "\n".join(lines))
-            if not _RERUN.search(log):
-                break
-        missing = _MISSING.search(log)
-        if missing:
-            character = chr(int(missing.group(2), 16))
-            field = next((name for name, text in (fields or {}).items() if character in text),
-                         None)
-            raise MissingCharacterError(character, field)
-        return Compiled(pdf.read_bytes(), log)
-
-
-def compile_pdf(tex: str, *, fields: Mapping[str, str] | None = None,
-                timeout: float = 180.0) -> bytes:
-    """The PDF of ``tex`` (see :func:`compile_tex`)."""
-    return compile_tex(tex, fields=fields, timeout=timeout).pdf
+def motion_pdf(context: dict[str, Any], *, fields: Mapping[str, str] | None = None,
+               engine: PdfEngine = DEFAULT_ENGINE) -> bytes:
+    """The motion report as a PDF."""
+    if engine == "lualatex":
+        return lualatex.compile_pdf(render_motion("latex", context), fields=fields)
+    return typeset.compile_typst(render_motion("typst", context), inputs=plot_inputs(context),
+                                 fields=fields)

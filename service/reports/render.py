@@ -11,9 +11,20 @@ from jinja2 import Environment, FileSystemLoader, StrictUndefined
 from markupsafe import escape
 
 from .figure import COLOURS, Panel
-from .filters import breakable_latex, escape_latex, escape_markdown, exact, length, number
+from .filters import (
+    breakable_latex,
+    escape_latex,
+    escape_markdown,
+    escape_typst,
+    exact,
+    length,
+    number,
+    typst_label,
+    typst_string,
+)
+from .typeset import TEXT_RULE
 
-Format = Literal["markdown", "latex"]
+Format = Literal["markdown", "latex", "typst"]
 
 
 def templates_dir() -> Path:
@@ -26,16 +37,19 @@ def templates_dir() -> Path:
 
 def _filters(env: Environment) -> Environment:
     env.filters.update(num=number, exact=exact, length=length, tex=escape_latex,
-                       texbreak=breakable_latex, md=escape_markdown,
+                       texbreak=breakable_latex, md=escape_markdown, typ=escape_typst,
+                       typm=typst_label, typstr=typst_string,
+                       minus=lambda text: str(text).replace("-", "\u2212"),
                        xml=lambda text: str(escape(str(text))))
-    env.globals.update(colours=COLOURS)
+    env.globals.update(colours=COLOURS, typst_text_rule=TEXT_RULE)
     return env
 
 
 @cache
 def latex_environment() -> Environment:
-    """LaTeX templates: ``<% %>`` blocks, ``<%= %>`` values, ``<# #>`` comments, so TeX's own
-    braces and percent signs need no escaping; undefined variables are errors."""
+    """LaTeX and Typst templates: ``<% %>`` blocks, ``<%= %>`` values, ``<# #>`` comments, so
+    TeX's and Typst's own braces, percent and hash signs need no escaping; undefined
+    variables are errors."""
     return _filters(Environment(
         loader=FileSystemLoader(templates_dir()),
         block_start_string="<%", block_end_string="%>",
@@ -55,6 +69,8 @@ def markdown_environment() -> Environment:
     ))
 
 
+TEMPLATES = {("report", "latex"): "report.tex.jinja", ("report", "typst"): "report.typ.jinja",
+             ("motion", "latex"): "motion.tex.jinja", ("motion", "typst"): "motion.typ.jinja"}
 FIGURES = ("zero", "q")  # the report's figures: frames at the zero configuration and at q
 
 
@@ -68,16 +84,27 @@ def figure_svgs(context: dict[str, Any]) -> dict[str, str]:
     return {name: render_svg(context["figures"][name]) for name in FIGURES}
 
 
+def figure_inputs(context: dict[str, Any]) -> dict[str, str]:
+    """The report's figures as Typst's ``sys.inputs``: ``figure-<name>`` -> SVG."""
+    return {f"figure-{name}": svg for name, svg in figure_svgs(context).items()}
+
+
+def plot_inputs(context: dict[str, Any]) -> dict[str, str]:
+    """The motion report's plots as Typst's ``sys.inputs``: ``plot-<name>`` -> SVG."""
+    return {f"plot-{plot.name}": plot.svg() for plot in context["plots"]}
+
+
 def data_uri(svg: str) -> str:
     return "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode()
 
 
 def render(fmt: Format, context: dict[str, Any], *,
            figure_hrefs: dict[str, str] | None = None) -> str:
-    """The report as Markdown or LaTeX. In Markdown each figure is the image
-    ``figure_hrefs[name]`` (an SVG file beside the report) when given, else a data URI."""
-    if fmt == "latex":
-        return latex_environment().get_template("report.tex.jinja").render(context)
+    """The report as Markdown, LaTeX or Typst. In Markdown each figure is the image
+    ``figure_hrefs[name]`` (an SVG file beside the report) when given, else a data URI; Typst
+    reads the figures from ``sys.inputs`` (:func:`figure_inputs`)."""
+    if fmt != "markdown":
+        return latex_environment().get_template(TEMPLATES["report", fmt]).render(context)
     if figure_hrefs is None:
         figure_hrefs = {name: data_uri(svg) for name, svg in figure_svgs(context).items()}
     return markdown_environment().get_template("report.md.jinja").render(
@@ -86,10 +113,11 @@ def render(fmt: Format, context: dict[str, Any], *,
 
 def render_motion(fmt: Format, context: dict[str, Any], images: dict[str, str] | None = None
                   ) -> str:
-    """The motion report as LaTeX (pgfplots) or Markdown; Markdown shows each plot as the
-    image ``images[name]`` (a file name, or a data URI of the SVG when not given)."""
-    if fmt == "latex":
-        return latex_environment().get_template("motion.tex.jinja").render(context)
+    """The motion report as LaTeX (pgfplots), Typst or Markdown; Markdown shows each plot as
+    the image ``images[name]`` (a file name, or a data URI of the SVG when not given), Typst
+    reads them from ``sys.inputs`` (:func:`plot_inputs`)."""
+    if fmt != "markdown":
+        return latex_environment().get_template(TEMPLATES["motion", fmt]).render(context)
     if images is None:
         images = {plot.name: data_uri(plot.svg()) for plot in context["plots"]}
     return markdown_environment().get_template("motion.md.jinja").render(context,

@@ -13,9 +13,10 @@ import pytest
 
 import kinematics as K
 from service.reports.motion import MotionInput, build_motion_context
+from service.reports.pdf import motion_pdf
 from service.reports.render import render_motion
 
-from .test_reports import needs_tex, pdf_text
+from .test_reports import ENGINES, pdf_bytes_text
 
 ARM = K.assignment_arm()
 OFFSET = np.array([0.3, -0.2, 0.1, 0.2, 0.3, 0.02, -0.2])
@@ -74,14 +75,17 @@ def test_markdown_with_output_writes_each_plot(tmp_path):
     assert again.returncode == 2 and "--force" in again.stderr
 
 
-@needs_tex
-def test_the_latex_report_compiles_with_its_plots():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_pdf_report_shows_its_plots(engine):
     goal = K.transform_wrt_base(tool_chain(), ARM.q + OFFSET, "t")
     context = build_motion_context(MotionInput(chain=ARM.chain, q0=ARM.q, goal=goal,
                                                duration=20))
-    tex = render_motion("latex", context)
-    assert tex.count("\\begin{axis}") == 6 and "ymode=log" in tex
-    text = pdf_text(tex)
+    if engine == "lualatex":
+        tex = render_motion("latex", context)
+        assert tex.count("\\begin{axis}") == 6 and "ymode=log" in tex
+    else:
+        assert render_motion("typst", context).count('sys.inputs.at("plot-') == 6
+    text = " ".join(pdf_bytes_text(motion_pdf(context, engine=engine)).split())
     for caption in ("Joint positions", "Commanded joint velocities", "linear (m) and angular",
                     "top (x, y) view", "front (x, z) view", "side (y, z) view"):
         assert caption in text

@@ -18,17 +18,20 @@ import pytest
 from markdown_it import MarkdownIt
 
 import kinematics as K
-from service.reports import pdf
+from service.reports import lualatex, pdf, typeset
 from service.reports.cli import main as report_main
+from service.reports.comments import angle
 from service.reports.context import ReportInput, build_context, user_text
+from service.reports.engines import MissingCharacterError
 from service.reports.figure import text_size
-from service.reports.filters import angle, number
+from service.reports.filters import number
+from service.reports.prose import plain
 from service.reports.render import figure_svgs, render, templates_dir
 
 from ..npm import npm_install
 from ..reference import PRINTED_bTe
 from .server import running_server
-from .test_reports import needs_tex, tool_chain
+from .test_reports import needs_pdftotext, needs_tex, pdf_bytes_text, tool_chain, visible
 
 ARM = K.assignment_arm()
 VIEW_CAPTIONS = ["Front view, looking along", "Side view, looking along",
@@ -79,21 +82,29 @@ def pdf_text(data: bytes) -> str:
     return result.stdout.decode().replace("\u2212", "-")
 
 
+def check_pages(data: bytes, folder: Path, *, margin_px: int | None = None) -> None:
+    """At least 5 pages, none blank, red x-axes on the figures' pages; with ``margin_px``,
+    nothing drawn in the right margin (Typst reports no overfull boxes: the pixels do)."""
+    pages = pages_as_rgb(data, folder)
+    assert len(pages) >= 5
+    assert all(page.std() > 1.0 for page in pages)  # no blank page
+    for index, page in enumerate(pages, start=1):  # the figures' pages show red x-axes
+        if re.search(r"Figure [12]: The frames", page_text(data, index)):
+            red = (page[..., 0] > 150) & (page[..., 1] < 110) & (page[..., 2] < 110)
+            assert red.sum() > 20, index
+        if margin_px is not None:
+            assert (page[:, -margin_px:] > 245).all(), f"page {index}: ink in the margin"
+
+
 @needs_tex
 @pytest.mark.parametrize("name", list(CHAINS))
 def test_every_page_typesets_within_the_margins(name, tmp_path):
     chain, q = CHAINS[name]
     request = ReportInput(chain=chain, q=q)
     context = build_context(request)
-    compiled = pdf.compile_tex(render("latex", context), fields=user_text(request))
+    compiled = lualatex.compile_tex(render("latex", context), fields=user_text(request))
     assert all(width <= 1.0 for width in compiled.overfull_boxes()), compiled.overfull_boxes()
-    pages = pages_as_rgb(compiled.pdf, tmp_path)
-    assert len(pages) >= 5
-    assert all(page.std() > 1.0 for page in pages)  # no blank page
-    for index, page in enumerate(pages, start=1):  # the figures' pages show red x-axes
-        if re.search(r"Figure [12]: The frames", page_text(compiled.pdf, index)):
-            red = (page[..., 0] > 150) & (page[..., 1] < 110) & (page[..., 2] < 110)
-            assert red.sum() > 20, index
+    check_pages(compiled.pdf, tmp_path)
     text = " ".join(pdf_text(compiled.pdf).split())
     for caption in VIEW_CAPTIONS:
         assert text.count(caption) == 2, caption  # in both figures
@@ -102,6 +113,54 @@ def test_every_page_typesets_within_the_margins(name, tmp_path):
     for panel in context["figures"]["q"]:
         for label in panel.labels:
             assert label.text in text
+
+
+@needs_pdftotext
+@pytest.mark.parametrize("name", list(CHAINS))
+def test_every_typst_page_stays_within_the_margins(name, tmp_path):
+    chain, q = CHAINS[name]
+    request = ReportInput(chain=chain, q=q)
+    data = pdf.report_pdf(build_context(request), fields=user_text(request), engine="typst")
+    check_pages(data, tmp_path, margin_px=25)  # 2 cm is 31 px at 40 dpi
+    text = " ".join(pdf_bytes_text(data).split())
+    assert "Figure 1: The frames at the zero configuration, in four views" in text
+    assert "Figure 2: The frames at the configuration q, in four views" in text
+
+
+ACCENTED = K.Chain(links=tuple(K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute",
+                                      name=n) for n in ("épaule", "θ1", "coude")),
+                   name="Bras de Zoë Ångström")
+NAMES = {  # chain, q, words the PDF shows
+    "assignment arm": (ARM.chain, ARM.q, ["-0.7039", "0.5155", "-0.3248"]),
+    "30 links": (*CHAINS["30 links"], ["29-joint arm with tool"]),
+    "épaule, θ1, Zoë Ångström": (ACCENTED, np.array([0.1, 0.2, 0.3]),
+                                 ["épaule", "θ1", "Bras de Zoë Ångström"]),
+}
+
+
+@needs_tex
+@pytest.mark.parametrize("program", ["pdflatex", "xelatex", "lualatex"])
+@pytest.mark.parametrize("name", list(NAMES))
+def test_the_tex_compiles_unchanged_with_every_engine(program, name):
+    """Overleaf compiles with pdfLaTeX unless told otherwise: the same .tex, three engines,
+    no error and no overfull box above 1 pt, and the names print."""
+    chain, q, words = NAMES[name]
+    request = ReportInput(chain=chain, q=q, author="Zoë Ångström")
+    tex = render("latex", build_context(request))
+    assert "!TeX program" not in tex  # pdfLaTeX prints every character here
+    compiled = lualatex.compile_tex(tex, fields=user_text(request), program=program)
+    assert all(width <= 1.0 for width in compiled.overfull_boxes()), compiled.overfull_boxes()
+    text = pdf_bytes_text(compiled.pdf)
+    for word in [*words, "Zoë Ångström"]:
+        assert word in text, word
+
+
+def test_a_character_pdflatex_cannot_print_names_lualatex_at_the_top():
+    chain = K.Chain.from_transforms([np.eye(4)], [0], name="рука")
+    tex = render("latex", build_context(ReportInput(chain=chain, q=[0.0])))
+    first, second = tex.splitlines()[:2]
+    assert first == "% !TeX program = lualatex"
+    assert "U+0440 CYRILLIC SMALL LETTER ER" in second
 
 
 def boxes_overlap(a, b) -> bool:
@@ -156,7 +215,8 @@ def test_scale_bar_is_to_scale():
 # ---- comments from the numbers ------------------------------------------------------------
 
 def joined(text: str) -> str:
-    return " ".join(text.split())
+    """The Markdown report's words, its inline math's delimiters dropped: ``$`q`$`` -> ``q``."""
+    return visible("markdown", text)
 
 
 def test_coincident_and_parallel_axes_sentences_follow_the_configuration():
@@ -200,24 +260,25 @@ def test_end_effector_and_link_motion_sentences_come_from_the_printed_matrices()
     np.testing.assert_allclose([float(v) for v in match.groups()[:3]], [x, y, z], atol=1e-4)
     assert float(match.group(4)) == pytest.approx(np.sqrt(x * x + y * y + z * z), abs=2e-4)
     assert "Its z-axis points along (-0.7071, -0.7071, 0.0000) in the base frame." in text
+    assert "minus" not in text
     # frame 1 turns by q1 = pi/4 about z: 45.00 degrees between 1T0 and 1T(q)
-    assert "frame 1 is turned by 0.7854 rad (45.00°) about its own z-axis" in text
-    assert "differs from the zero configuration's by a rotation of 45.00°" in text
+    assert r"frame 1 is turned by 0.7854 rad (45.00^\circ) about its own z-axis" in text
+    assert r"differs from that of the zero configuration by a rotation of 45.00^\circ" in text
     # frame 6 slides 0.15 m along its z: origin from (0, 0, 0.095) to (0, 0, 0.245) in frame 5
     assert "frame 6 slides 0.150 m along its own z-axis" in text
     assert "moves from (0.000, 0.000, 0.095) to (0.000, 0.000, 0.245) m" in text
-    assert "q3 = 0 (modulo a full turn)" in text
+    assert "q_{3} = 0 (modulo a full turn)" in text
 
 
 def test_sample_twist_is_J_times_the_stated_rates():
     text = joined(render("markdown", build_context(ReportInput(chain=ARM.chain, q=ARM.q))))
     twist = K.jacobian(ARM.chain, ARM.q) @ np.full(7, 0.1)
-    assert f"J q' = [{', '.join(number(v) for v in twist)}]" in text
+    assert f"J \\dot q = [{', '.join(number(v) for v in twist)}]" in text
 
 
 def test_frame_to_frame_check_and_base_case():
     text = joined(render("latex", build_context(ReportInput(chain=ARM.chain, q=ARM.q))))
-    assert re.search(r"holds to \d\.\de-\d\d \(largest difference", text)
+    assert re.search(r"holds to \$\d\.\d \\times 10\^\{-\d\d\}\$ \(largest difference", text)
     base = joined(render("latex", build_context(ReportInput(chain=ARM.chain, q=ARM.q,
                                                             frame=3, wrt=0))))
     assert "Frame $a$ is the base" in base and r"\right)^{-1}" not in base.split(
@@ -228,15 +289,15 @@ def test_fixed_links_have_no_joint_axis():
     chain = tool_chain(3)
     text = render("markdown", build_context(ReportInput(chain=chain, q=np.zeros(3))))
     assert "| fixed | none: the link is rigidly attached |" in text
-    assert "a fixed link has no joint, no code and no entry in q" in " ".join(text.split())
+    assert "a fixed link has no joint, no code and no entry in q" in joined(text)
 
 
 # ---- numbers a human reads ------------------------------------------------------------------
 
 def test_huge_values_print_short_and_angles_wrapped():
-    assert angle(7.0) == "7.0000 rad (401.07°, i.e. 0.7168 rad = 41.07°)"
-    assert angle(-np.pi) == "-3.1416 rad (-180.00°, i.e. 3.1416 rad = 180.00°)"
-    assert angle(0.5) == "0.5000 rad (28.65°)"
+    assert plain(angle(7.0)) == "7.0000 rad (401.07°, i.e. 0.7168 rad = 41.07°)"
+    assert plain(angle(-np.pi)) == "\u22123.1416 rad (\u2212180.00°, i.e. 3.1416 rad = 180.00°)"
+    assert plain(angle(0.5)) == "0.5000 rad (28.65°)"
     assert number(1.7e127) == "1.7000e+127" and number(-2.5e6) == "-2.5000e+06"
     chain = K.Chain.from_transforms([K.transform_from(np.eye(3), [0, 0, 1e8])], [1])
     text = render("markdown", build_context(ReportInput(chain=chain, q=[1e9])))
@@ -335,55 +396,77 @@ def test_stdout_figures_are_data_uris_of_the_svgs():
 
 # ---- any name prints ------------------------------------------------------------------------
 
-@needs_tex
-def test_greek_accents_and_symbols_print():
-    names = ["θ1", "épaule", "∑-joint"]
+GREEK_NAMES = ["θ1", "épaule", "∑-joint"]
+
+
+def greek_request() -> ReportInput:
     links = tuple(K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute", name=n)
-                  for n in names)
+                  for n in GREEK_NAMES)
     chain = K.Chain(links=links, name="Bras à θ variable ∑")
-    request = ReportInput(chain=chain, q=[0.1, 0.2, 0.3], author="Zoë Ångström")
-    data = pdf.compile_pdf(render("latex", build_context(request)), fields=user_text(request))
-    text = pdf_text(data)
-    for word in [*names, "Bras à θ variable ∑", "Zoë Ångström"]:
+    return ReportInput(chain=chain, q=[0.1, 0.2, 0.3], author="Zoë Ångström")
+
+
+@pytest.mark.parametrize("engine", [pytest.param("typst", marks=needs_pdftotext),
+                                    pytest.param("lualatex", marks=needs_tex)])
+def test_greek_accents_and_symbols_print(engine):
+    request = greek_request()
+    data = pdf.report_pdf(build_context(request), fields=user_text(request), engine=engine)
+    text = pdf_text(data).replace("\u200b", "")
+    for word in [*GREEK_NAMES, "Bras à θ variable ∑", "Zoë Ångström"]:
         assert word in text, word
 
 
-@needs_tex
-def test_a_character_no_font_has_is_a_named_error():
+@pytest.mark.parametrize("engine", ["typst", pytest.param("lualatex", marks=needs_tex)])
+def test_a_character_no_font_has_is_a_named_error(engine):
     links = (K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute", name="肘"),)
     chain = K.Chain(links=links, name="arm")
     request = ReportInput(chain=chain, q=[0.1])
-    with pytest.raises(pdf.MissingCharacterError) as caught:
-        pdf.compile_pdf(render("latex", build_context(request)), fields=user_text(request))
+    with pytest.raises(MissingCharacterError) as caught:
+        pdf.report_pdf(build_context(request), fields=user_text(request), engine=engine)
     assert caught.value.character == "肘" and caught.value.field == "the name of frame 1"
     assert "U+8098" in str(caught.value) and "the name of frame 1" in str(caught.value)
 
 
+def test_typst_knows_which_characters_its_fonts_have():
+    """Typst draws a box for a character of no font, silently: the check sets it alone."""
+    assert typeset.missing_character(["Zoë Ångström θ1 ∑ Жук"]) is None
+    assert typeset.missing_character(["ok", "a 肘 b"]) == "肘"
+    assert typeset.missing_character(["\U000F0001"]) == "\U000F0001"  # private use
+
+
 # ---- the report over HTTP -------------------------------------------------------------------
 
-@needs_tex
-def test_api_report_as_pdf(client):
+@pytest.mark.parametrize("engine", [pytest.param("typst", marks=needs_pdftotext),
+                                    pytest.param("lualatex", marks=needs_tex)])
+def test_api_report_as_pdf(client, engine):
     r = client.post("/v1/report", json={"robot": "assignment2", "format": "pdf",
-                                        "author": "Ada", "paper": "letter"}, timeout=120)
+                                        "pdf_engine": engine, "author": "Ada",
+                                        "paper": "letter"}, timeout=120)
     assert r.status_code == 200 and r.headers["content-type"] == "application/pdf"
     text = pdf_text(r.content)
     assert "Ada" in text and "-0.7039" in text
     r = client.post("/v1/report", json={"robot": "assignment2", "format": "pdf",
-                                        "title": "arm 肘"}, timeout=120)
+                                        "pdf_engine": engine, "title": "arm 肘"}, timeout=120)
     assert r.status_code == 422
     assert r.json()["detail"][0]["loc"] == ["body", "title"]
     assert r.json()["detail"][0]["type"] == "unsupported_character"
 
 
-def test_api_pdf_without_tex_is_a_501_naming_the_format():
-    """The server started with a PATH that holds no TeX engine."""
+@needs_pdftotext
+def test_api_pdf_without_tex():
+    """The server started with a PATH that holds no TeX at all: Typst's PDF by default,
+    a 501 naming the engine and what to install for lualatex."""
     with running_server(env={"PATH": str(Path(sys.executable).parent)}) as server:
         r = httpx.post(server.url + "/v1/report", json={"robot": "assignment2",
                                                         "format": "pdf"}, timeout=60)
+        assert r.status_code == 200 and r.headers["content-type"] == "application/pdf"
+        assert "-0.7039" in pdf_bytes_text(r.content)
+        r = httpx.post(server.url + "/v1/report", json={"robot": "assignment2", "format": "pdf",
+                                                        "pdf_engine": "lualatex"}, timeout=60)
     assert r.status_code == 501
     detail = r.json()["detail"][0]
-    assert detail["loc"] == ["body", "format"] and detail["type"] == "pdf_unavailable"
-    assert "lualatex" in detail["msg"]
+    assert detail["loc"] == ["body", "pdf_engine"] and detail["type"] == "pdf_unavailable"
+    assert "lualatex is not installed" in detail["msg"] and "apt-get install" in detail["msg"]
 
 
 VSCODE_PREVIEW = """

@@ -8,6 +8,7 @@ import re
 import shutil
 import subprocess
 import sys
+import unicodedata
 
 import jinja2
 import jinja2.meta
@@ -15,9 +16,11 @@ import numpy as np
 import pytest
 
 import kinematics as K
-from service.reports import pdf
+from service.reports import lualatex, pdf
 from service.reports.context import ReportInput, build_context
+from service.reports.engines import EngineMissingError
 from service.reports.filters import escape_latex, escape_markdown, number
+from service.reports.prose import plain
 from service.reports.render import (
     figure_svgs,
     latex_environment,
@@ -33,6 +36,12 @@ needs_tex = pytest.mark.skipif(
     not HAVE_TEX and os.environ.get("CI") != "true",  # in CI a missing TeX is a failure
     reason="lualatex/pdftotext not installed (bash .ci/system-packages installs them)",
 )
+needs_pdftotext = pytest.mark.skipif(
+    shutil.which("pdftotext") is None and os.environ.get("CI") != "true",
+    reason="pdftotext not installed (Debian: poppler-utils)",
+)
+# Both PDF engines: Typst needs nothing installed; LuaLaTeX needs TeX Live.
+ENGINES = [pytest.param("typst", marks=needs_pdftotext), pytest.param("lualatex", marks=needs_tex)]
 
 
 @pytest.fixture(scope="module")
@@ -45,11 +54,24 @@ def printed(matrix) -> list[str]:
 
 
 def entries_in_order(text: str, values: list[str]) -> bool:
-    pattern = r"[\s&|$\\]*".join(re.escape(v) for v in values)
+    pattern = r"[\s&|$\\,;]*".join(re.escape(v) for v in values)
     return re.search(pattern, text) is not None
 
 
-@pytest.mark.parametrize("fmt", ["markdown", "latex"])
+def visible(fmt: str, text: str) -> str:
+    """The words of a rendered report without its math delimiters and escapes, spaces
+    folded: ``The $x$-axis`` (LaTeX), ``The $`x`$-axis`` (Markdown) and ``The $x$\\-axis``
+    (Typst) all read ``The x-axis``."""
+    if fmt == "latex":
+        text = text.replace(r"\allowbreak", "").replace("$", "")
+    elif fmt == "markdown":
+        text = text.replace("$`", "").replace("`$", "")
+    else:
+        text = re.sub(r"\\(.)", r"\1", text.replace("$", "")).replace("\u2212", "-")
+    return " ".join(text.split())
+
+
+@pytest.mark.parametrize("fmt", ["markdown", "latex", "typst"])
 def test_report_holds_the_assignment_numbers(context, fmt):
     text = render(fmt, context)
     assert entries_in_order(text, printed(PRINTED_bTe))
@@ -76,9 +98,9 @@ CORRECTED_SENTENCES = [
 ]
 
 
-@pytest.mark.parametrize("fmt", ["markdown", "latex"])
+@pytest.mark.parametrize("fmt", ["markdown", "latex", "typst"])
 def test_report_writes_the_assignment_sentences(context, fmt):
-    text = " ".join(render(fmt, context).split())
+    text = visible(fmt, render(fmt, context))
     for sentence in ASSIGNMENT_SENTENCES + CORRECTED_SENTENCES:
         assert sentence in text
     for axis, link, parent, metres in (("z", 2, 1, "0.110"), ("x", 3, 2, "0.100"),
@@ -92,10 +114,10 @@ def test_general_statement_when_axes_are_not_aligned():
     T = K.transform_from(K.rotation_z(np.pi / 4), [0.1, 0.2, 0.0])
     chain = K.Chain.from_transforms([T], [0])
     context = build_context(ReportInput(chain=chain, q=[0.0]))
-    sentences = context["links"][0]["sentences"]
+    sentences = [plain(sentence) for sentence in context["links"][0]["sentences"]]
     assert sentences == [
         "The x-axis of frame 1 points along (0.7071, 0.7071, 0.0000) in the base frame.",
-        "The y-axis of frame 1 points along (-0.7071, 0.7071, 0.0000) in the base frame.",
+        "The y-axis of frame 1 points along (\u22120.7071, 0.7071, 0.0000) in the base frame.",
         "The z-axis of frame 1 is aligned with the positive z-axis of the base frame.",
         "The origin of frame 1 is at (0.100, 0.200, 0.000) m in the base frame.",
     ]
@@ -103,18 +125,22 @@ def test_general_statement_when_axes_are_not_aligned():
 
 def test_joint_values_and_types_are_named(context):
     text = render("markdown", context)
-    assert "revolute, q1 = 0.7854 rad (45.00°)" in text
-    assert "prismatic, q6 = 0.150 m" in text
+    assert "revolute, $`q_{1}`$ = $`0.7854`$ rad ($`45.00^\\circ`$)" in text
+    assert "prismatic, $`q_{6}`$ = $`0.150`$ m" in text
 
 
 def test_jacobian_section_is_labelled_and_checked(context):
     text = render("markdown", context)
     assert "| wx |" in text and "| vz |" in text and "| q7 |" in text
-    match = re.search(r"finite-difference Jacobian of the forward\s+kinematics \(step 1e-6\) "
-                      r"is ([0-9.]+e[+-][0-9]+), against a tolerance of\s+([0-9.]+e[+-][0-9]+)",
-                      text)
-    assert match and float(match.group(1)) < 1e-8
-    assert float(match.group(2)) == pytest.approx(1e-7 * 1.335, rel=0.05)  # reach by hand
+    scientific = r"\$`([0-9.]+) \\times 10\^\{(-?[0-9]+)\}`\$"
+    match = re.search(r"finite-difference Jacobian of the forward\s+kinematics \(step "
+                      r"\$`10\^\{-6\}`\$\) is " + scientific + r", against a tolerance of\s+"
+                      + scientific, text)
+    assert match, text
+    fd_error = float(match.group(1)) * 10.0 ** int(match.group(2))
+    tolerance = float(match.group(3)) * 10.0 ** int(match.group(4))
+    assert fd_error < 1e-8
+    assert tolerance == pytest.approx(1e-7 * 1.335, rel=0.05)  # reach by hand
     assert "**pass**" in text
 
 
@@ -239,54 +265,61 @@ def tool_chain(n_links: int) -> K.Chain:
 def test_other_chains_render(chain):
     q = np.linspace(-0.5, 0.5, chain.dof)
     context = build_context(ReportInput(chain=chain, q=q))
-    for fmt in ("markdown", "latex"):
+    for fmt in ("markdown", "latex", "typst"):
         text = render(fmt, context)
-        assert chain.name in text
+        assert chain.name in visible(fmt, text)
         assert entries_in_order(text, printed(K.transform_wrt_base(chain, q, chain.n_links)))
 
 
-def pdf_text(tex: str) -> str:
-    data = pdf.compile_pdf(tex)
+def pdf_bytes_text(data: bytes) -> str:
+    """pdftotext's text of a PDF, math letters folded to ASCII (NFKC), minus signs as '-'."""
     assert data.startswith(b"%PDF")
     result = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
                             check=True)
-    return result.stdout.decode().replace("\u2212", "-")
+    text = unicodedata.normalize("NFKC", result.stdout.decode())
+    return text.replace("\u2212", "-").replace("\u200b", "")  # Typst's breaks in long names
 
 
-@needs_tex
-def test_pdf_contains_bTe(context):
-    text = pdf_text(render("latex", context))
+def pdf_text(context, engine: str) -> str:
+    return pdf_bytes_text(pdf.report_pdf(context, engine=engine))
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_pdf_contains_bTe(context, engine):
+    text = pdf_text(context, engine)
     for value in printed(PRINTED_bTe)[:12]:
         assert value in text
     assert "0.2298" in text and "-0.3248" in text  # 5T3
 
 
-@needs_tex
+@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("n_links", [3, 12])
-def test_pdf_of_other_chains(n_links):
+def test_pdf_of_other_chains(n_links, engine):
     chain = tool_chain(n_links - 1)
     q = np.linspace(-0.5, 0.5, chain.dof)
-    text = pdf_text(render("latex", build_context(ReportInput(chain=chain, q=q))))
+    text = pdf_text(build_context(ReportInput(chain=chain, q=q)), engine)
     assert f"{n_links - 1}-joint arm with tool" in text
 
 
-@needs_tex
+@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("name", [r"\input{/etc/passwd}", r"\write18{touch /tmp/pwned}",
-                                  r"$\alpha$ & 100% #1 _x_ ~^"])
-def test_hostile_names_print_literally(name, tmp_path):
+                                  r"$\alpha$ & 100% #1 _x_ ~^", '#read("/etc/passwd")',
+                                  "// not a comment */ = heading", "@fig-zero <label> *b* `raw`"])
+def test_hostile_names_print_literally(name, engine, tmp_path):
     links = [K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute", name=name),
              K.Link(K.transform_from(np.eye(3), [0.2, 0, 0]), "revolute")]
     chain = K.Chain(links=tuple(links), name=name)
-    text = pdf_text(render("latex", build_context(ReportInput(chain=chain, q=[0.1, 0.2]))))
+    text = pdf_text(build_context(ReportInput(chain=chain, q=[0.1, 0.2])), engine)
     assert " ".join(name.split()) in " ".join(text.split())
     assert "root:" not in text
     assert not os.path.exists("/tmp/pwned")
 
 
 def test_missing_tex_engine_says_what_to_install(monkeypatch):
-    monkeypatch.setattr(pdf.shutil, "which", lambda name: None)
-    with pytest.raises(pdf.TexEngineMissingError, match="apt-get install texlive-luatex"):
-        pdf.compile_pdf(r"\documentclass{article}\begin{document}x\end{document}")
+    monkeypatch.setattr(lualatex.shutil, "which", lambda name: None)
+    with pytest.raises(EngineMissingError,
+                       match=r"lualatex is not installed.*apt-get install texlive-luatex"):
+        lualatex.compile_pdf(r"\documentclass{article}\begin{document}x\end{document}")
 
 
 def run_cli(*args, cwd=None):
@@ -338,12 +371,13 @@ def test_cli_errors(tmp_path):
     assert result.returncode == 2 and "no q" in result.stderr
 
 
-@needs_tex
-def test_cli_pdf(tmp_path):
+@pytest.mark.parametrize("engine", ENGINES)
+def test_cli_pdf(tmp_path, engine):
     out = tmp_path / "report.pdf"
-    result = run_cli("--format", "pdf", "--output", str(out))
+    result = run_cli("--format", "pdf", "--pdf-engine", engine, "--output", str(out))
     assert result.returncode == 0, result.stderr
-    assert out.read_bytes().startswith(b"%PDF")
+    text = pdf_bytes_text(out.read_bytes())
+    assert all(value in text for value in printed(PRINTED_bTe)[:12])
 
 
 def test_api_report_is_the_cli_report(client):
