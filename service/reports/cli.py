@@ -18,14 +18,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
 import kinematics as K
 
-from ..convert import chain_from_spec
-from ..errors import RequestError
-from ..schemas import ChainSpec
-from ..settings import get_settings
 from .context import ReportInput, build_context, user_text
 from .engines import DEFAULT_ENGINE, ENGINES, PdfError
 from .motion import COURSE_TOOL_ORIGIN, COURSE_TOOL_YPR, MotionInput, build_motion_context
@@ -66,14 +61,7 @@ def report_request(args: argparse.Namespace) -> ReportInput:
         chain, q = robot.chain, robot.q.tolist()
     else:
         spec, q = _load_chain_file(args.chain)
-        try:
-            chain = chain_from_spec(ChainSpec.model_validate(spec), get_settings())
-        except ValidationError as exc:
-            first = exc.errors()[0]
-            where = ".".join(str(p) for p in first["loc"])
-            raise UsageError(f"--chain {args.chain}: {where}: {first['msg']}") from exc
-        except RequestError as exc:
-            raise UsageError(f"--chain {args.chain}: {exc.msg}") from exc
+        chain = _chain_from_file(args.chain, spec)
     if args.q is not None:
         q = _parse_q(args.q)
     if q is None:
@@ -83,6 +71,26 @@ def report_request(args: argparse.Namespace) -> ReportInput:
                        group=args.group, paper=args.paper,
                        date=datetime.date.today().strftime("%d %B %Y")
                        if args.date == "today" else args.date)
+
+
+def _chain_from_file(path: str, spec: dict[str, Any]) -> K.Chain:
+    """The chain of a chain file, validated as the service validates a request's chain. The
+    service's schemas (pydantic, FastAPI) are imported here, only when a file is given: the
+    assignment's report starts without them."""
+    from pydantic import ValidationError
+
+    from ..convert import chain_from_spec
+    from ..errors import RequestError
+    from ..schemas import ChainSpec
+    from ..settings import get_settings
+    try:
+        return chain_from_spec(ChainSpec.model_validate(spec), get_settings())
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise UsageError(f"--chain {path}: {where}: {first['msg']}") from exc
+    except RequestError as exc:
+        raise UsageError(f"--chain {path}: {exc.msg}") from exc
 
 
 def _frame(chain: K.Chain, text: str | None) -> str | int | None:

@@ -120,21 +120,6 @@ def wrap_angle(value: float) -> float:
     return math.pi if wrapped == -math.pi else wrapped
 
 
-def angle(value: float) -> str:
-    """Radians with 4 decimals and the degrees beside them; outside (-pi, pi] the wrapped
-    angle too, e.g. '7.0000 rad (401.07°, i.e. 0.7168 rad = 41.07°)'."""
-    text = f"{number(value)} rad ({number(math.degrees(value), 2)}°"
-    wrapped = wrap_angle(value)
-    if abs(wrapped - value) > 1e-12:
-        text += f", i.e. {number(wrapped)} rad = {number(math.degrees(wrapped), 2)}°"
-    return text + ")"
-
-
-def scientific(value: float) -> str:
-    """Two significant digits: 3.1e-10."""
-    return f"{value:.1e}"
-
-
 def typst_label(label: object) -> str:
     """A frame's math label in Typst math: one letter or a number as it is, a longer name
     quoted (Typst reads letters side by side as one variable)."""

@@ -19,11 +19,13 @@ router.post(
     response_model=None,
     responses={**ERRORS, 200: {
         "description": "The report. Markdown shows the figures as data-URI SVG images; LaTeX "
-        "draws them with TikZ; PDF is the LaTeX compiled by LuaLaTeX.",
+        "draws them with TikZ and compiles with pdfLaTeX, XeLaTeX or LuaLaTeX; PDF is set by "
+        "Typst (pdf_engine typst, built in) or is the LaTeX compiled by LuaLaTeX (pdf_engine "
+        "lualatex).",
         "content": {"text/markdown": {"schema": {"type": "string"}},
                     "application/x-latex": {"schema": {"type": "string"}},
                     "application/pdf": {"schema": {"type": "string", "format": "binary"}}},
-    }, 501: {"description": "PDF asked of a server without a TeX engine.",
+    }, 501: {"description": "pdf_engine lualatex asked of a server without LuaLaTeX.",
              "content": {"application/json": {"schema": {
                  "$ref": "#/components/schemas/ErrorResponse"}}}}},
 )(operations.report)

@@ -192,6 +192,38 @@ def test_report_inside_the_container(fmt, expected):
     assert "-0.7039" in result.stdout and "0.5155" in result.stdout
 
 
+def _pdf_text(data: bytes) -> str:
+    result = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
+                            check=True, timeout=60)
+    return result.stdout.decode().replace("\u2212", "-")
+
+
+def test_report_as_pdf_inside_the_container():
+    """The image has no TeX: the PDF comes from Typst, which the wheel brings."""
+    result = subprocess.run(["docker", "run", "--rm", "--label", "kinematics-test",
+                             "--entrypoint", "sh", IMAGE, "-c",
+                             "cd /tmp && kinematics-report --format pdf -o r.pdf >&2 && "
+                             "cat r.pdf"], capture_output=True, timeout=120, check=False)
+    assert result.returncode == 0, result.stderr.decode()
+    assert result.stdout.startswith(b"%PDF")
+    text = _pdf_text(result.stdout)
+    assert "-0.7039" in text and "0.5155" in text
+    missing = subprocess.run(["docker", "run", "--rm", "--label", "kinematics-test",
+                              "--entrypoint", "sh", IMAGE, "-c", "command -v lualatex pdflatex"],
+                             capture_output=True, timeout=60, check=False)
+    assert missing.returncode != 0 and not missing.stdout  # no TeX in the image
+
+
+def test_report_as_pdf_by_post(service):
+    r = httpx.post(service.url + "/v1/report", json={"robot": "assignment2", "format": "pdf"},
+                   timeout=60)
+    assert r.status_code == 200 and r.headers["content-type"] == "application/pdf"
+    assert r.content.startswith(b"%PDF") and "-0.3248" in _pdf_text(r.content)  # 5T3
+    r = httpx.post(service.url + "/v1/report", json={"robot": "assignment2", "format": "pdf",
+                                                      "pdf_engine": "lualatex"}, timeout=60)
+    assert r.status_code == 501 and r.json()["detail"][0]["loc"] == ["body", "pdf_engine"]
+
+
 def test_image_is_built_from_this_tree():
     """The image's package is the one in this checkout (not a stale build)."""
     here = Path(__file__).resolve().parents[2] / "kinematics" / "forward.py"

@@ -150,6 +150,22 @@ def test_concurrent_large_batches_leave_every_other_client_served(server):
     watch.assert_healthy()
 
 
+def test_concurrent_pdf_reports_are_all_answered_while_healthz_stays_fast(server):
+    """8 concurrent PDF reports (Typst, in the compute processes) while /healthz is probed
+    from another process: every one is answered with a PDF."""
+    body = orjson.dumps({"robot": "assignment2", "format": "pdf", "author": "Zoë Ångström"})
+
+    def one() -> tuple[int, bytes]:
+        with httpx.Client(base_url=server.url, timeout=60) as c:
+            r = c.post("/v1/report", content=body, headers={"content-type": "application/json"})
+            return r.status_code, r.content[:5]
+
+    with Watch(server) as watch, ThreadPoolExecutor(8) as pool:
+        answers = list(pool.map(lambda _: one(), range(8)))
+    assert answers == [(200, b"%PDF-")] * 8, answers
+    watch.assert_healthy()
+
+
 @pytest.mark.parametrize(("what", "body", "status"), [
     ("599,184 inline links", {"chain": {"links": [{"transform": FIXED}] * 599_184}, "q": []},
      413),

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -232,16 +233,29 @@ def test_a_broken_chain_shows_the_error_at_its_field(page):
     assert frame_labels(page) == list(ARM.chain.frame_names)  # the last good chain stays
 
 
-def test_download_the_markdown_report(page, tmp_path):
+def download_report(page, fmt: str, path: Path) -> Path:
+    """The report the page's button downloads at the assignment's q, saved to ``path``."""
     set_q(page, Q_DEGREES)
-    page.select_option("#report-format", "markdown")
+    page.select_option("#report-format", fmt)
     with page.expect_download() as download:
         page.click("#download-report")
-    path = tmp_path / "report.md"
     download.value.save_as(path)
-    text = path.read_text()
+    return path
+
+
+def test_download_the_markdown_report(page, tmp_path):
+    text = download_report(page, "markdown", tmp_path / "report.md").read_text()
     assert "{}^{b}_{e}T = \\begin{bmatrix}" in text
     assert "-0.5000 & -0.5000 & -0.7071 & -0.7039" in text
+
+
+def test_download_the_pdf_report(page, tmp_path):
+    """The page's PDF is Typst's: no TeX on the server is needed."""
+    path = download_report(page, "pdf", tmp_path / "report.pdf")
+    assert path.read_bytes().startswith(b"%PDF")
+    text = subprocess.run(["pdftotext", str(path), "-"], capture_output=True, text=True,
+                          check=True, timeout=60).stdout.replace("\u2212", "-")
+    assert "-0.7039" in text and "0.5155" in text  # bTe as the assignment prints it
 
 
 def test_keyboard_operates_the_sliders_and_every_control_is_labelled(page):
