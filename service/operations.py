@@ -31,8 +31,8 @@ from .convert import (
     resolve_chain,
 )
 from .errors import RequestError, at, error_body, json_error, validation_details
-from .reports.context import ReportInput, build_context, user_text
-from .reports.engines import EngineMissingError, MissingCharacterError, PdfEngine
+from .reports.context import ReportInput, UnprintableCharacterError, build_context, user_text
+from .reports.engines import EngineMissingError, MissingCharacterError, PdfEngine, PdfError
 from .reports.pdf import report_pdf
 from .reports.render import render
 from .responses import dumps
@@ -299,8 +299,12 @@ def report(request: ReportRequest, context: ContextDep) -> Answer:
     report_input = ReportInput(
         chain=problem.chain, q=problem.q, frame=frame, wrt=wrt, title=request.title,
         author=request.author, group=request.group, date=request.date, paper=request.paper)
-    with at("body"):
-        context_ = build_context(report_input)
+    try:
+        with at("body"):
+            context_ = build_context(report_input)
+    except UnprintableCharacterError as exc:
+        raise RequestError(("body", _text_field(exc.field)), str(exc),
+                           "unsupported_character") from exc
     if request.format != "pdf":
         text = render(request.format, context_)
         return Answer(text.encode(), media_type=MEDIA_TYPES[request.format], configurations=1)
@@ -315,9 +319,18 @@ def _pdf(context_: dict[str, Any], report_input: ReportInput, engine: PdfEngine)
     except EngineMissingError as exc:
         raise RequestError(("body", "pdf_engine"), f"this server cannot make PDFs with "
                            f"{engine}: {exc}", "pdf_unavailable", status=501) from exc
-    except MissingCharacterError as exc:  # a cover field, else a name in the chain
-        field = exc.field if exc.field in ("title", "author", "group", "date") else "chain"
-        raise RequestError(("body", field), str(exc), "unsupported_character") from exc
+    except MissingCharacterError as exc:
+        raise RequestError(("body", _text_field(exc.field)), str(exc),
+                           "unsupported_character") from exc
+    except PdfError as exc:  # the engine ran and failed on this document
+        raise RequestError(("body", "pdf_engine"), f"the PDF could not be made: {exc}",
+                           "pdf_failed") from exc
+
+
+def _text_field(field: str | None) -> str:
+    """The request field that holds a text of the report: a cover field, else the chain (a
+    name in it)."""
+    return field if field in ("title", "author", "group", "date") else "chain"
 
 
 def _goal_problem(request: Any, context: Context) -> tuple[K.Chain, str | None, Any]:

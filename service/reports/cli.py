@@ -21,7 +21,7 @@ import numpy as np
 
 import kinematics as K
 
-from .context import ReportInput, build_context, user_text
+from .context import ReportInput, UnprintableCharacterError, build_context, user_text
 from .engines import DEFAULT_ENGINE, ENGINES, PdfError
 from .motion import COURSE_TOOL_ORIGIN, COURSE_TOOL_YPR, MotionInput, build_motion_context
 from .pdf import motion_pdf, report_pdf
@@ -179,7 +179,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                    output)
         else:
             _write(render("markdown", context), None)
-    except (UsageError, K.KinematicsError, PdfError, OSError) as exc:
+    except (UsageError, K.KinematicsError, PdfError, UnprintableCharacterError, OSError) as exc:
         print(f"kinematics-report: error: {exc}", file=sys.stderr)
         return 2
     return 0

@@ -69,14 +69,14 @@ def default_pair(chain: K.Chain) -> tuple[int, int]:
 
 
 def joint_axis(chain: K.Chain, j: int) -> str | None:
-    """Joint j's axis (z of frame j) in frame j-1, e.g. '+y of frame 1'; None when fixed."""
+    """Joint j's axis (z of frame j) in frame j-1, e.g. '$+y$ of frame 1'; None when fixed."""
     if chain.joint_types[j - 1] is K.JointType.FIXED:
         return None
     column = chain.zero_transforms[j - 1][:3, 2]
     aligned = comments.aligned_axis(column)
     if aligned is not None:
-        return f"{'+' if aligned[1] else '-'}{comments.AXES[aligned[0]]} of " \
-               f"{frame_label(chain, j - 1)}"
+        sign = "+" if aligned[1] else "-"
+        return f"{math(sign + comments.AXES[aligned[0]])} of {frame_label(chain, j - 1)}"
     return f"{comments.vector_text(column)} in {frame_label(chain, j - 1)}"
 
 
@@ -141,6 +141,27 @@ def _pair(chain: K.Chain, kin: K.Kinematics, c: int, a: int, labels: list[str]
             "sentences": comments.pose_sentences(T, frame_label(chain, c), frame_label(chain, a))}
 
 
+class UnprintableCharacterError(ValueError):
+    """The user's text holds a control character (or a lone surrogate): no format prints it."""
+
+    def __init__(self, character: str, field: str) -> None:
+        self.character, self.field = character, field
+        super().__init__(f"the character U+{ord(character):04X} in {field} is a control "
+                         "character, which a report cannot print; remove it")
+
+
+_LINE_BREAKS = frozenset("\t\n\r")  # printed as spaces
+
+
+def check_printable(fields: dict[str, str]) -> None:
+    """Raise :class:`UnprintableCharacterError` for the first control character or lone
+    surrogate (Unicode categories Cc, Cs) in ``fields`` (name -> the user's text)."""
+    for field, text in fields.items():
+        for character in text:
+            if character not in _LINE_BREAKS and unicodedata.category(character) in ("Cc", "Cs"):
+                raise UnprintableCharacterError(character, field)
+
+
 def user_text(request: ReportInput) -> dict[str, str]:
     """The user's own text in the report, by field (to name it in an error)."""
     fields = {name: value for name, value in (("title", request.title),
@@ -154,7 +175,9 @@ def user_text(request: ReportInput) -> dict[str, str]:
 
 
 def build_context(request: ReportInput) -> dict[str, Any]:
-    """The template context. Matrices are nested lists of floats; text is not yet escaped."""
+    """The template context. Matrices are nested lists of floats; text is not yet escaped.
+    Text that no format can print is refused first (:class:`UnprintableCharacterError`)."""
+    check_printable(user_text(request))
     chain = request.chain
     q = K.check_chain_configuration(chain, request.q)
     if q.ndim != 1:

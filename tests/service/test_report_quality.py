@@ -22,7 +22,7 @@ from service.reports import lualatex, pdf, typeset
 from service.reports.cli import main as report_main
 from service.reports.comments import angle
 from service.reports.context import ReportInput, build_context, user_text
-from service.reports.engines import MissingCharacterError
+from service.reports.engines import MissingCharacterError, PdfError
 from service.reports.figure import text_size
 from service.reports.filters import number
 from service.reports.prose import plain
@@ -495,3 +495,38 @@ def test_vs_code_preview_renders_every_formula(markdown_report, tmp_path_factory
     assert counts["display"] == 2 * 7 + 2 + 3 and counts["errors"] == 0
     assert counts["katex"] - counts["display"] >= 10  # inline formulas
     assert counts["code"] == 0 and counts["raw"] == 0
+
+
+# ---- text no format can print ---------------------------------------------------------------
+
+CONTROL = [chr(c) for c in [*range(0x00, 0x09), 0x0B, 0x0C, *range(0x0E, 0x20), 0x7F]]
+
+
+@pytest.mark.parametrize("fmt", ["markdown", "latex", "pdf"])
+def test_control_characters_are_a_named_422(client, fmt):
+    """The control characters that the escape tables let through (U+0000-0008, 000B, 000C,
+    000E-001F, 007F: 30), in a title and in a frame name: each a 422 naming the field."""
+    for character in CONTROL:
+        r = client.post("/v1/report", json={"robot": "assignment2", "format": fmt,
+                                            "title": f"arm {character} 1"})
+        assert r.status_code == 422, (hex(ord(character)), r.text)
+        detail = r.json()["detail"][0]
+        assert detail["loc"] == ["body", "title"] and detail["type"] == "unsupported_character"
+        assert f"U+{ord(character):04X}" in detail["msg"] and "title" in detail["msg"]
+    links = [{"transform": np.eye(4).tolist(), "joint": "revolute", "name": "elbow\x1f"}]
+    r = client.post("/v1/report", json={"chain": {"links": links}, "q": [0.0], "format": fmt})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "chain"], r.text
+
+
+def test_tabs_and_line_breaks_print_as_spaces():
+    request = ReportInput(chain=ARM.chain, q=ARM.q, title="two\tlines\nof title")
+    assert "two lines of title" in " ".join(pdf_bytes_text(pdf.report_pdf(
+        build_context(request), fields=user_text(request))).split())
+
+
+@needs_tex
+def test_a_failed_tex_run_is_its_own_error():
+    with pytest.raises(PdfError, match="lualatex failed") as caught:
+        lualatex.compile_pdf(r"\documentclass{article}\begin{document}\undefinedmacro"
+                             r"\end{document}")
+    assert not isinstance(caught.value, MissingCharacterError)
