@@ -5,6 +5,7 @@ j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian r
 angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is asked for.
 """
 
+from .answers import Answer, AnswerError, Diagnosis, Verdict, check_answer, check_answers
 from .chain import END_EFFECTOR_ALIAS, Chain, JointLimits, JointType, Link
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
 from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform
@@ -64,6 +65,7 @@ from .motion import (
     with_tool,
 )
 from .numerical import numerical_jacobian
+from .printed import MatrixTextError, PrintedMatrix, parse_matrix_text, printed_matrix
 from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
 from .transforms import (
     invert_transform,
@@ -84,6 +86,8 @@ __all__ = [
     "ROTATION_TOLERANCE",
     "Analysis",
     "AngleSet",
+    "Answer",
+    "AnswerError",
     "BottomRowError",
     "Chain",
     "ChainError",
@@ -91,6 +95,7 @@ __all__ = [
     "DHConvention",
     "DHFormatError",
     "DHRow",
+    "Diagnosis",
     "EmptyChainError",
     "FrameNameError",
     "IKResult",
@@ -104,8 +109,10 @@ __all__ = [
     "Kinematics",
     "KinematicsError",
     "Link",
+    "MatrixTextError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
+    "PrintedMatrix",
     "Reference",
     "RepresentationSingularityError",
     "Robot",
@@ -117,6 +124,7 @@ __all__ = [
     "UnknownFrameError",
     "UnknownRobotError",
     "UnsupportedJointError",
+    "Verdict",
     "analytic_jacobian",
     "analyze",
     "assignment_arm",
@@ -126,6 +134,8 @@ __all__ = [
     "chain_from_urdf",
     "chain_to_dict",
     "chain_to_urdf",
+    "check_answer",
+    "check_answers",
     "check_chain_configuration",
     "check_configuration",
     "check_transform",
@@ -142,8 +152,10 @@ __all__ = [
     "joint_velocities",
     "link_transforms",
     "numerical_jacobian",
+    "parse_matrix_text",
     "point_jacobian",
     "pose_error",
+    "printed_matrix",
     "quaternion_from_rotation",
     "radians",
     "reach",
