@@ -65,7 +65,13 @@ from .motion import (
     with_tool,
 )
 from .numerical import numerical_jacobian
-from .printed import MatrixTextError, PrintedMatrix, parse_matrix_text, printed_matrix
+from .printed import (
+    MatrixTextError,
+    PrintedMatrix,
+    parse_matrix_text,
+    parse_named_matrices,
+    printed_matrix,
+)
 from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
 from .transforms import (
     invert_transform,
@@ -153,6 +159,7 @@ __all__ = [
     "link_transforms",
     "numerical_jacobian",
     "parse_matrix_text",
+    "parse_named_matrices",
     "point_jacobian",
     "pose_error",
     "printed_matrix",

@@ -29,7 +29,8 @@ import numpy as np
 
 from .exceptions import KinematicsError
 
-__all__ = ["MatrixTextError", "PrintedMatrix", "parse_matrix_text", "printed_matrix"]
+__all__ = ["MatrixTextError", "PrintedMatrix", "parse_matrix_text", "parse_named_matrices",
+           "printed_matrix"]
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:Inf|NaN)", re.I)
 _NAME = re.compile(r"^[A-Za-z_]\w*\s*=\s*$")
@@ -160,3 +161,29 @@ def parse_matrix_text(text: str) -> PrintedMatrix:
         decimals += [_decimals(t) for t in tokens]
     return PrintedMatrix(_stack([b for b in blocks if b], last),
                          _resolution(decimals, scale, floor=False))
+
+
+_ASSIGNED = re.compile(r"^\s*(?:>>\s*)?([A-Za-z_]\w*)\s*=\s*$")
+
+
+def parse_named_matrices(text: str) -> list[tuple[str, int, PrintedMatrix]]:
+    """Every matrix of a MATLAB/Octave session's text, as ``(name, line, matrix)``: each
+    display ``name =`` starts one (``line`` is that line, 1-based). Errors name the line in
+    the whole text."""
+    lines = text.splitlines()
+    starts = [(number, match.group(1)) for number, line in enumerate(lines, start=1)
+              if (match := _ASSIGNED.match(line))]
+    if not starts:
+        raise MatrixTextError("no 'name =' display found: paste what MATLAB printed, "
+                              "e.g. 'bTe =' and its rows")
+    found = []
+    for k, (number, name) in enumerate(starts):
+        end = starts[k + 1][0] - 1 if k + 1 < len(starts) else len(lines)
+        block = "\n".join(lines[number:end])
+        try:
+            found.append((name, number, parse_matrix_text(block)))
+        except MatrixTextError as exc:
+            where = None if exc.line is None else exc.line + number
+            message = str(exc).split(": ", 1)[1] if exc.line is not None else str(exc)
+            raise MatrixTextError(f"{name}: {message}", line=where) from None
+    return found

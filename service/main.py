@@ -14,7 +14,7 @@ from .convert import ChainCache
 from .limits import BodyGuard
 from .observability import METRICS, Observability, configure_logging
 from .pool import ComputePool
-from .routers import health, kinematics, reports, robots, web
+from .routers import answers, health, kinematics, reports, robots, web
 from .settings import Settings, get_settings
 
 DESCRIPTION = """
@@ -62,6 +62,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(kinematics.router)
     app.include_router(robots.router)
     app.include_router(reports.router)
+    app.include_router(answers.router)
     app.include_router(web.router)
     app.mount("/static", web.static_files(), name="static")
     return app

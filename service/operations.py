@@ -21,6 +21,7 @@ from pydantic import BaseModel, ValidationError
 
 import kinematics as K
 
+from .check import answer_from, verdict_json
 from .convert import (
     ChainCache,
     Problem,
@@ -39,6 +40,7 @@ from .responses import dumps
 from .schemas import (
     AnalysisRequest,
     ChainQuery,
+    CheckRequest,
     GeometryRequest,
     IKRequest,
     JacobianRequest,
@@ -333,6 +335,28 @@ def _text_field(field: str | None) -> str:
     return field if field in ("title", "author", "group", "date") else "chain"
 
 
+def check(request: CheckRequest, context: ContextDep) -> Answer:
+    """Each answer's verdict (correct within its printed precision, or wrong), the largest
+    difference and the entries that differ, and for a wrong one the first of the listed
+    mistakes that explains it (transposed rotation, inverse, degrees for radians, ...)."""
+    if context.inline:
+        raise Offload  # a wrong answer is held against up to about 3 x dof variants
+    problem = _problem(request, context)
+    if problem.batch:
+        raise RequestError(("body", "q"), "answers are checked at one configuration, not a "
+                           "batch", "batch_not_supported")
+    for i, spec in enumerate(request.answers):  # frames located as in the other operations
+        for name in ("frame", "wrt"):
+            if getattr(spec, name) is not None:
+                frame_name(problem.chain, getattr(spec, name), "body", "answers", i, name)
+    answers = [answer_from(spec, i) for i, spec in enumerate(request.answers)]
+    with at("body"):
+        verdicts = K.check_answers(problem.chain, problem.q, answers)
+    return Answer(dumps({**problem.info(), "answers": [
+        verdict_json(verdict, spec.kind)
+        for verdict, spec in zip(verdicts, request.answers, strict=True)]}), configurations=1)
+
+
 def _goal_problem(request: Any, context: Context) -> tuple[K.Chain, str | None, Any]:
     """The chain of an IK or simulation request (with its tool), its name, its default q."""
     chain, name, default_q = resolve_chain(request, context.settings, context.cache,
@@ -474,6 +498,7 @@ OPERATIONS: dict[str, Operation] = {
     "analysis": Operation(analysis, AnalysisRequest),
     "ik": Operation(ik, IKRequest),
     "simulate": Operation(simulate, SimulateRequest),
+    "check": Operation(check, CheckRequest),
 }
 
 

@@ -490,6 +490,69 @@ class AnalysisRequest(ChainRequest):
     ))
 
 
+MAX_ANSWERS = 64
+"""Most answers one check request holds."""
+MAX_PASTED = 64 * 1024
+"""Longest pasted MATLAB text of one answer (characters)."""
+AnswerKindName = Literal["transform", "link_transform", "jacobian"]
+
+
+class AnswerSpec(Model):
+    """One of a student's answers: a matrix (JSON rows), or MATLAB/Octave console text pasted
+    as it printed (``bTe =`` and rows, ``ans =``, ``Columns 1 through 4`` blocks, a
+    ``1.0e+03 *`` scale, format short, long or long g)."""
+
+    name: Annotated[str, Field(min_length=1, max_length=MAX_TEXT)] = Field(
+        description="The answer's name as the student writes it, e.g. bTe, 5T3, J.")
+    kind: AnswerKindName = Field(description="transform: aTc (frame, wrt); link_transform: "
+                                 "iTj of one link (link, at); jacobian: of frame, base axes, "
+                                 "angular rows first.")
+    value: Annotated[list[Annotated[list[FiniteFloat], Field(max_length=MAX_DOF)]],
+                     Field(min_length=1, max_length=6)] \
+        | Annotated[str, Field(min_length=1, max_length=MAX_PASTED)] = Field(
+        description="The matrix: rows of numbers, or MATLAB/Octave text.")
+    frame: FrameRef | None = Field(None, description="transform: frame c (default: the last "
+                                   "frame); jacobian: its frame (default: the last).")
+    wrt: FrameRef | None = Field(None, description="transform: frame a (default: the base).")
+    link: Annotated[int, Field(ge=1, le=MAX_LINKS)] | None = Field(
+        None, description="link_transform: the link j of iTj (1 to n).")
+    at: Literal["zero", "q"] = Field("q", description="link_transform: iTj_0 (zero) or "
+                                     "iTj(q) (q).")
+
+    @model_validator(mode="after")
+    def _fields_of_kind(self) -> AnswerSpec:
+        if self.kind == "link_transform":
+            if self.link is None:
+                raise ValueError("a link_transform names its 'link'")
+            if self.frame is not None or self.wrt is not None:
+                raise ValueError("a link_transform takes 'link' and 'at', not 'frame' or 'wrt'")
+        elif self.link is not None or "at" in self.model_fields_set:
+            raise ValueError(f"'link' and 'at' go with a link_transform, not a {self.kind}")
+        if self.kind == "jacobian" and self.wrt is not None:
+            raise ValueError("a jacobian is on the base axes: it takes no 'wrt'")
+        return self
+
+
+class CheckRequest(ChainRequest):
+    """A student's answers at one configuration, to check against the model."""
+
+    answers: list[AnswerSpec] = Field(min_length=1, max_length=MAX_ANSWERS)
+
+    model_config = ConfigDict(json_schema_extra=documented(
+        {"robot": "assignment2", "answers": [
+            {"name": "bTe", "kind": "transform", "frame": "e",
+             "value": "bTe =\n\n   -0.5000   -0.5000   -0.7071   -0.7039\n"
+                      "    0.5000    0.5000   -0.7071   -0.7039\n"
+                      "    0.7071   -0.7071         0    0.5155\n"
+                      "         0         0         0    1.0000\n"},
+            {"name": "5T3", "kind": "transform", "frame": "3", "wrt": "5",
+             "value": [[0, -1, 0, 0.2298], [0.7071, 0, 0.7071, 0],
+                       [-0.7071, 0, 0.7071, -0.3248], [0, 0, 0, 1]]},
+            {"name": "1T2", "kind": "link_transform", "link": 2, "at": "zero",
+             "value": [[0, 1, 0, 0], [0, 0, 1, 0], [1, 0, 0, 0.11], [0, 0, 0, 1]]}]},
+    ))
+
+
 # --- responses -----------------------------------------------------------------------
 
 
@@ -646,6 +709,41 @@ class AnalysisResponse(ChainInfo):
     analysis: AnalysisResult | list[AnalysisResult]
 
     model_config = ConfigDict(json_schema_extra={"examples": [JACOBIAN_EXAMPLE]})
+
+
+class DiagnosisResult(BaseModel):
+    """The listed mistake that explains a wrong answer."""
+
+    code: Literal["transposed_rotation", "inverse", "degrees_as_radians", "radians_as_degrees",
+                  "q_on_wrong_side", "joint_type", "joint_sign", "reversed_product",
+                  "rows_swapped", "wrong_projection", "column_sign", "columns_permuted",
+                  "other_frame"]
+    message: str
+    joint: str | None = Field(None, description="The joint it concerns, if one.")
+    link: int | None = Field(None, description="The link it concerns (1 to n), if one.")
+    frame: str | None = Field(None, description="The frame it concerns, if one.")
+
+
+class VerdictResult(BaseModel):
+    """The verdict on one answer."""
+
+    name: str
+    kind: AnswerKindName
+    verdict: Literal["correct", "wrong"]
+    max_difference: float = Field(description="Largest difference from the model's matrix.")
+    tolerance: float = Field(description="Half a unit in the answer's last printed decimal; "
+                             "1e-9 of each entry is added to it.")
+    expected: list[list[float]] = Field(description="The model's matrix.")
+    differing: list[list[int]] = Field(description="[row, column] (0-based) of each entry "
+                                       "beyond the tolerance.")
+    diagnosis: DiagnosisResult | None = Field(description="When wrong: the first listed "
+                                              "mistake that explains it; null if none does.")
+
+
+class CheckResponse(ChainInfo):
+    """The verdict on each answer, in order."""
+
+    answers: list[VerdictResult]
 
 
 class RobotSummary(BaseModel):

@@ -5,6 +5,7 @@ Examples::
     kinematics-report                                  # Markdown of the assignment arm
     kinematics-report --format pdf --output report.pdf
     kinematics-report --chain robot.json --q "0, 0.5, 0.1" --frame 3 --wrt 5 --format latex
+    kinematics-report --check answers.txt              # + "Checked against your answers"
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 
 import kinematics as K
 
+from .answers_file import AnswersFileError, load_answers
 from .context import ReportInput, UnprintableCharacterError, build_context, user_text
 from .engines import DEFAULT_ENGINE, ENGINES, PdfError
 from .motion import COURSE_TOOL_ORIGIN, COURSE_TOOL_YPR, MotionInput, build_motion_context
@@ -66,7 +68,8 @@ def report_request(args: argparse.Namespace) -> ReportInput:
         q = _parse_q(args.q)
     if q is None:
         raise UsageError("no q: give --q, or a chain file holding {\"chain\": ..., \"q\": ...}")
-    return ReportInput(chain=chain, q=q, frame=_frame(chain, args.frame),
+    answers = () if args.check is None else tuple(load_answers(args.check, chain))
+    return ReportInput(chain=chain, q=q, frame=_frame(chain, args.frame), answers=answers,
                        wrt=_frame(chain, args.wrt), title=args.title, author=args.author,
                        group=args.group, paper=args.paper,
                        date=datetime.date.today().strftime("%d %B %Y")
@@ -138,6 +141,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--pdf-engine", choices=ENGINES, default=DEFAULT_ENGINE,
                         help="pdf: typst (built in, the default) or lualatex (the .tex "
                         "compiled by the system's TeX Live)")
+    parser.add_argument("--check", metavar="FILE",
+                        help="a student's answers to check (MATLAB/Octave output as it "
+                        "printed, or JSON as POST /v1/check takes them): the report gains a "
+                        "section 'Checked against your answers'")
     parser.add_argument("--pandoc-filter", action="store_true",
                         help="print the path of the pandoc Lua filter that reads the Markdown "
                         "report's math with pandoc older than 3.1, and exit")
@@ -179,7 +186,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                    output)
         else:
             _write(render("markdown", context), None)
-    except (UsageError, K.KinematicsError, PdfError, UnprintableCharacterError, OSError) as exc:
+    except (UsageError, K.KinematicsError, PdfError, UnprintableCharacterError,
+            AnswersFileError, OSError) as exc:
         print(f"kinematics-report: error: {exc}", file=sys.stderr)
         return 2
     return 0

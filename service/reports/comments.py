@@ -235,3 +235,27 @@ def analysis_sentences(analysis: K.Analysis, where: str) -> list[str]:
     else:
         sentences.append(f"{J} has full rank {analysis.rank} {where}.")
     return sentences
+
+
+def check_sentences(verdict: K.Verdict) -> list[str]:
+    """What the check of one answer found: its verdict, by how much, and the mistake."""
+    precision = scientific(verdict.tolerance)
+    if verdict.correct:
+        return [f"Correct: every entry is within {precision} of the model's (the precision "
+                f"it is printed to); the largest difference is "
+                f"{scientific(verdict.max_difference)}."]
+    count = len(verdict.differing)
+    entries = ", ".join(math(f"({i + 1}, {j + 1})") for i, j in verdict.differing[:8])
+    more = f" and {count - 8} more" if count > 8 else ""
+    sentences = [f"Wrong: {count} {'entry differs' if count == 1 else 'entries differ'} from "
+                 f"the model's by more than {precision}, by up to "
+                 f"{signed(verdict.max_difference)} (entries {entries}{more}, row and column "
+                 "from 1)."]
+    if verdict.diagnosis is None:
+        sentences.append("None of the usual mistakes explains it (transposed rotation, "
+                         "inverse, degrees for radians, joint motion on the wrong side, a "
+                         "joint's type or sign, the product's order, the Jacobian's rows, "
+                         "axes, columns, or another frame): recompute it step by step.")
+    else:
+        sentences.append(f"The mistake: {verdict.diagnosis.message}.")
+    return sentences

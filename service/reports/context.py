@@ -28,8 +28,8 @@ _MATH_NAME = re.compile(r"[A-Za-z0-9]{1,4}")
 
 @dataclass(frozen=True)
 class ReportInput:
-    """What to report on: a chain, q, the frame pair of the frame-to-frame transform, and the
-    cover (title, author, group, date, paper)."""
+    """What to report on: a chain, q, the frame pair of the frame-to-frame transform, the
+    cover (title, author, group, date, paper), and a student's answers to check."""
 
     chain: K.Chain
     q: np.ndarray
@@ -40,6 +40,7 @@ class ReportInput:
     group: str | None = None
     date: str | None = None
     paper: Paper = "a4"
+    answers: tuple[K.Answer, ...] = ()  # a student's answers, checked in a section of their own
 
 
 def frame_label(chain: K.Chain, index: int) -> str:
@@ -171,6 +172,8 @@ def user_text(request: ReportInput) -> dict[str, str]:
     fields["chain name"] = request.chain.name or ""
     for k, name in enumerate(request.chain.frame_names):
         fields[f"the name of frame {k}"] = name
+    for i, answer in enumerate(request.answers, start=1):
+        fields[f"the name of answer {i}"] = answer.name
     return fields
 
 
@@ -221,4 +224,7 @@ def build_context(request: ReportInput) -> dict[str, Any]:
         "pair": _pair(chain, kin, c, a, labels),
         "jacobian": _jacobian(chain, q, kin),
         "figures": figures,
+        "checks": [{"name": verdict.name, "correct": verdict.correct,
+                    "sentences": comments.check_sentences(verdict)}
+                   for verdict in K.check_answers(chain, q, list(request.answers))],
     }
