@@ -10,7 +10,7 @@ const DEG = 180 / Math.PI;
 const PRISMATIC_RANGE = 1.0; // m, each way, where a prismatic joint has no limits
 const AXIS_COLOURS = [0xc1121f, 0x1a7431, 0x1f4fa8];
 const ERROR_FIELDS = { robot: "robot-error", chain: "chain-error", q: "q-error",
-  frame: "pair-error", wrt: "pair-error", format: "report-error" };
+  frame: "pair-error", wrt: "pair-error", format: "report-error", answers: "check-error" };
 
 const state = {
   source: { robot: "assignment2" }, // the request's chain part: {robot} or {chain}
@@ -110,6 +110,8 @@ async function useSource(source) {
   state.q = info.q.slice();
   buildJointControls();
   buildFrameMenus();
+  fillCheckFrames();
+  checkFieldsShown();
   scene.build(info.frames);
   scene.fit = true;
   await refresh();
@@ -481,6 +483,73 @@ async function download() {
   }
 }
 
+// ---- check my answers ------------------------------------------------------------------
+
+function checkFieldsShown() {
+  const kind = $("check-kind").value;
+  const show = (id, on) => {
+    $(id).hidden = !on;
+    document.querySelector(`label[for="${id}"]`).hidden = !on;
+  };
+  show("check-frame", kind !== "link_transform");
+  show("check-wrt", kind === "transform");
+  show("check-link", kind === "link_transform");
+  show("check-at", kind === "link_transform");
+}
+
+function fillCheckFrames() {
+  const frames = state.info.frames;
+  for (const [id, chosen] of [["check-frame", frames.length - 1], ["check-wrt", 0]]) {
+    const menu = $(id);
+    menu.replaceChildren(...frames.map((name, k) => new Option(name, String(k))));
+    menu.value = String(chosen);
+  }
+  $("check-link").max = String(frames.length - 1);
+}
+
+// The text as pasted (the service parses MATLAB's output), or rows of numbers as JSON.
+function checkValue(text) {
+  const trimmed = text.trim();
+  if (trimmed.startsWith("[[")) return JSON.parse(trimmed);
+  return text;
+}
+
+async function checkAnswer() {
+  $("check-error").hidden = true;
+  $("check-error").textContent = "";
+  const kind = $("check-kind").value;
+  const answer = { name: kind === "jacobian" ? "J" : "T", kind, value: checkValue($("check-text").value) };
+  if (kind === "link_transform") {
+    answer.link = Number($("check-link").value);
+    answer.at = $("check-at").value;
+  } else {
+    answer.frame = Number($("check-frame").value);
+    if (kind === "transform") answer.wrt = Number($("check-wrt").value);
+  }
+  try {
+    const reply = await post("/v1/check", { ...state.source, q: state.q, answers: [answer] });
+    const verdict = reply.answers[0];
+    const out = $("check-result");
+    out.replaceChildren();
+    const head = document.createElement("p");
+    head.className = `verdict ${verdict.verdict}`;
+    head.textContent = verdict.verdict === "correct"
+      ? `Correct: every entry within ${verdict.tolerance.toExponential(1)} (largest difference ${verdict.max_difference.toExponential(1)}).`
+      : `Wrong: ${verdict.differing.length} entries differ, by up to ${verdict.max_difference.toFixed(4)}.`;
+    out.append(head);
+    if (verdict.verdict === "wrong") {
+      const why = document.createElement("p");
+      why.id = "check-diagnosis";
+      why.textContent = verdict.diagnosis
+        ? `The mistake (${verdict.diagnosis.code}): ${verdict.diagnosis.message}.`
+        : "None of the usual mistakes explains it: recompute it step by step.";
+      out.append(why);
+    }
+  } catch (error) {
+    showError(error, "check-error");
+  }
+}
+
 function onHover(event) {
   const cell = event.target.closest("[data-frame]");
   scene.highlight(cell ? Number(cell.dataset.frame) : -1);
@@ -546,6 +615,8 @@ for (const button of document.querySelectorAll("[data-view]")) {
   });
 }
 $("download-report").addEventListener("click", download);
+$("check-kind").addEventListener("change", checkFieldsShown);
+$("check-answer").addEventListener("click", checkAnswer);
 $("results").addEventListener("mouseover", onHover);
 $("joints").addEventListener("mouseover", onHover);
 

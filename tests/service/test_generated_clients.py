@@ -152,6 +152,10 @@ def calls_through(client) -> set[str]:
     report = op("reports", "get_report").sync_detailed(client=client, body=models.ReportRequest(
         robot="assignment2"))
     assert report.status_code == 200 and b"0.7039" in report.content
+    checked = op("answers", "check_answers").sync(client=client, body=models.CheckRequest.from_dict(
+        {"robot": "assignment2", "answers": [{"name": "bTe", "kind": "transform",
+                                              "value": PRINTED_bTe}]}))
+    assert checked.answers[0].verdict == "correct"
 
     # an error the client parses into its error model
     error = jacobian.sync(client=client, body=models.JacobianRequest(robot="assignment2",

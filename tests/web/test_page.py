@@ -258,6 +258,37 @@ def test_download_the_pdf_report(page, tmp_path):
     assert "-0.7039" in text and "0.5155" in text  # bTe as the assignment prints it
 
 
+BTE_AS_MATLAB_PRINTS = """bTe =
+
+   -0.5000   -0.5000   -0.7071   -0.7039
+    0.5000    0.5000   -0.7071   -0.7039
+    0.7071   -0.7071         0    0.5155
+         0         0         0    1.0000
+"""
+
+
+def test_check_my_answers_with_pasted_matlab_output(page):
+    set_q(page, Q_DEGREES)
+    page.select_option("#check-kind", "transform")
+    page.select_option("#check-frame", label="7")
+    page.select_option("#check-wrt", label="b")
+    page.fill("#check-text", BTE_AS_MATLAB_PRINTS)
+    page.click("#check-answer")
+    page.wait_for_selector("#check-result .verdict.correct")
+    assert page.text_content("#check-result").startswith("Correct: every entry within 5.0e-5")
+    # the same matrix with its rotation transposed, by hand: a named mistake
+    transposed = np.array(PRINTED_bTe)
+    transposed[:3, :3] = transposed[:3, :3].T
+    page.fill("#check-text", str(transposed.tolist()))
+    page.click("#check-answer")
+    page.wait_for_selector("#check-diagnosis")
+    assert "(transposed_rotation)" in page.text_content("#check-diagnosis")
+    page.fill("#check-text", "bTe =\n 1 2\n 3 x")
+    page.click("#check-answer")
+    page.wait_for_selector("#check-error:not([hidden])")
+    assert "answers.0.value: line 3" in page.text_content("#check-error")
+
+
 def test_keyboard_operates_the_sliders_and_every_control_is_labelled(page):
     before = float(page.input_value("#q-0"))
     page.focus("#q-0")
