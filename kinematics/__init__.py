@@ -5,7 +5,7 @@ j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian r
 angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is asked for.
 """
 
-from .answers import Answer, AnswerError, Diagnosis, Verdict, check_answer, check_answers
+from .answers import Answer, Diagnosis, Verdict, check_answer, check_answers
 from .chain import END_EFFECTOR_ALIAS, Chain, JointLimits, JointType, Link
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
 from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform
@@ -23,6 +23,7 @@ from .differential import (
     twist,
 )
 from .exceptions import (
+    AnswerError,
     BottomRowError,
     ChainError,
     ConfigurationError,
@@ -34,6 +35,7 @@ from .exceptions import (
     JointLimitsError,
     JointTypeError,
     KinematicsError,
+    MatrixTextError,
     NonFiniteConfigurationError,
     NonFiniteTransformError,
     TransformShapeError,
@@ -66,7 +68,6 @@ from .motion import (
 )
 from .numerical import numerical_jacobian
 from .printed import (
-    MatrixTextError,
     PrintedMatrix,
     parse_matrix_text,
     parse_named_matrices,

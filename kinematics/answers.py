@@ -20,23 +20,17 @@ from typing import Literal
 import numpy as np
 
 from .chain import Chain, JointType
-from .exceptions import KinematicsError
+from .exceptions import AnswerError, KinematicsError
 from .forward import check_chain_configuration, jacobian, link_transforms, transform
 from .printed import PrintedMatrix
 from .transforms import rotation_z, transform_from
 
-__all__ = ["MISTAKES", "Answer", "AnswerError", "Diagnosis", "Verdict", "check_answer",
+__all__ = ["MISTAKES", "Answer", "Diagnosis", "Verdict", "check_answer",
            "check_answers"]
 
 AnswerKind = Literal["transform", "link_transform", "jacobian"]
 RELATIVE = 1e-9
 """Relative part of the tolerance, beside the printed precision (rounding of long formats)."""
-
-
-class AnswerError(KinematicsError):
-    """An answer that cannot be checked: wrong size for its kind, or an unknown link."""
-
-    code = "answer"
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,9 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     │   └── NonFiniteConfigurationError  NaN or infinity in q
     ├── RepresentationSingularityError  an angle set singular at this orientation
     ├── UnknownFrameError          a frame name or index the chain does not have
-    └── UnknownRobotError          no built-in robot of that name
+    ├── UnknownRobotError          no built-in robot of that name
+    ├── MatrixTextError            text that is not a printed matrix (names the line)
+    └── AnswerError                an answer to check of the wrong size, or an unknown link
 
 Messages name the offending link, field or frame, so they can be shown to a user as they are.
 Each error also says where it is, as data: ``location`` is the path of the offending field in
@@ -37,6 +39,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 __all__ = [
+    "AnswerError",
     "BottomRowError",
     "ChainError",
     "ConfigurationError",
@@ -49,6 +52,7 @@ __all__ = [
     "JointLimitsError",
     "JointTypeError",
     "KinematicsError",
+    "MatrixTextError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
     "RepresentationSingularityError",
@@ -257,3 +261,19 @@ class UnknownRobotError(KinematicsError):
         super().__init__(f"unknown robot {shown(name)}; built-in robots are: {', '.join(valid)}")
         self.name = name
         self.valid = tuple(valid)
+
+
+class MatrixTextError(KinematicsError):
+    """Text that is not a printed matrix; ``line`` is the line at fault (1-based), if any."""
+
+    code = "matrix_text"
+
+    def __init__(self, message: str, *, line: int | None = None) -> None:
+        super().__init__(message if line is None else f"line {line}: {message}")
+        self.line = line
+
+
+class AnswerError(KinematicsError):
+    """An answer that cannot be checked: wrong size for its kind, or an unknown link."""
+
+    code = "answer"

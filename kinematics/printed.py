@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import KinematicsError
+from .exceptions import MatrixTextError
 
-__all__ = ["MatrixTextError", "PrintedMatrix", "parse_matrix_text", "parse_named_matrices",
+__all__ = ["PrintedMatrix", "parse_matrix_text", "parse_named_matrices",
            "printed_matrix"]
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:Inf|NaN)", re.I)
@@ -40,16 +40,6 @@ _COMMAND = re.compile(r"^(?:>>|octave:\d+>)|^format(?:\s+\w+)*\s*;?$", re.I)
 DEFAULT_DECIMALS = 4
 """The course prints 4 decimals: the coarsest precision assumed where no exponent or scale
 says otherwise."""
-
-
-class MatrixTextError(KinematicsError):
-    """Text that is not a printed matrix; ``line`` is the line at fault (1-based), if any."""
-
-    code = "matrix_text"
-
-    def __init__(self, message: str, *, line: int | None = None) -> None:
-        super().__init__(message if line is None else f"line {line}: {message}")
-        self.line = line
 
 
 @dataclass(frozen=True)
