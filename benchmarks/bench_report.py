@@ -40,7 +40,7 @@ def median_seconds(command: list[str], runs: int, cwd: str) -> float:
 
 
 def cli_lines(runs: int) -> None:
-    report = [sys.executable, "-m", "service.reports"]
+    report = [str(Path(sys.executable).with_name("kinematics-report")), "--force"]
     cases = [("markdown", ["--format", "markdown", "-o", "r.md"]),
              ("latex", ["--format", "latex", "-o", "r.tex"]),
              ("pdf, typst", ["--format", "pdf", "-o", "r.pdf"])]
