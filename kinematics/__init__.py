@@ -36,6 +36,7 @@ from .exceptions import (
     JointTypeError,
     KinematicsError,
     MatrixTextError,
+    MJCFError,
     NonFiniteConfigurationError,
     NonFiniteTransformError,
     TransformShapeError,
@@ -54,6 +55,7 @@ from .forward import (
     transform,
     transform_wrt_base,
 )
+from .mjcf import chain_from_mjcf, chain_to_mjcf
 from .motion import (
     IKResult,
     Simulation,
@@ -116,6 +118,7 @@ __all__ = [
     "Kinematics",
     "KinematicsError",
     "Link",
+    "MJCFError",
     "MatrixTextError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
@@ -138,8 +141,10 @@ __all__ = [
     "base_transforms",
     "chain_from_dh",
     "chain_from_dict",
+    "chain_from_mjcf",
     "chain_from_urdf",
     "chain_to_dict",
+    "chain_to_mjcf",
     "chain_to_urdf",
     "check_answer",
     "check_answers",

@@ -26,7 +26,7 @@ from .exceptions import (
     UnknownFrameError,
     shown,
 )
-from .validation import check_transforms
+from .validation import check_transform, check_transforms
 
 __all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointLimits", "JointType", "Link"]
 
@@ -219,6 +219,15 @@ class Chain:
     def renamed(self, name: str | None) -> Chain:
         """The same chain under another robot name."""
         return replace(self, name=name)
+
+    def with_base(self, T_world_base: np.ndarray) -> Chain:
+        """The same chain placed in the world: its base frame at ``T_world_base`` (4x4, the
+        base's pose in the world frame). Frame 0 becomes the world frame, so every
+        base-frame result (poses, Jacobians on the base axes, goals) is in world axes."""
+        placed = check_transform(T_world_base)
+        first = self.links[0]
+        links = (replace(first, transform=placed @ first.transform), *self.links[1:])
+        return replace(self, links=links)
 
     # --- sizes and names -------------------------------------------------------------
 

@@ -16,8 +16,9 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     │   ├── FrameNameError         empty, duplicated or reserved frame name
     │   ├── EmptyChainError        a chain with no links
     │   ├── DHFormatError          a DH table is malformed
-    │   └── URDFError              a URDF is malformed or not a usable serial chain
-    │       └── UnsupportedJointError  floating, planar or mimic joints
+    │   ├── URDFError              a URDF is malformed or not a usable serial chain
+    │   │   └── UnsupportedJointError  floating, planar, mimic, ball or free joints
+    │   └── MJCFError              an MJCF model is malformed or not a usable serial chain
     ├── ConfigurationError         q is wrong
     │   ├── JointCountError        q has the wrong shape or number of joints
     │   └── NonFiniteConfigurationError  NaN or infinity in q
@@ -52,6 +53,7 @@ __all__ = [
     "JointLimitsError",
     "JointTypeError",
     "KinematicsError",
+    "MJCFError",
     "MatrixTextError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
@@ -207,9 +209,27 @@ class URDFError(ChainError):
 
 
 class UnsupportedJointError(URDFError):
-    """A floating, planar or mimic joint: not a one-degree-of-freedom serial joint."""
+    """A floating, planar or mimic joint (URDF), a ball or free joint or several joints in
+    one body (MJCF): not a one-degree-of-freedom serial joint. Located at the document."""
 
     code = "unsupported_joint"
+
+    def __init__(self, message: str, *, line: int | None = None,
+                 location: tuple[str, ...] = ("urdf",)) -> None:
+        super().__init__(message, line=line)
+        self.location = location
+
+
+class MJCFError(ChainError):
+    """The MJCF model is malformed, or does not describe a usable serial chain. ``line`` is
+    the line of the document at fault, where known."""
+
+    code = "mjcf"
+
+    def __init__(self, message: str, *, line: int | None = None) -> None:
+        super().__init__(message if line is None else f"line {line}: {message}",
+                         location=("mjcf",))
+        self.line = line
 
 
 class ConfigurationError(KinematicsError):

@@ -14,6 +14,7 @@ __all__ = [
     "invert_transform",
     "rotation_from_quaternion",
     "rotation_from_ypr",
+    "rotation_onto_z",
     "rotation_x",
     "rotation_y",
     "rotation_z",
@@ -78,6 +79,23 @@ def rotation_from_quaternion(quaternion: ArrayLike) -> Rotation:
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def rotation_onto_z(axis: ArrayLike) -> Rotation:
+    """The smallest rotation whose z column is the unit vector ``axis`` (a joint's frame:
+    z along the joint axis)."""
+    axis = np.asarray(axis, dtype=np.float64)
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(axis @ z)
+    if c > 1 - 1e-12:
+        return np.eye(3)
+    if c < -1 + 1e-12:
+        return np.diag([1.0, -1.0, -1.0])  # Rx(π)
+    k = np.cross(z, axis)
+    s = float(np.linalg.norm(k))
+    k /= s
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * K + (1 - c) * K @ K
 
 
 def ypr_from_rotation(R: ArrayLike) -> tuple[float, float, float]:

@@ -6,21 +6,21 @@ leaf). Joints: revolute, continuous, prismatic and fixed, with ``<origin xyz rpy
 joint's own frame ``<joint>_axis`` (z along the axis, so that it turns about its own z) and a
 fixed rotation to the child link's frame. Floating, planar and mimic joints are refused.
 
-The XML is parsed by expat with DTDs refused outright (no entity can be declared, so none is
-expanded: XML bombs and external entities fail before any expansion), and its size is bounded.
+The XML is parsed by :mod:`.xml_safe`: DTDs refused outright, the size bounded.
 """
 
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from xml.parsers import expat
 
 import numpy as np
 
-from ._types import Rotation, Transform
+from ._types import Transform
 from .chain import Chain, JointLimits, JointType, Link
 from .exceptions import ChainError, UnsupportedJointError, URDFError, listed, shown
-from .transforms import rotation_from_ypr, transform_from, ypr_from_rotation
+from .transforms import rotation_from_ypr, rotation_onto_z, transform_from, ypr_from_rotation
+from .xml_safe import line_of as _line_of
+from .xml_safe import parse_xml
 
 __all__ = [
     "MAX_URDF_BYTES",
@@ -44,54 +44,9 @@ _JOINT_TYPES = {
 }
 
 
-_LINE = "_line"
-"""Attribute under which each parsed element keeps its line number in the URDF."""
-
-
 def _parse_xml(text: str | bytes, max_bytes: int, max_elements: int) -> ET.Element:
-    if isinstance(text, str):
-        # Text is already decoded: expat must not decode it again by an encoding declaration.
-        data, encoding = text.encode("utf-8"), "utf-8"
-    else:
-        data, encoding = text, None
-    if len(data) > max_bytes:
-        raise URDFError(f"URDF is {len(data)} bytes; the limit is {max_bytes}")
-    builder = ET.TreeBuilder()
-    parser = expat.ParserCreate(encoding)
-    count = 0
-
-    def start(tag: str, attributes: dict[str, str]) -> None:
-        nonlocal count
-        count += 1
-        if count > max_elements:
-            raise URDFError(f"URDF has more than {max_elements} elements; the limit follows "
-                            "from the most links a chain may have", line=parser.CurrentLineNumber)
-        builder.start(tag, {**attributes, _LINE: str(parser.CurrentLineNumber)})
-
-    def refuse_dtd(*_: object) -> int:
-        raise URDFError("URDF must not contain a DTD (<!DOCTYPE ...>): entity declarations "
-                        "are refused, so that nothing is expanded")
-
-    parser.StartDoctypeDeclHandler = refuse_dtd
-    parser.EntityDeclHandler = refuse_dtd
-    parser.ExternalEntityRefHandler = refuse_dtd
-    parser.StartElementHandler = start
-    parser.EndElementHandler = builder.end
-    try:
-        parser.Parse(data, True)
-    except expat.ExpatError as exc:
-        raise URDFError(f"malformed XML: {expat.ErrorString(exc.code)}, column {exc.offset}",
-                        line=exc.lineno) from None
-    root = builder.close()
-    if root.tag != "robot":
-        raise URDFError(f"the root element must be <robot>, got <{shown(root.tag)[1:-1]}>",
-                        line=_line_of(root))
-    return root
-
-
-def _line_of(element: ET.Element) -> int | None:
-    line = element.get(_LINE)
-    return None if line is None else int(line)
+    return parse_xml(text, root="robot", what="URDF", error=URDFError, max_bytes=max_bytes,
+                     max_elements=max_elements)
 
 
 def _floats(element: ET.Element | None, attribute: str, default: str, where: str) -> np.ndarray:
@@ -120,21 +75,6 @@ def _optional_float(element: ET.Element | None, attribute: str, where: str) -> f
         raise URDFError(f"{where}: {attribute}={shown(text)} must be a finite number",
                         line=_line_of(element))
     return value
-
-
-def _rotation_onto(axis: np.ndarray) -> Rotation:
-    """A rotation whose z column is the unit vector ``axis``."""
-    z = np.array([0.0, 0.0, 1.0])
-    c = float(axis @ z)
-    if c > 1 - 1e-12:
-        return np.eye(3)
-    if c < -1 + 1e-12:
-        return np.diag([1.0, -1.0, -1.0])  # Rx(π)
-    k = np.cross(z, axis)
-    s = float(np.linalg.norm(k))
-    k /= s
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + s * K + (1 - c) * K @ K
 
 
 class _Joint:
@@ -185,7 +125,7 @@ class _Joint:
         joint = _JOINT_TYPES[self.kind]
         if not joint.is_moving:
             return [Link(self.origin, joint, name=self.child)]
-        A = _rotation_onto(self.axis)
+        A = rotation_onto_z(self.axis)
         if np.allclose(A, np.eye(3), atol=1e-12, rtol=0):
             return [Link(self.origin, joint, name=self.child, limits=self.limits)]
         return [
