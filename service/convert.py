@@ -13,7 +13,7 @@ import orjson
 import kinematics as K
 
 from .errors import RequestError, at
-from .schemas import ChainQuery, ChainRequest, ChainSpec, JacobianOptions
+from .schemas import ChainQuery, ChainRequest, ChainSpec, JacobianOptions, PoseSpec
 from .settings import Settings
 
 
@@ -48,15 +48,45 @@ class Problem:
         return info
 
 
+def pose_matrix(pose: list[list[float]] | PoseSpec, *loc: str | int) -> np.ndarray:
+    """A pose given as a 4x4 transform or as {position, quaternion | ypr}, as a checked 4x4;
+    errors at ``loc``."""
+    if isinstance(pose, list):
+        with at(*loc):
+            return K.check_transform(pose)
+    R = np.eye(3)
+    if pose.quaternion is not None and pose.ypr is not None:
+        raise RequestError(loc, "give quaternion or ypr, not both", "goal_orientation")
+    if pose.quaternion is not None:
+        try:
+            R = K.rotation_from_quaternion(pose.quaternion)
+        except K.KinematicsError as exc:
+            raise RequestError((*loc, "quaternion"), str(exc), "quaternion_norm") from None
+    elif pose.ypr is not None:
+        R = K.rotation_from_ypr(*pose.ypr)
+    return K.transform_from(R, pose.position)
+
+
 def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:
-    """Build the library chain from any of the three forms; errors are located under
-    ``body.chain`` at the field they come from (``body.chain.links.3.transform``,
-    ``body.chain.dh.rows.2.a``, ``body.chain.tool``, ``body.chain.urdf``)."""
+    """Build the library chain from any of the four forms, placed at its ``base_pose``;
+    errors are located under ``body.chain`` at the field they come from
+    (``body.chain.links.3.transform``, ``body.chain.dh.rows.2.a``, ``body.chain.tool``,
+    ``body.chain.urdf``, ``body.chain.mjcf``, ``body.chain.base_pose``)."""
+    chain = _chain_of_form(spec, settings)
+    if spec.base_pose is None:
+        return chain
+    placed = pose_matrix(spec.base_pose, "body", "chain", "base_pose")
+    with at("body", "chain", "base_pose"):
+        return chain.with_base(placed)
+
+
+def _chain_of_form(spec: ChainSpec, settings: Settings) -> K.Chain:
     with at("body", "chain"):
-        if spec.urdf is not None:
-            chain = K.chain_from_urdf(spec.urdf, base=spec.base, tip=spec.tip,
-                                      max_elements=64 * settings.max_links + 64,
-                                      max_links=settings.max_links)
+        if spec.urdf is not None or spec.mjcf is not None:
+            read = K.chain_from_urdf if spec.urdf is not None else K.chain_from_mjcf
+            chain = read(spec.urdf or spec.mjcf or "", base=spec.base, tip=spec.tip,
+                         max_elements=64 * settings.max_links + 64,
+                         max_links=settings.max_links)
             return chain if spec.name is None else chain.renamed(spec.name)
         if spec.dh is not None:
             rows = [row.model_dump() for row in spec.dh.rows]

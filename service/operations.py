@@ -28,6 +28,7 @@ from .convert import (
     chain_key,
     frame_name,
     joint_rates,
+    pose_matrix,
     problem_from,
     resolve_chain,
 )
@@ -373,21 +374,7 @@ def _goal_poses(request: Any) -> tuple[np.ndarray, bool]:
     poses = np.empty((len(given), 4, 4))
     for i, goal in enumerate(given):
         loc = ("body", "goals", i) if request.goals is not None else ("body", "goal")
-        if isinstance(goal, list):
-            with at(*loc):
-                poses[i] = K.check_transform(goal)
-            continue
-        R = np.eye(3)
-        if goal.quaternion is not None and goal.ypr is not None:
-            raise RequestError(loc, "give quaternion or ypr, not both", "goal_orientation")
-        if goal.quaternion is not None:
-            try:
-                R = K.rotation_from_quaternion(goal.quaternion)
-            except K.KinematicsError as exc:
-                raise RequestError((*loc, "quaternion"), str(exc), "quaternion_norm") from None
-        elif goal.ypr is not None:
-            R = K.rotation_from_ypr(*goal.ypr)
-        poses[i] = K.transform_from(R, goal.position)
+        poses[i] = pose_matrix(goal, *loc)
     return poses, request.goals is not None
 
 

@@ -25,6 +25,7 @@ from pydantic_core import PydanticCustomError
 
 from kinematics import ROBOTS, get_robot
 from kinematics.exceptions import shown
+from kinematics.mjcf import MAX_MJCF_BYTES
 from kinematics.urdf import MAX_URDF_BYTES
 
 from .examples import (
@@ -48,6 +49,7 @@ MAX_TEXT = 200
 
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 Row4 = Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)]
+Vector3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
 Matrix4 = Annotated[
     list[Row4],
     Field(min_length=4, max_length=4, description="4x4 homogeneous transform, row-major, metres"),
@@ -191,13 +193,28 @@ class DHTable(Model):
                                   description="One row per joint, base first.")
 
 
-_FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"}}
+class PoseSpec(Model):
+    """A pose by its parts: position (m, base axes) and either a unit quaternion
+    (w, x, y, z) or yaw-pitch-roll angles Rz(ψ) Ry(θ) Rx(φ) (rad); neither: the base's axes."""
+
+    position: Vector3
+    quaternion: Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)] | None = None
+    ypr: Vector3 | None = None
+
+
+Goal = Annotated[Matrix4 | PoseSpec, Field(description="A pose: a 4x4 transform (base frame), "
+                                           "or {position, quaternion | ypr}.")]
+
+
+_FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"},
+                "mjcf": {"base", "tip"}}
 
 
 class ChainSpec(Model):
-    """A serial chain in one of three forms: course form (`links`), a DH table (`dh`) or a URDF
-    document (`urdf`). DH frames are numbered as in the textbook (base '0'); URDF frames are
-    named after its links."""
+    """A serial chain in one of four forms: course form (`links`), a DH table (`dh`), a URDF
+    document (`urdf`) or an MJCF model (`mjcf`); any of them placed in the world by
+    `base_pose`. DH frames are numbered as in the textbook (base '0'); URDF frames are named
+    after its links, MJCF frames after its bodies (base 'world')."""
 
     name: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
         None, description="The robot's name.")
@@ -209,8 +226,16 @@ class ChainSpec(Model):
     tool: Matrix4 | None = Field(None, description="With `dh`: a fixed tool transform, frame 't'.")
     urdf: Annotated[str, Field(min_length=1, max_length=MAX_URDF_BYTES)] | None = Field(
         None, description="A URDF document instead of `links` (no DTD).")
-    base: Name | None = Field(None, description="With `urdf`: base link (default: the root).")
-    tip: Name | None = Field(None, description="With `urdf`: tip link (default: the only leaf).")
+    mjcf: Annotated[str, Field(min_length=1, max_length=MAX_MJCF_BYTES)] | None = Field(
+        None, description="An MJCF model (MuJoCo's XML) instead of `links` (no <include>, no "
+        "DTD; hinge and slide joints, one per body).")
+    base: Name | None = Field(None, description="With `urdf`: base link (default: the root); "
+                              "with `mjcf`: base body (default: the world).")
+    tip: Name | None = Field(None, description="With `urdf`: tip link; with `mjcf`: tip body "
+                             "(default: the only leaf).")
+    base_pose: Goal | None = Field(
+        None, description="Any form: the pose of the chain's base in the world (a 4x4, or "
+        "{position, quaternion | ypr}); every base-frame answer is then in world axes.")
 
     model_config = ConfigDict(json_schema_extra={"examples": [
         ASSIGNMENT_CHAIN,
@@ -226,14 +251,16 @@ class ChainSpec(Model):
     def _one_form(self) -> ChainSpec:
         given = [form for form in _FORM_FIELDS if getattr(self, form) is not None]
         if len(given) != 1:
-            raise ValueError("a chain has exactly one of 'links', 'dh' or 'urdf'"
+            raise ValueError("a chain has exactly one of 'links', 'dh', 'urdf' or 'mjcf'"
                              + (f", got {' and '.join(given)}" if given else ""))
         for form, fields in _FORM_FIELDS.items():
             stray = [] if form == given[0] else sorted(
-                f for f in fields & self.model_fields_set
+                f for f in (fields - _FORM_FIELDS[given[0]]) & self.model_fields_set
                 if getattr(self, f) is not None and getattr(self, f) != "b")
             if stray:
-                raise ValueError(f"{', '.join(stray)} only go with '{form}'")
+                owners = " or ".join(f"'{f}'" for f, own in _FORM_FIELDS.items()
+                                     if stray[0] in own)
+                raise ValueError(f"{', '.join(stray)} only go with {owners}")
         return self
 
 
@@ -381,20 +408,6 @@ class VelocityRequest(ChainRequest, JacobianOptions):
 
 
 TwistRow = Literal["wx", "wy", "wz", "vx", "vy", "vz"]
-Vector3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
-
-
-class PoseSpec(Model):
-    """A pose by its parts: position (m, base axes) and either a unit quaternion
-    (w, x, y, z) or yaw-pitch-roll angles Rz(ψ) Ry(θ) Rx(φ) (rad); neither: the base's axes."""
-
-    position: Vector3
-    quaternion: Annotated[list[FiniteFloat], Field(min_length=4, max_length=4)] | None = None
-    ypr: Vector3 | None = None
-
-
-Goal = Annotated[Matrix4 | PoseSpec, Field(description="A pose: a 4x4 transform (base frame), "
-                                           "or {position, quaternion | ypr}.")]
 
 
 class ToolSpec(Model):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Awaitable, Callable
 from typing import Any
 
 from fastapi import APIRouter, Request
@@ -18,7 +19,7 @@ NOT_FOUND: dict[int | str, dict[str, Any]] = {
     404: {"model": ErrorResponse, "description": "No robot of that name."},
     422: {"model": ErrorResponse, "description": "Invalid path: `loc` names it."}}
 XML_TYPES = ("application/xml", "text/xml")
-"""URDF is XML: application/xml (RFC 7303), or its alias text/xml, which more client
+"""URDF and MJCF are XML: application/xml (RFC 7303), or its alias text/xml, which more client
 generators read as text."""
 
 
@@ -50,15 +51,31 @@ async def get_robot(name: str) -> RobotDetail:
     )
 
 
-@router.get("/{name}/urdf", summary="One built-in robot as URDF", response_class=Response,
-            operation_id="get_robot_urdf", responses={**NOT_FOUND, 200: {
+def _xml_route(form: str, write: Callable[[K.Chain], str], description: str
+               ) -> Callable[[str, Request], Awaitable[Response]]:
+    """``GET /v1/robots/{name}/<form>``: the chain written by ``write``, as application/xml,
+    or text/xml (the same document) when the Accept header prefers it."""
+
+    async def endpoint(name: str, request: Request) -> Response:
+        accept = request.headers.get("accept", "")
+        text = "text/xml" in accept and "application/xml" not in accept
+        return Response(write(_robot(name).chain),
+                        media_type=XML_TYPES[1] if text else XML_TYPES[0])
+
+    endpoint.__doc__ = description
+    return router.get(
+        f"/{{name}}/{form}", summary=f"One built-in robot as {form.upper()}",
+        response_class=Response, operation_id=f"get_robot_{form}", responses={
+            **NOT_FOUND, 200: {
                 "content": {media: {"schema": {"type": "string"}} for media in XML_TYPES},
-                "description": "The robot's chain as a URDF document: application/xml, or "
-                "text/xml (the same document) when the Accept header prefers it."}})
-async def get_robot_urdf(name: str, request: Request) -> Response:
-    """The chain written as URDF (one link per frame, axes along z); it reads back, here or in
-    any URDF tool, as the same chain."""
-    accept = request.headers.get("accept", "")
-    text = "text/xml" in accept and "application/xml" not in accept
-    return Response(K.chain_to_urdf(_robot(name).chain),
-                    media_type=XML_TYPES[1] if text else XML_TYPES[0])
+                "description": f"The robot's chain as {form.upper()}: application/xml, or "
+                "text/xml (the same document) when the Accept header prefers it."}})(endpoint)
+
+
+get_robot_urdf = _xml_route(
+    "urdf", K.chain_to_urdf, "The chain written as URDF (one link per frame, axes along z); it "
+    "reads back, here or in any URDF tool, as the same chain.")
+get_robot_mjcf = _xml_route(
+    "mjcf", K.chain_to_mjcf, "The chain written as MJCF that MuJoCo loads (one body per frame, "
+    "nested; hinge and slide joints along z; ranges in radians where the robot has limits); "
+    "it reads back as the same chain.")

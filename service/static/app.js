@@ -96,6 +96,7 @@ function parseDH(text) {
 function chainFromText(format, text) {
   if (!text.trim()) throw new Error("the chain definition is empty");
   if (format === "urdf") return { urdf: text };
+  if (format === "mjcf") return { mjcf: text };
   if (format === "dh") return { dh: parseDH(text) };
   const value = JSON.parse(text);
   return value.chain ?? value; // a whole request body, or the chain alone
@@ -591,7 +592,8 @@ $("chain-file").addEventListener("change", async () => {
   const text = await file.text();
   $("chain-text").value = text;
   const trimmed = text.trimStart();
-  $("chain-format").value = trimmed.startsWith("<") ? "urdf"
+  $("chain-format").value = /^(<\?xml[^>]*>\s*)?<mujoco/.test(trimmed) ? "mjcf"
+    : trimmed.startsWith("<") ? "urdf"
     : /"rows"|^\s*[-\d.]/.test(trimmed) && !/"links"/.test(trimmed) ? "dh" : "course";
   $("use-chain").click();
 });

@@ -103,6 +103,8 @@ def calls_through(client) -> set[str]:
     assert detail.dof == 7 and detail.q == pytest.approx(q)
     urdf = op("robots", "get_robot_urdf").sync("ur5", client=client)
     assert urdf.startswith("<robot") and K.chain_from_urdf(urdf).dof == 6
+    mjcf = op("robots", "get_robot_mjcf").sync("ur5", client=client)
+    assert mjcf.startswith("<mujoco") and K.chain_from_mjcf(mjcf).dof == 6
 
     # an inline course-form chain: bTe as printed
     geometry = op("kinematics", "get_geometry").sync(client=client, body=models.GeometryRequest(

@@ -205,15 +205,17 @@ def test_pasted_chains_show_their_frames(page, server, fmt, text, chain):
         assert float(page.get_attribute("#q-0", "max")) == pytest.approx(np.degrees(1))
 
 
-def test_an_uploaded_urdf_file_is_used(page, server, tmp_path):
-    expected = httpx.post(server.url + "/v1/chain", json={"chain": {"urdf": URDF}}).json()
-    path = tmp_path / "two.urdf"
-    path.write_text(URDF)
+@pytest.mark.parametrize("form", ["urdf", "mjcf"])
+def test_an_uploaded_robot_file_is_used(page, server, tmp_path, form):
+    text = URDF if form == "urdf" else httpx.get(server.url + "/v1/robots/ur5/mjcf").text
+    expected = httpx.post(server.url + "/v1/chain", json={"chain": {form: text}}).json()
+    path = tmp_path / f"robot.{'urdf' if form == 'urdf' else 'xml'}"
+    path.write_text(text)
     page.set_input_files("#chain-file", str(path))
     page.wait_for_function(f"document.querySelectorAll('.frame-label').length === "
                            f"{len(expected['frames'])}")
     settle(page)
-    assert page.input_value("#chain-format") == "urdf"
+    assert page.input_value("#chain-format") == form
     assert frame_labels(page) == expected["frames"]
 
 
