@@ -83,7 +83,8 @@ _JOINT_NAMES = {
 @dataclass(frozen=True)
 class JointLimits:
     """Limits of a joint as a robot description gives them (radians or metres, rad/s or m/s,
-    N·m or N); None where not given. Reported, not enforced."""
+    N·m or N); None where not given. Inverse kinematics and the simulation keep q (and the
+    simulation q̇) within them; the forward kinematics evaluates any q."""
 
     lower: float | None = None
     upper: float | None = None
@@ -219,6 +220,17 @@ class Chain:
     def renamed(self, name: str | None) -> Chain:
         """The same chain under another robot name."""
         return replace(self, name=name)
+
+    def with_limits(self, lower: Sequence[float], upper: Sequence[float],
+                    velocity: Sequence[float | None] | None = None) -> Chain:
+        """The same chain with these joint limits (q order: rad or m, and rad/s or m/s)."""
+        links = list(self.links)
+        for col, j in enumerate(self.moving_links):
+            speed = None if velocity is None else velocity[col]
+            links[j - 1] = replace(links[j - 1], limits=JointLimits(
+                lower=float(lower[col]), upper=float(upper[col]),
+                velocity=None if speed is None else float(speed)))
+        return replace(self, links=tuple(links))
 
     def with_base(self, T_world_base: np.ndarray) -> Chain:
         """The same chain placed in the world: its base frame at ``T_world_base`` (4x4, the

@@ -108,20 +108,65 @@ def test_the_simulation_reports_clamped_joints(tool_arm, arm):
     assert np.all(np.abs(limited.qdot) <= 0.05 + 1e-12)
 
 
+def published_limits(chain: K.Chain) -> tuple[np.ndarray, np.ndarray]:
+    """The robot's own limits, read off its links here (every built-in has them)."""
+    limits = [chain.links[j - 1].limits for j in chain.moving_links]
+    assert all(lim is not None and lim.lower is not None for lim in limits)
+    return (np.array([lim.lower for lim in limits]), np.array([lim.upper for lim in limits]))
+
+
 @pytest.mark.parametrize("name", list(K.ROBOTS))
-def test_inverse_kinematics_on_random_reachable_goals(name, rng):
+def test_inverse_kinematics_within_the_robots_real_limits(name):
+    """200 goals from q uniform within the robot's published limits (a seeded draw): all
+    solved, verified by the forward kinematics at 1e-6 m / 1e-5 rad, no limit violated."""
     chain = K.get_robot(name).chain
-    count = 1000
-    lower = np.where(np.isin(np.arange(chain.dof), chain.prismatic_columns), -0.3, -np.pi)
-    Q = rng.uniform(lower, -lower, size=(count, chain.dof))
-    goals = K.transform_wrt_base(chain, Q, "e")
-    q0 = rng.uniform(lower, -lower, size=(count, chain.dof))
-    result = K.inverse_kinematics(chain, goals, q0=q0, seed=1)
-    assert result.success.mean() >= 0.99, result.success.mean()
+    lower, upper = published_limits(chain)
+    rng = np.random.default_rng(42)
+    goals = K.transform_wrt_base(chain, rng.uniform(lower, upper, (200, chain.dof)), "e")
+    result = K.inverse_kinematics(chain, goals, seed=1)
+    assert result.success.mean() >= 0.995, result.success.mean()
+    assert np.all(result.q >= lower) and np.all(result.q <= upper)  # never outside
     solved = result.q[result.success]
     rho, e = K.pose_error(K.transform_wrt_base(chain, solved, "e"), goals[result.success])
     assert np.linalg.norm(e, axis=-1).max() <= 1e-6  # checked by the forward kinematics
     assert np.linalg.norm(rho, axis=-1).max() <= 1e-5
+    assert result.reachable.all()
+
+
+def test_an_unreachable_goal_is_never_a_success_and_says_why():
+    chain = K.get_robot("panda").chain
+    far = K.transform_from(np.eye(3), [5.0, 5.0, 5.0])  # 8.7 m away; the Panda spans ~1.2 m
+    result = K.inverse_kinematics(chain, far, restarts=5)
+    assert not result.success and not result.reachable
+    assert "reaches at most" in result.reason
+    # the closest pose found: its residual is what the forward kinematics says
+    e = K.pose_error(K.transform_wrt_base(chain, result.q, "e"), far)[1]
+    assert result.position_error == pytest.approx(np.linalg.norm(e))
+    assert result.position_error > 5.0
+
+
+def test_several_distinct_solutions_each_verified_nearest_to_q0_first():
+    robot = K.get_robot("ur5")
+    chain = robot.chain
+    goal = K.transform_wrt_base(chain, robot.q, "e")
+    result = K.inverse_kinematics(chain, goal, q0=robot.q, solutions=4, seed=3)
+    assert result.success and result.solutions is not None and len(result.solutions) == 4
+    for i, q in enumerate(result.solutions):
+        rho, e = K.pose_error(K.transform_wrt_base(chain, q, "e"), goal)
+        assert np.linalg.norm(e) <= 1e-6 and np.linalg.norm(rho) <= 1e-5
+        for other in result.solutions[:i]:
+            assert np.abs(q - other).max() > 1e-3  # distinct
+    distances = [np.linalg.norm(q - robot.q) for q in result.solutions]
+    assert distances == sorted(distances) and distances[0] < 1e-3  # q0 itself first
+    np.testing.assert_array_equal(result.q, result.solutions[0])
+
+
+def test_restarts_are_reproducible_by_seed():
+    chain = K.get_robot("panda").chain
+    goal = K.transform_wrt_base(chain, np.array([0.5, 0.3, -0.4, -2.0, 0.6, 1.9, 0.1]), "e")
+    a = K.inverse_kinematics(chain, goal, q0=np.full(7, -0.02), seed=7)
+    b = K.inverse_kinematics(chain, goal, q0=np.full(7, -0.02), seed=7)
+    np.testing.assert_array_equal(a.q, b.q)
 
 
 def test_inverse_kinematics_keeps_the_joint_limits(rng):

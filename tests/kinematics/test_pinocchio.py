@@ -56,6 +56,17 @@ def test_built_in_robots(name, rng):
         check_against_pinocchio(robot.chain, urdf, q)
 
 
+@pytest.mark.parametrize("name", list(K.ROBOTS))
+def test_the_exported_built_ins_carry_their_limits_into_pinocchio(name):
+    """Revolute joints with limits (not continuous): nq = dof, and the same bounds."""
+    chain = K.get_robot(name).chain
+    model = pin.buildModelFromXML(K.chain_to_urdf(chain))
+    assert model.nq == chain.dof == model.nv
+    limits = [chain.links[j - 1].limits for j in chain.moving_links]
+    np.testing.assert_allclose(model.lowerPositionLimit, [lim.lower for lim in limits])
+    np.testing.assert_allclose(model.upperPositionLimit, [lim.upper for lim in limits])
+
+
 def test_200_random_chains(rng):
     for _ in range(200):
         chain = random_chain(rng)

@@ -1,0 +1,238 @@
+"""The compiled inverse kinematics: damped least squares (Levenberg–Marquardt) in one loop per
+goal, on the forward kernel's own pose and Jacobian (:func:`._kernel._configuration`).
+
+For goal ``bTg = [Rg | pg]`` and the frame's pose ``[R | p]`` at q, each iteration forms
+
+- the error ``r = [ρ; e]``: ``e = pg − p`` and ``ρ`` the rotation vector of ``Rg Rᵀ`` (base
+  axes), each row weighted by the mask ``W``;
+- the damped normal equations ``(Jᵀ W J + λ I) Δq = Jᵀ W r``, with Sugihara's damping
+  ``λ = ½ rᵀ W r + w`` (w = the bias): Gauss–Newton fast near the goal, never singular;
+- ``q ← q + Δq``, each revolute angle brought to the turn of itself that lies within its
+  limits (the same pose), then clamped into the limits (a projected step).
+
+A goal met within both tolerances is done; otherwise the next start is taken (the caller's
+seeded random starts within the limits). The best q of all attempts is kept, so a goal not
+reached still answers with the closest pose found.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ._compiled import compiled
+from ._kernel import _configuration
+from ._types import FloatArray
+
+__all__ = ["solve"]
+
+TWO_PI = 2.0 * math.pi
+STALL = 8
+"""Iterations without a 1 % fall of the error after which an attempt gives way to the next
+start."""
+
+
+@compiled(inline=True)
+def _rotation_vector(m00: float, m01: float, m02: float, m10: float, m11: float, m12: float,
+                     m20: float, m21: float, m22: float) -> tuple[float, float, float]:
+    """The rotation vector θ·h of the rotation M: exact near 0 (first order) and near π
+    (read off the symmetric part), ``atan2`` between."""  # pragma: no cover (compiled)
+    vx, vy, vz = 0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01)
+    s = math.sqrt(vx * vx + vy * vy + vz * vz)
+    c = 0.5 * (m00 + m11 + m22 - 1.0)
+    if s < 1e-12 and c > 0.0:
+        return vx, vy, vz
+    theta = math.atan2(s, c)
+    if c > -0.999:
+        k = theta / s
+        return k * vx, k * vy, k * vz
+    # near π: the axis from M + Mᵀ = 2 cos θ I + 2 (1 − cos θ) h hᵀ
+    d = 1.0 - c
+    hx = math.sqrt(max((m00 - c) / d, 0.0))
+    hy = math.sqrt(max((m11 - c) / d, 0.0))
+    hz = math.sqrt(max((m22 - c) / d, 0.0))
+    if hx >= hy and hx >= hz:
+        hy, hz = math.copysign(hy, m01 + m10), math.copysign(hz, m02 + m20)
+    elif hy >= hz:
+        hx, hz = math.copysign(hx, m01 + m10), math.copysign(hz, m12 + m21)
+    else:
+        hx, hy = math.copysign(hx, m02 + m20), math.copysign(hy, m12 + m21)
+    if hx * vx + hy * vy + hz * vz < 0.0:  # the sense of sin θ h
+        hx, hy, hz = -hx, -hy, -hz
+    norm = math.sqrt(hx * hx + hy * hy + hz * hz)
+    return theta * hx / norm, theta * hy / norm, theta * hz / norm
+
+
+@compiled(inline=True)
+def _into_window(value: float, low: float, high: float) -> float:
+    """The same angle, turned by whole turns to lie in [low, high] where it can; else in
+    [−π, π) for an unlimited joint, or as it is."""  # pragma: no cover (compiled)
+    if math.isinf(low) and math.isinf(high):
+        return value - TWO_PI * math.floor((value + math.pi) / TWO_PI)
+    if value > high:
+        value -= TWO_PI * math.ceil((value - high) / TWO_PI)
+    if value < low:
+        value += TWO_PI * math.ceil((low - value) / TWO_PI)
+    return value
+
+
+@compiled(inline=True)
+def _errors(pose: FloatArray, goal: FloatArray, r: FloatArray, sw: FloatArray
+            ) -> tuple[float, float]:
+    """``r = √W [ρ; e]`` for the frame's ``pose`` and the ``goal``, and the norms of ρ and e
+    over the rows the mask keeps."""  # pragma: no cover (compiled)
+    m = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):  # Rg Rᵀ
+            m[a, b] = goal[a, 0] * pose[b, 0] + goal[a, 1] * pose[b, 1] + goal[a, 2] * pose[b, 2]
+    rx, ry, rz = _rotation_vector(m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2],
+                                  m[2, 0], m[2, 1], m[2, 2])
+    r[0], r[1], r[2] = rx, ry, rz
+    for a in range(3):
+        r[3 + a] = goal[a, 3] - pose[a, 3]
+    angle = position = 0.0
+    for a in range(6):
+        if sw[a] > 0.0:
+            if a < 3:
+                angle += r[a] * r[a]
+            else:
+                position += r[a] * r[a]
+        r[a] *= sw[a]
+    return math.sqrt(position), math.sqrt(angle)
+
+
+@compiled(inline=True)
+def _damped_step(J: FloatArray, r: FloatArray, sw: FloatArray, bias: float, A: FloatArray,
+                 g: FloatArray) -> None:
+    """``g ← (Jᵀ W J + λ I)⁻¹ Jᵀ W r`` by Cholesky (the matrix is positive definite)."""
+    # pragma: no cover (compiled)
+    dof = J.shape[1]
+    lam = bias
+    for a in range(6):
+        lam += 0.5 * r[a] * r[a]
+    for i in range(dof):
+        gi = 0.0
+        for a in range(6):
+            gi += sw[a] * J[a, i] * r[a]
+        g[i] = gi
+        for j in range(i + 1):
+            s = 0.0
+            for a in range(6):
+                w = sw[a]
+                s += w * J[a, i] * w * J[a, j]
+            A[i, j] = s + (lam if i == j else 0.0)
+    for j in range(dof):  # A = L Lᵀ, L in the lower triangle
+        s = A[j, j]
+        for k in range(j):
+            s -= A[j, k] * A[j, k]
+        A[j, j] = math.sqrt(s)
+        for i in range(j + 1, dof):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / A[j, j]
+    for i in range(dof):  # L y = g
+        s = g[i]
+        for k in range(i):
+            s -= A[i, k] * g[k]
+        g[i] = s / A[i, i]
+    for i in range(dof - 1, -1, -1):  # Lᵀ x = y
+        s = g[i]
+        for k in range(i + 1, dof):
+            s -= A[k, i] * g[k]
+        g[i] = s / A[i, i]
+
+
+@compiled(inline=True)
+def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
+               slot: np.ndarray, goal: FloatArray, starts: FloatArray, lower: FloatArray,
+               upper: FloatArray, revolute: np.ndarray, sw: FloatArray, tolerances: FloatArray,
+               max_iterations: int, bias: float, project: bool, out_q: FloatArray,
+               out: FloatArray) -> None:
+    """One goal: attempts from each row of ``starts`` (attempts, dof) until one meets both
+    tolerances within the limits; ``out_q`` the best q, ``out`` = [met, iterations,
+    position, angle]. ``project``: clamp each step into the limits; else step freely and
+    accept only a q within them."""
+    # pragma: no cover (compiled)
+    dof = starts.shape[1]
+    q = np.empty(dof)
+    poses, J = np.empty((1, 4, 4)), np.empty((6, dof))
+    links, axes, origins = np.empty((0, 4, 4)), np.empty((dof, 3)), np.empty((dof, 3))
+    r, g, A = np.empty(6), np.empty(dof), np.empty((dof, dof))
+    best = np.inf
+    iterations = 0
+    out[0] = 0.0
+    for attempt in range(starts.shape[0]):
+        for i in range(dof):
+            q[i] = min(max(starts[attempt, i], lower[i]), upper[i])
+        attempt_best, since = np.inf, 0
+        for it in range(max_iterations + 1):
+            _configuration(zero, kind, column, q, frame, slot, poses, frame, J, links, False,
+                           axes, origins)
+            position, angle = _errors(poses[0], goal, r, sw)
+            inside = True
+            if not project:
+                for i in range(dof):
+                    if q[i] < lower[i] or q[i] > upper[i]:
+                        inside = False
+            score = position / tolerances[0] + angle / tolerances[1]
+            if score < best and inside:
+                best = score
+                out_q[:] = q
+                out[2], out[3] = position, angle
+            if position <= tolerances[0] and angle <= tolerances[1]:
+                if inside:
+                    out[0], out[1] = 1.0, iterations
+                    return
+                break  # a solution outside the limits: the next start
+            if score < 0.99 * attempt_best:
+                attempt_best, since = score, 0
+            else:
+                since += 1
+            if it == max_iterations or since >= STALL:
+                break  # no progress for STALL iterations (held at a limit, a local minimum)
+            _damped_step(J, r, sw, bias, A, g)
+            for i in range(dof):
+                value = q[i] + g[i]
+                if revolute[i]:
+                    value = _into_window(value, lower[i], upper[i])
+                q[i] = min(max(value, lower[i]), upper[i]) if project else value
+            iterations += 1
+    out[1] = iterations
+
+
+def _batch(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
+           slot: np.ndarray, goals: FloatArray, starts: FloatArray, lower: FloatArray,
+           upper: FloatArray, revolute: np.ndarray, sw: FloatArray, tolerances: FloatArray,
+           max_iterations: int, bias: float, project: bool, out_q: FloatArray, out: FloatArray
+           ) -> None:  # pragma: no cover (compiled)
+    """Every goal: goals (N, 4, 4), starts (N, attempts, dof), out_q (N, dof), out (N, 4)."""
+    for n in numba.prange(goals.shape[0]):
+        _solve_one(zero, kind, column, frame, slot, goals[n], starts[n], lower, upper,
+                   revolute, sw, tolerances, max_iterations, bias, project, out_q[n], out[n])
+
+
+_serial = compiled()(_batch)
+_parallel = compiled(parallel=True)(_batch)
+
+
+def solve(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
+          goals: FloatArray, starts: FloatArray, lower: FloatArray, upper: FloatArray,
+          revolute: np.ndarray, mask: FloatArray, position_tolerance: float,
+          angle_tolerance: float, max_iterations: int, bias: float, threads: int = 1,
+          project: bool = True) -> tuple[FloatArray, FloatArray]:
+    """(q (N, dof), [met, iterations, position error, angle error] (N, 4)) for goals
+    (N, 4, 4) from starts (N, attempts, dof); the plan's arrays as :func:`._kernel.forward`
+    takes them."""
+    N, dof = goals.shape[0], starts.shape[2]
+    slot = np.full(zero.shape[0] + 1, -1, dtype=np.int64)
+    slot[frame] = 0
+    out_q, out = np.empty((N, dof)), np.empty((N, 4))
+    kernel = _parallel if threads > 1 and N > 1 else _serial
+    kernel(zero, kind, column, frame, slot, np.ascontiguousarray(goals),
+           np.ascontiguousarray(starts), lower, upper, revolute, np.sqrt(mask),
+           np.array([position_tolerance, angle_tolerance]), max_iterations, bias, project,
+           out_q, out)
+    return out_q, out
