@@ -8,11 +8,18 @@ For goal ``bTg = [Rg | pg]`` and the frame's pose ``[R | p]`` at q, each iterati
 - the damped normal equations ``(Jᵀ W J + λ I) Δq = Jᵀ W r``, with Sugihara's damping
   ``λ = ½ rᵀ W r + w`` (w = the bias): Gauss–Newton fast near the goal, never singular;
 - ``q ← q + Δq``, each revolute angle brought to the turn of itself that lies within its
-  limits (the same pose), then clamped into the limits (a projected step).
+  limits (the same pose); then, in even attempts, clamped into the limits (a projected step),
+  while odd attempts step freely and count only if they end within the limits.
 
-A goal met within both tolerances is done; otherwise the next start is taken (the caller's
-seeded random starts within the limits). The best q of all attempts is kept, so a goal not
-reached still answers with the closest pose found.
+Measured (1,000 goals per built-in robot from q uniform within its published limits): the
+projected step alone solves 99.6-99.9 % of the Puma's goals however many restarts it gets (a
+bound holds it away from the solution), free steps alone 99.5 % of the Panda's; alternating
+the two solves 100 % of every robot's, in less time than either.
+
+A goal met within both tolerances (and the limits) is done; an attempt also ends after
+:data:`STALL` iterations without progress, and the next start is taken (the caller's seeded
+random starts within the limits). The best q of all attempts is kept, so a goal not reached
+still answers with the closest pose found within the limits.
 """
 
 from __future__ import annotations
@@ -153,8 +160,8 @@ def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
                out: FloatArray) -> None:
     """One goal: attempts from each row of ``starts`` (attempts, dof) until one meets both
     tolerances within the limits; ``out_q`` the best q, ``out`` = [met, iterations,
-    position, angle]. ``project``: clamp each step into the limits; else step freely and
-    accept only a q within them."""
+    position, angle]. With ``project`` even attempts clamp each step into the limits and odd
+    ones step freely (accepted only within them); without, every attempt steps freely."""
     # pragma: no cover (compiled)
     dof = starts.shape[1]
     q = np.empty(dof)
@@ -165,6 +172,7 @@ def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
     iterations = 0
     out[0] = 0.0
     for attempt in range(starts.shape[0]):
+        free = (not project) or attempt % 2 == 1  # every other attempt steps freely
         for i in range(dof):
             q[i] = min(max(starts[attempt, i], lower[i]), upper[i])
         attempt_best, since = np.inf, 0
@@ -173,7 +181,7 @@ def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
                            axes, origins)
             position, angle = _errors(poses[0], goal, r, sw)
             inside = True
-            if not project:
+            if free:
                 for i in range(dof):
                     if q[i] < lower[i] or q[i] > upper[i]:
                         inside = False
@@ -198,7 +206,7 @@ def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
                 value = q[i] + g[i]
                 if revolute[i]:
                     value = _into_window(value, lower[i], upper[i])
-                q[i] = min(max(value, lower[i]), upper[i]) if project else value
+                q[i] = value if free else min(max(value, lower[i]), upper[i])
             iterations += 1
     out[1] = iterations
 

@@ -259,7 +259,8 @@ iterations; 1e-9 solves all of them, in a third of the time."""
 IK_ITERATIONS, IK_RESTARTS = 50, 100
 """Defaults: iterations per attempt (an attempt also ends after 8 without progress) and
 random restarts. Measured on the built-in robots within their published limits (1,000
-random goals each): 99.9-100 % success; with 10 restarts the Panda reaches 95 %."""
+random goals each, benchmarks/bench_motion.py): 100 % success; with 10 restarts the Panda
+reaches 95 %."""
 DISTINCT = 1e-3
 """Two solutions are distinct when some joint differs by more than this (rad or m)."""
 
@@ -307,9 +308,10 @@ def inverse_kinematics(
     Each iteration solves ``(Jᵀ W J + λ I) Δq = Jᵀ W r`` for the pose error ``r = [ρ; e]``,
     with W the ``mask`` (6 weights on ``wx wy wz vx vy vz``, default all 1; e.g. zeros on the
     angular rows for position only) and λ by Sugihara's rule ``λ = ½ rᵀ W r + w`` (w =
-    :data:`LM_BIAS`). The step is projected into the limits (each angle first turned by
-    whole turns into its limits where it can). An attempt ends after ``max_iterations``, or
-    after 8 without progress; then the next of ``restarts`` starts, seeded by ``seed``,
+    :data:`LM_BIAS`). Each angle is first turned by whole turns into its limits where it
+    can; even attempts then clamp the step into the limits, odd attempts step freely and
+    count only if they end within them. An attempt ends after ``max_iterations``, or after 8
+    without progress; then the next of ``restarts`` starts, seeded by ``seed``,
     uniform within the limits (revolute joints without limits in [−π, π]). The first start
     is ``q0`` (default: the middle of each joint's limits, or 0). Success is checked by the
     forward kinematics; a goal not met answers with the closest pose found, and a goal
@@ -343,7 +345,8 @@ def inverse_kinematics(
         first = np.broadcast_to(first, (N, chain.dof)).copy()
     k = chain.n_links if frame is None else chain.frame_index(frame)
     p = _plan(chain)
-    revolute = ~np.isin(np.arange(chain.dof), chain.prismatic_columns)
+    revolute = chain.memo("revolute mask", lambda c: ~np.isin(np.arange(c.dof),
+                                                            c.prismatic_columns))
     rng = np.random.default_rng(seed)
     attempts = restarts + 1
 
@@ -358,22 +361,26 @@ def inverse_kinematics(
     else:  # each start an attempt of its own: every solution it finds is kept
         starts = _starts(chain, rng, first, attempts, lower, upper).reshape(attempts, 1, -1)
         qs, outs = run(np.repeat(goals, attempts, axis=0), starts)
-        met = outs[:, 0] > 0
         kept: list[FloatArray] = []
-        for candidate in qs[met]:
+        for candidate in qs[outs[:, 0] > 0]:
             if all(np.abs(candidate - other).max() > DISTINCT for other in kept):
                 kept.append(candidate)
-        found = np.array(sorted(kept, key=lambda c: float(np.linalg.norm(c - first[0]))))
-        found = found[:solutions].reshape(-1, chain.dof)
+        kept.sort(key=lambda c: float(np.linalg.norm(c - first[0])))
+        found = np.array(kept[:solutions]).reshape(-1, chain.dof)
         best = int(np.argmin(outs[:, 2] / position_tolerance + outs[:, 3] / angle_tolerance))
+        pick = 0 if len(found) else best
         q = found[:1] if len(found) else qs[best:best + 1]
-        out = np.array([[float(len(found) > 0), outs[:, 1].sum(), 0.0, 0.0]])
-    rho, e = pose_error(forward_kinematics(chain, q, jacobian_of=None).pose(k), goals)
-    ang_err = np.linalg.norm(rho * (W[:3] > 0), axis=-1)
-    pos_err = np.linalg.norm(e * (W[3:] > 0), axis=-1)
-    success = (pos_err <= position_tolerance) & (ang_err <= angle_tolerance) & np.all(
-        (q >= lower) & (q <= upper), axis=-1)
-    origin, bound = _reach_bound(chain, k, upper, lower)
+        out = np.array([[float(len(found) > 0), outs[:, 1].sum(), outs[pick, 2],
+                         outs[pick, 3]]])
+        if len(found):  # the nearest solution's own residuals
+            rho, e = pose_error(forward_kinematics(chain, q, jacobian_of=None).pose(k), goals)
+            out[0, 2] = np.linalg.norm(e[0] * (W[3:] > 0))
+            out[0, 3] = np.linalg.norm(rho[0] * (W[:3] > 0))
+    # the kernel's own forward pass measured the errors; success is within the limits too
+    success = out[:, 0] > 0
+    pos_err, ang_err = out[:, 2], out[:, 3]
+    origin, bound = chain.memo(f"reach {k} {lower.tobytes()!r} {upper.tobytes()!r}",
+                               lambda c: _reach_bound(c, k, upper, lower))
     distance = np.linalg.norm(goals[:, :3, 3] - origin, axis=-1)
     reachable = ~(np.any(W[3:] > 0) & (distance > bound * (1 + 1e-9) + position_tolerance))
     reasons: list[str | None] = [
@@ -392,7 +399,8 @@ def _random_q(chain: Chain, rng: np.random.Generator, count: int, lower: FloatAr
               upper: FloatArray) -> FloatArray:
     """Uniform q within the limits; joints without a limit in [−π, π] (revolute) or
     [−0.5, 0.5] m (prismatic)."""
-    span = np.where(np.isin(np.arange(chain.dof), chain.prismatic_columns), 0.5, np.pi)
+    span = chain.memo("random span", lambda c: np.where(
+        np.isin(np.arange(c.dof), c.prismatic_columns), 0.5, np.pi))
     low = np.where(np.isfinite(lower), lower, -span)
     high = np.where(np.isfinite(upper), upper, span)
-    return rng.uniform(low, high, size=(count, chain.dof))
+    return low + (high - low) * rng.random((count, chain.dof))

@@ -387,6 +387,14 @@ def _limits(chain: K.Chain, request: Any) -> Any:
                            f"{chain.dof} values each", "limits_shape")
     if request.degrees:
         bounds = np.stack([K.radians(chain, b) for b in bounds])
+    own_lower, own_upper = K.joint_limits(chain)
+    outside = (bounds[0] < own_lower - 1e-12) | (bounds[1] > own_upper + 1e-12)
+    if outside.any():
+        col = int(np.flatnonzero(outside)[0])
+        raise RequestError(("body", "limits"), f"limits of joint {chain.joint_names[col]} "
+                           f"({bounds[0, col]:.6g}, {bounds[1, col]:.6g}) lie outside the "
+                           f"robot's own ({own_lower[col]:.6g}, {own_upper[col]:.6g})",
+                           "limits_outside")
     return bounds
 
 
@@ -398,8 +406,11 @@ def ik(request: IKRequest, context: ContextDep) -> Answer:
     goals, batch = _goal_poses(request)
     frame = frame_name(chain, request.frame, "body", "frame")
     N = len(goals)
-    check_budget(context, N * (chain.dof + 4), N * chain.n_links * request.max_iterations
-                 * (1 + request.restarts))
+    if request.solutions > 1 and batch:
+        raise RequestError(("body", "solutions"), "several solutions are for one goal, not a "
+                           "batch", "solutions_batch")
+    check_budget(context, N * (chain.dof + 4) + request.solutions * chain.dof,
+                 N * chain.n_links * request.max_iterations * (1 + request.restarts))
     q0 = None
     if request.q0 is not None:
         with at("body", "q0"):
@@ -414,12 +425,16 @@ def ik(request: IKRequest, context: ContextDep) -> Answer:
             chain, goals if batch else goals[0], frame=frame, q0=q0, mask=request.mask,
             position_tolerance=request.position_tolerance,
             angle_tolerance=request.angle_tolerance, max_iterations=request.max_iterations,
-            restarts=request.restarts, seed=request.seed, limits=_limits(chain, request))
+            restarts=request.restarts, seed=request.seed, limits=_limits(chain, request),
+            solutions=request.solutions)
     body = {"robot": name, "batch": batch, "configurations": N,
             "frames": list(chain.frame_names), "joints": list(chain.joint_names),
             "frame": frame, "q": result.q, "success": result.success,
             "iterations": result.iterations, "position_error": result.position_error,
-            "angle_error": result.angle_error}
+            "angle_error": result.angle_error, "reachable": result.reachable,
+            "reason": result.reason}
+    if result.solutions is not None:
+        body["solutions"] = result.solutions
     return Answer(dumps(body), configurations=N)
 
 

@@ -26,6 +26,7 @@ from pydantic_core import PydanticCustomError
 from kinematics import ROBOTS, get_robot
 from kinematics.exceptions import shown
 from kinematics.mjcf import MAX_MJCF_BYTES
+from kinematics.motion import IK_ITERATIONS, IK_RESTARTS
 from kinematics.urdf import MAX_URDF_BYTES
 
 from .examples import (
@@ -442,6 +443,10 @@ class _GoalRequest(Model):
         return self
 
 
+MAX_RESTARTS, MAX_SOLUTIONS = 200, 16
+"""IK's bounds: restarts per goal, and distinct solutions of one goal."""
+
+
 class IKRequest(_GoalRequest):
     """Inverse kinematics: q that puts `frame` at the goal(s), by Levenberg-Marquardt."""
 
@@ -452,9 +457,16 @@ class IKRequest(_GoalRequest):
         None, description="Weights of wx wy wz vx vy vz (e.g. [0,0,0,1,1,1]: position only).")
     position_tolerance: Annotated[float, Field(gt=0, le=1)] = 1e-6
     angle_tolerance: Annotated[float, Field(gt=0, le=1)] = 1e-5
-    max_iterations: Annotated[int, Field(ge=1, le=500)] = 100
-    restarts: Annotated[int, Field(ge=0, le=20)] = 10
+    max_iterations: Annotated[int, Field(ge=1, le=500)] = Field(
+        IK_ITERATIONS, description="Iterations per attempt (an attempt also ends after 8 "
+        "without progress).")
+    restarts: Annotated[int, Field(ge=0, le=MAX_RESTARTS)] = Field(
+        IK_RESTARTS, description="Random restarts within the limits, seeded by `seed`, after "
+        "the first attempt (from q0).")
     seed: Annotated[int, Field(ge=0, le=2**32 - 1)] = 0
+    solutions: Annotated[int, Field(ge=1, le=MAX_SOLUTIONS)] = Field(
+        1, description=f"Up to this many distinct solutions (one goal only; at most "
+        f"{MAX_SOLUTIONS}), each verified, the nearest to q0 first.")
 
     model_config = ConfigDict(json_schema_extra={"examples": [
         {"robot": "panda", "goal": {"position": [0.4, 0.1, 0.5], "quaternion": [0, 1, 0, 0]}},
@@ -693,8 +705,15 @@ class _MotionInfo(BaseModel):
 class IKResponse(_MotionInfo):
     """Joint values per goal and how well they meet it."""
 
-    q: list[float] | list[list[float]] = Field(description="rad / m, in joint order.")
-    success: bool | list[bool] = Field(description="Both tolerances met.")
+    q: list[float] | list[list[float]] = Field(description="rad / m, in joint order: the "
+                                               "solution, or the closest pose found.")
+    success: bool | list[bool] = Field(description="Both tolerances met, within the limits.")
+    reachable: bool | list[bool] = Field(description="False where the goal lies beyond the "
+                                         "chain's reach (then `reason` says by how much).")
+    reason: str | list[str | None] | None = Field(description="Why a goal is unreachable.")
+    solutions: list[list[float]] | None = Field(
+        None, description="With `solutions` > 1: the distinct solutions found, nearest to q0 "
+        "first.")
     iterations: int | list[int]
     position_error: float | list[float] = Field(description="m, of the masked rows.")
     angle_error: float | list[float] = Field(description="rad, of the masked rows.")

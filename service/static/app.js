@@ -3,6 +3,7 @@
 // kinematics (it only places what /v1/geometry returns).
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import { TransformControls } from "three/addons/controls/TransformControls.js";
 import { CSS2DObject, CSS2DRenderer } from "three/addons/renderers/CSS2DRenderer.js";
 
 const $ = (id) => document.getElementById(id);
@@ -10,7 +11,8 @@ const DEG = 180 / Math.PI;
 const PRISMATIC_RANGE = 1.0; // m, each way, where a prismatic joint has no limits
 const AXIS_COLOURS = [0xc1121f, 0x1a7431, 0x1f4fa8];
 const ERROR_FIELDS = { robot: "robot-error", chain: "chain-error", q: "q-error",
-  frame: "pair-error", wrt: "pair-error", format: "report-error", answers: "check-error" };
+  frame: "pair-error", wrt: "pair-error", format: "report-error", answers: "check-error",
+  goal: "ik-error", limits: "ik-error", mask: "ik-error" };
 
 const state = {
   source: { robot: "assignment2" }, // the request's chain part: {robot} or {chain}
@@ -210,7 +212,51 @@ class Scene {
     this.center = new THREE.Vector3();
     this.radius = 1;
     this.view = "perspective";
+    this.target = this.triad(0.12, null); // the IK goal, dragged by the gizmo
+    this.target.visible = false;
+    this.scene.add(this.target);
+    this.onTargetMoved = null;
+    this.gizmo = null;
     new ResizeObserver(() => this.resize()).observe(container);
+  }
+
+  // The gizmo that drags the IK target (translation), on or off.
+  setDraggable(on) {
+    if (on && !this.gizmo) {
+      this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
+      this.gizmo.setSize(0.8);
+      this.gizmo.attach(this.target);
+      this.gizmo.addEventListener("dragging-changed", (event) => {
+        this.controls.enabled = !event.value;
+        if (!event.value && this.onTargetMoved) this.onTargetMoved();
+      });
+      this.gizmo.addEventListener("change", () => this.render());
+      this.scene.add(this.gizmo.getHelper());
+    } else if (!on && this.gizmo) {
+      this.scene.remove(this.gizmo.getHelper());
+      this.gizmo.detach();
+      this.gizmo.dispose();
+      this.gizmo = null;
+      this.controls.enabled = true;
+    }
+    this.render();
+  }
+
+  // Place the target at the pose T (row-major 4x4), coloured by whether it was reached.
+  placeTarget(T, reached) {
+    this.target.visible = true;
+    const m = new THREE.Matrix4().set(...T.flat());
+    m.decompose(this.target.position, this.target.quaternion, new THREE.Vector3());
+    this.target.scale.setScalar(this.extent);
+    this.target.userData.reached = reached;
+    this.render();
+  }
+
+  // Where the target is drawn on the screen (CSS pixels, from the view's top left).
+  targetOnScreen() {
+    const p = this.target.position.clone().project(this.camera);
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    return { x: rect.left + (p.x + 1) / 2 * rect.width, y: rect.top + (1 - p.y) / 2 * rect.height };
   }
 
   triad(length, name) {
@@ -308,6 +354,7 @@ class Scene {
     this.controls.target.copy(target);
     this.controls.enableRotate = view === "perspective";
     this.controls.addEventListener("change", () => this.render());
+    if (this.gizmo) this.gizmo.camera = this.camera;
     this.resize();
   }
 
@@ -437,6 +484,7 @@ async function refresh() {
     if (generation !== state.generation) return;
     clearErrors();
     const poses = geometry.base_transforms;
+    state.poses = poses;
     scene.update(poses);
     fillMatrix($("bTe"), poses[last]);
     fillMatrix($("aTc"), pair.transform);
@@ -484,13 +532,68 @@ async function download() {
   }
 }
 
+// ---- inverse kinematics ----------------------------------------------------------------
+
+const IK_FIELDS = ["ik-x", "ik-y", "ik-z", "ik-yaw", "ik-pitch", "ik-roll"];
+
+// The goal typed in the fields as a 4x4 (row-major): Rz(yaw) Ry(pitch) Rx(roll), metres.
+function typedGoal() {
+  const [x, y, z, yaw, pitch, roll] = IK_FIELDS.map((id) => Number($(id).value));
+  const R = new THREE.Matrix4().makeRotationFromEuler(new THREE.Euler(roll / DEG, pitch / DEG,
+    yaw / DEG, "ZYX"));
+  const e = R.elements; // column-major
+  return [[e[0], e[4], e[8], x], [e[1], e[5], e[9], y], [e[2], e[6], e[10], z], [0, 0, 0, 1]];
+}
+
+function showGoal(T) {
+  const euler = new THREE.Euler().setFromRotationMatrix(new THREE.Matrix4().set(...T.flat()),
+    "ZYX");
+  const values = [T[0][3], T[1][3], T[2][3], euler.z * DEG, euler.y * DEG, euler.x * DEG];
+  IK_FIELDS.forEach((id, k) => { $(id).value = values[k].toFixed(k > 2 ? 1 : 4); });
+}
+
+function targetHere() {
+  const T = state.poses[state.poses.length - 1];
+  showGoal(T);
+  scene.placeTarget(T, true);
+}
+
+let solving = false;
+
+async function solveIK() {
+  if (solving) return;
+  solving = true;
+  $("ik-error").hidden = true;
+  $("ik-error").textContent = "";
+  const goal = typedGoal();
+  scene.placeTarget(goal, true);
+  const body = { ...state.source, goal, q0: state.q };
+  if ($("ik-position-only").checked) body.mask = [0, 0, 0, 1, 1, 1];
+  try {
+    const answer = await post("/v1/ik", body);
+    const status = $("ik-status");
+    status.className = answer.success ? "verdict correct" : "verdict wrong";
+    status.textContent = answer.success
+      ? `Reached: position error ${answer.position_error.toExponential(1)} m, angle error ${answer.angle_error.toExponential(1)} rad.`
+      : !answer.reachable ? `Unreachable: ${answer.reason}. The closest pose found is shown.`
+        : `Not reached within the limits: the closest pose found is shown (${answer.position_error.toFixed(4)} m off).`;
+    scene.placeTarget(goal, answer.success);
+    setQ(answer.q);
+  } catch (error) {
+    showError(error, "ik-error");
+  } finally {
+    solving = false;
+  }
+}
+
 // ---- check my answers ------------------------------------------------------------------
 
 function checkFieldsShown() {
   const kind = $("check-kind").value;
   const show = (id, on) => {
-    $(id).hidden = !on;
-    document.querySelector(`label[for="${id}"]`).hidden = !on;
+    for (const element of [$(id), document.querySelector(`label[for="${id}"]`)]) {
+      element.style.display = on ? "" : "none";
+    }
   };
   show("check-frame", kind !== "link_transform");
   show("check-wrt", kind === "transform");
@@ -618,6 +721,20 @@ for (const button of document.querySelectorAll("[data-view]")) {
 }
 $("download-report").addEventListener("click", download);
 $("check-kind").addEventListener("change", checkFieldsShown);
+$("ik-here").addEventListener("click", targetHere);
+$("ik-solve").addEventListener("click", solveIK);
+$("ik-drag").addEventListener("change", () => {
+  if ($("ik-drag").checked && !scene.target.visible) targetHere();
+  scene.setDraggable($("ik-drag").checked);
+});
+scene.onTargetMoved = () => {
+  const p = scene.target.position;
+  $("ik-x").value = p.x.toFixed(4);
+  $("ik-y").value = p.y.toFixed(4);
+  $("ik-z").value = p.z.toFixed(4);
+  solveIK();
+};
+window.kinematicsScene = scene; // the page's tests find the target on the screen with it
 $("check-answer").addEventListener("click", checkAnswer);
 $("results").addEventListener("mouseover", onHover);
 $("joints").addEventListener("mouseover", onHover);

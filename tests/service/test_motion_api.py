@@ -11,14 +11,67 @@ from .test_errors import only_error
 TOOL = {"ypr": [0, 0, np.pi / 10], "origin": [0.2, 0, 0]}
 
 
+PANDA_LOWER = [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973]  # Franka's
+PANDA_UPPER = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973]  # datasheet
+
+
 def test_ik_answers_are_checked_by_forward_kinematics(client, rng):
     panda = K.get_robot("panda").chain
-    Q = rng.uniform(-2, 2, size=(20, 7))
+    Q = rng.uniform(PANDA_LOWER, PANDA_UPPER, size=(20, 7))
     goals = K.transform_wrt_base(panda, Q, "t")
     body = client.post("/v1/ik", json={"robot": "panda", "goals": goals.tolist()}).json()
     assert body["batch"] and all(body["success"]) and body["frame"] == "t"
     rho, e = K.pose_error(K.transform_wrt_base(panda, np.array(body["q"]), "t"), goals)
     assert np.linalg.norm(e, axis=-1).max() <= 1e-6 and np.linalg.norm(rho, axis=-1).max() <= 1e-5
+    q = np.array(body["q"])
+    assert np.all(q >= PANDA_LOWER) and np.all(q <= PANDA_UPPER)  # the datasheet's limits
+    assert all(body["reachable"]) and body["reason"] == [None] * 20
+
+
+def test_an_unreachable_goal_is_reported_as_such(client):
+    body = client.post("/v1/ik", json={"robot": "panda",
+                                       "goal": {"position": [5, 5, 5]}}).json()
+    assert body["success"] is False and body["reachable"] is False
+    assert "reaches at most" in body["reason"]
+    assert body["position_error"] > 7  # the closest pose found is still 7+ m short
+
+
+def test_several_solutions_are_distinct_and_verified(client):
+    robot = K.get_robot("ur5")
+    goal = K.transform_wrt_base(robot.chain, robot.q, "e")
+    body = client.post("/v1/ik", json={"robot": "ur5", "goal": goal.tolist(),
+                                       "q0": robot.q.tolist(), "solutions": 3}).json()
+    solutions = np.array(body["solutions"])
+    assert body["success"] and solutions.shape == (3, 6)
+    for q in solutions:
+        rho, e = K.pose_error(K.transform_wrt_base(robot.chain, q, "e"), goal)
+        assert np.linalg.norm(e) <= 1e-6 and np.linalg.norm(rho) <= 1e-5
+    assert min(np.abs(a - b).max() for i, a in enumerate(solutions)
+               for b in solutions[:i]) > 1e-3
+    np.testing.assert_allclose(body["q"], robot.q, atol=1e-3)  # q0 itself is nearest
+
+
+def test_ik_bad_input_is_named(client):
+    goal = K.transform_wrt_base(K.get_robot("panda").chain, K.get_robot("panda").q, "e")
+    cases = [
+        ({"limits": [PANDA_UPPER, PANDA_LOWER]}, ["body", "limits"], "lower ≤ upper"),
+        ({"limits": [[-4.0] * 7, PANDA_UPPER]}, ["body", "limits"], "outside the robot's own"),
+        ({"mask": [0] * 6}, ["body", "mask"], "not all zero"),
+        ({"solutions": 17}, ["body", "solutions"], "less than or equal to 16"),
+        ({"goals": [goal.tolist()] * 2, "goal": None, "solutions": 2}, ["body", "solutions"],
+         "one goal"),
+    ]
+    for extra, loc, words in cases:
+        body = {"robot": "panda", "goal": goal.tolist(), **extra}
+        body = {k: v for k, v in body.items() if v is not None}
+        r = client.post("/v1/ik", json=body)
+        assert r.status_code == 422, (extra, r.text)
+        detail = r.json()["detail"][0]
+        assert detail["loc"][:2] == loc and words in detail["msg"], (extra, detail)
+    bent = goal.copy()
+    bent[0, 0] = 2.0
+    r = client.post("/v1/ik", json={"robot": "panda", "goal": bent.tolist()})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"][:2] == ["body", "goal"]
 
 
 def test_ik_with_the_course_tool_and_a_position_only_goal(client):

@@ -260,6 +260,53 @@ def test_download_the_pdf_report(page, tmp_path):
     assert "-0.7039" in text and "0.5155" in text  # bTe as the assignment prints it
 
 
+def type_goal(page, position, ypr_degrees=(0, 0, 0)) -> None:
+    for field, value in zip(["x", "y", "z", "yaw", "pitch", "roll"], [*position, *ypr_degrees],
+                            strict=True):
+        page.fill(f"#ik-{field}", str(value))
+
+
+def test_the_arm_follows_a_typed_goal_within_its_limits(page):
+    """A goal made here from a q within the arm's limits, typed as position and yaw-pitch-roll:
+    the page's own bTe then shows that goal."""
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7, 0.1, -0.8])
+    T = K.transform_wrt_base(ARM.chain, q, "e")
+    ypr = np.degrees(K.ypr_from_rotation(T[:3, :3]))
+    type_goal(page, T[:3, 3].round(6), ypr.round(6))
+    page.click("#ik-solve")
+    page.wait_for_selector("#ik-status.correct")
+    settle(page)
+    assert page.text_content("#ik-status").startswith("Reached")
+    np.testing.assert_allclose(matrix(page, "#bTe"), T, atol=2e-4)  # shown to 4 decimals
+
+
+def test_an_unreachable_goal_is_shown_as_such(page):
+    type_goal(page, [5, 5, 5])
+    page.click("#ik-solve")
+    page.wait_for_selector("#ik-status.wrong")
+    assert page.text_content("#ik-status").startswith("Unreachable: the goal is")
+
+
+def test_dragging_the_target_moves_the_arm(page):
+    set_q(page, Q_DEGREES)
+    before = matrix(page, "#bTe")
+    page.check("#ik-position-only")
+    page.check("#ik-drag")  # the target appears at the end-effector
+    page.locator("#view").scroll_into_view_if_needed()
+    where = page.evaluate("window.kinematicsScene.targetOnScreen()")
+    page.mouse.move(where["x"], where["y"])
+    page.mouse.down()
+    for step in range(1, 11):  # a drag of 40 px, in bounded steps
+        page.mouse.move(where["x"] - 4 * step, where["y"] + 2 * step)
+    page.mouse.up()
+    page.wait_for_selector("#ik-status.correct", timeout=30_000)
+    settle(page)
+    after = matrix(page, "#bTe")
+    typed = [float(page.input_value(f"#ik-{axis}")) for axis in "xyz"]
+    assert np.linalg.norm(after[:3, 3] - before[:3, 3]) > 0.01  # the arm moved …
+    np.testing.assert_allclose(after[:3, 3], typed, atol=2e-4)  # … to the dragged target
+
+
 BTE_AS_MATLAB_PRINTS = """bTe =
 
    -0.5000   -0.5000   -0.7071   -0.7039
