@@ -137,6 +137,16 @@ def joint_limits(chain: Chain) -> tuple[FloatArray, FloatArray]:
     return lower, upper
 
 
+def joint_velocity_limits(chain: Chain) -> FloatArray | None:
+    """Every joint's velocity limit in q order (rad/s or m/s; inf where none), or None when
+    the chain has none at all."""
+    limits = [chain.links[j - 1].limits for j in chain.moving_links]
+    speeds = [None if lim is None else lim.velocity for lim in limits]
+    if all(v is None for v in speeds):
+        return None
+    return np.array([np.inf if v is None else v for v in speeds])
+
+
 def _bounds(chain: Chain, limits: ArrayLike | None) -> tuple[FloatArray, FloatArray]:
     if limits is None:
         return joint_limits(chain)
@@ -181,8 +191,8 @@ def simulate(
     linear and angular errors are within ``tolerance`` (m, rad).
 
     Position limits (``limits`` = [lower, upper], default the chain's) clamp q and are
-    reported; ``velocity_limits`` (dof,) scale q̇* down uniformly so that no joint exceeds its
-    limit (the direction of motion is kept).
+    reported; ``velocity_limits`` (dof,; default the chain's, where it has them) scale q̇*
+    down uniformly so that no joint exceeds its limit (the direction of motion is kept).
     """
     q = np.array(check_chain_configuration(chain, q0))
     T_goal = np.asarray(goal, dtype=np.float64)
@@ -192,7 +202,8 @@ def simulate(
     if not dt > 0 or not duration > 0:
         raise ConfigurationError("dt and duration must be positive", location=("dt",))
     lower, upper = _bounds(chain, limits)
-    v_max = None if velocity_limits is None else np.asarray(velocity_limits, dtype=np.float64)
+    v_max = (joint_velocity_limits(chain) if velocity_limits is None
+             else np.asarray(velocity_limits, dtype=np.float64))
     k = chain.n_links if frame is None else chain.frame_index(frame)
     steps = int(np.ceil(duration / dt))
     qs, qdots, poses, ang, lin = [], [], [], [], []

@@ -161,6 +161,15 @@ def test_several_distinct_solutions_each_verified_nearest_to_q0_first():
     np.testing.assert_array_equal(result.q, result.solutions[0])
 
 
+def test_the_simulation_keeps_the_published_velocity_limits_by_default():
+    robot = K.get_robot("panda")
+    goal = K.transform_wrt_base(robot.chain, robot.q + 0.8, "e")
+    run = K.simulate(robot.chain, robot.q, goal, duration=1.0, k_a=20, k_l=20)
+    franka = np.array([2.1750] * 4 + [2.6100] * 3)  # rad/s, Franka's datasheet
+    assert np.all(np.abs(run.qdot) <= franka + 1e-9)
+    assert np.isclose(np.max(np.abs(run.qdot) / franka), 1.0)  # it does go as fast as allowed
+
+
 def test_restarts_are_reproducible_by_seed():
     chain = K.get_robot("panda").chain
     goal = K.transform_wrt_base(chain, np.array([0.5, 0.3, -0.4, -2.0, 0.6, 1.9, 0.1]), "e")

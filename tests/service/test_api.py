@@ -100,7 +100,7 @@ def test_batch_end_effector_only(client):
     body = client.post("/v1/jacobian", json={
         "robot": "assignment2", "q": [Q, Q], "include_pose": True}).json()
     assert set(body) == {"robot", "batch", "configurations", "frames", "joints", "joint_types",
-                         "jacobian"}
+                         "limits", "jacobian"}
     np.testing.assert_allclose(body["jacobian"]["pose"], [PRINTED_bTe] * 2, atol=TOL)
 
 

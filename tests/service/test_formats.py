@@ -104,8 +104,9 @@ def test_dh_row_with_fields_missing(client):
 
 
 @pytest.mark.parametrize(("chain", "message"), [
-    ({"dh": PLANAR, "urdf": TWO_LINK}, "exactly one of 'links', 'dh' or 'urdf', got dh and urdf"),
-    ({"name": "nothing"}, "exactly one of 'links', 'dh' or 'urdf'"),
+    ({"dh": PLANAR, "urdf": TWO_LINK},
+     "exactly one of 'links', 'dh', 'urdf' or 'mjcf', got dh and urdf"),
+    ({"name": "nothing"}, "exactly one of 'links', 'dh', 'urdf' or 'mjcf'"),
     ({"dh": PLANAR, "tip": "x"}, "tip only go with 'urdf'"),
 ])
 def test_chain_forms_exclude_each_other(client, chain, message):
@@ -125,4 +126,5 @@ def test_urdf_limits_are_reported(client):
     body = client.post("/v1/jacobian", json={"chain": {"urdf": TWO_LINK}, "q": [0, 0]}).json()
     assert body["limits"] == {"shoulder_axis": {"lower": -1.5, "upper": 2.0, "velocity": 3.0,
                                                 "effort": 40.0}}
-    assert "limits" not in client.post("/v1/jacobian", json={"robot": "ur5"}).json()
+    planar = {"dh": {"rows": [{"a": 0.7, "alpha": 0, "d": 0, "theta": 0}]}}  # no limits given
+    assert "limits" not in client.post("/v1/jacobian", json={"chain": planar, "q": [0]}).json()
