@@ -33,7 +33,7 @@ from ._compiled import compiled
 from ._kernel import _configuration
 from ._types import FloatArray
 
-__all__ = ["solve"]
+__all__ = ["solve", "warm_up"]
 
 TWO_PI = 2.0 * math.pi
 STALL = 8
@@ -244,3 +244,13 @@ def solve(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
            np.array([position_tolerance, angle_tolerance]), max_iterations, bias, project,
            out_q, out)
     return out_q, out
+
+
+def warm_up(zero: FloatArray, kind: np.ndarray, column: np.ndarray, parallel: bool) -> None:
+    """Compile (or load from the cache) the solver's variants on a chain's plan arrays."""
+    frame, dof = zero.shape[0], int((column >= 0).sum())
+    bounds = np.full(dof, np.inf)
+    goals, starts = np.repeat(np.eye(4)[None], 2, axis=0), np.zeros((2, 1, dof))
+    for threads in (1, 2) if parallel else (1,):
+        solve(zero, kind, column, frame, goals, starts, -bounds, bounds, np.ones(dof, bool),
+              np.ones(6), 1e-6, 1e-5, 1, 1e-9, threads=threads)

@@ -413,6 +413,10 @@ def warm_up(parallel: bool = False) -> None:
             forward(chain, qs, frames=(1,))
             max_abs(qs)
             jacobian_derivative(chain, qs, qs, chain.n_links)
+        from ._ik_kernel import warm_up as warm_up_ik  # it builds on this module
+
+        p = plan(chain)
+        warm_up_ik(p.zero, p.kind, p.column, parallel=False)  # the service solves serially
         if parallel:  # a batch over more than one chunk, on two threads
             global _threads
             kept, _threads = _threads, max(_threads, 2)
