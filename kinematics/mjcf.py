@@ -13,7 +13,8 @@ is not +z or whose ``pos`` is not the body's origin gets a frame of its own, ``<
 along the axis, at ``pos``), followed by a fixed link to the body's frame.
 
 Refused, each with a named error: ``ball`` and ``free`` joints, several joints in one body,
-``<include>``, DTDs and entities, and documents over the size bound.
+a joint ``ref`` other than 0, ``<include>``, ``<frame>``, ``<replicate>`` and ``<attach>``,
+DTDs and entities, and documents over the size bound.
 """
 
 from __future__ import annotations
@@ -209,6 +210,10 @@ class _Joint:
             raise MJCFError(f"{where}: unknown joint type {shown(kind)}; expected hinge or "
                             "slide", line=self.line)
         self.type = _JOINTS[kind]
+        if float(attributes.get("ref", "0") or 0) != 0.0:
+            raise MJCFError(f"{where}: ref={shown(attributes['ref'])}: a joint whose reference "
+                            "position is not 0 is not read (q = 0 must be the pose the document "
+                            "draws); move the offset into the body's pose", line=self.line)
         position = _numbers(resolved, "pos", 3, where)
         self.position = np.zeros(3) if position is None else position
         axis = _numbers(resolved, "axis", 3, where)

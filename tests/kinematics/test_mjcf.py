@@ -169,6 +169,8 @@ MINIMAL = ('<mujoco><worldbody><body name="a"><joint type="hinge"/>' + INERTIAL
     ('<robot/>', "the root element must be <mujoco>"),
     ('<mujoco><worldbody><frame><body name="a"/></frame></worldbody></mujoco>',
      "<frame> is not read"),
+    ('<mujoco><worldbody><body name="a"><joint ref="0.3"/></body></worldbody></mujoco>',
+     "reference position is not 0"),
 ])
 def test_refused_documents_say_why(xml, words):
     with pytest.raises(K.ChainError, match=words.replace("(", r"\(").replace(")", r"\)")) as e:
