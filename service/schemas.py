@@ -480,7 +480,8 @@ class SimulateRequest(_GoalRequest):
 
     q0: Q = Field(None, description="Start: one configuration, or one per goal (default with "  # type: ignore[assignment]
                   "a robot: its q).")
-    dt: Annotated[float, Field(gt=0, le=1)] = 0.01
+    dt: Annotated[float, Field(ge=1e-6, le=1)] = Field(
+        0.01, description="Euler step (s), 1 µs to 1 s.")
     duration: Annotated[float, Field(gt=0, le=3600)] = 10.0
     k_a: Annotated[float, Field(ge=0, le=1e3)] = 1.0
     k_l: Annotated[float, Field(ge=0, le=1e3)] = 1.0

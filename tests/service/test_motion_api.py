@@ -117,3 +117,14 @@ def test_motion_errors_are_located(client):
     error = only_error(client.post("/v1/ik", json={"robot": "panda", "goal": np.eye(4).tolist(),
                                                   "mask": [0] * 6}))
     assert error["loc"] == ["body", "mask"]
+
+
+def test_a_vanishing_time_step_is_a_422_not_an_overflow(client):
+    """dt = 5e-324 made ceil(duration / dt) overflow (a 500): now the step's range is named."""
+    for dt in (5e-324, 1e-300, 0.0):
+        r = client.post("/v1/simulate", json={"robot": "assignment2", "duration": 1, "dt": dt,
+                                              "goal": {"position": [0.5, 0, 0.5]}})
+        assert r.status_code == 422, (dt, r.text)
+        detail = r.json()["detail"][0]
+        assert detail["loc"] == ["body", "dt"] and "greater than or equal to" in detail["msg"]
+        assert len(detail["msg"]) < 100  # no 300-digit number
