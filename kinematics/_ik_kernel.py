@@ -170,7 +170,9 @@ def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
     r, g, A = np.empty(6), np.empty(dof), np.empty((dof, dof))
     best = np.inf
     iterations = 0
-    out[0] = 0.0
+    out[0], out[1], out[2], out[3] = 0.0, 0.0, np.inf, np.inf
+    for i in range(dof):  # the answer until a better q is found: the first start
+        out_q[i] = min(max(starts[0, i], lower[i]), upper[i])
     for attempt in range(starts.shape[0]):
         free = (not project) or attempt % 2 == 1  # every other attempt steps freely
         for i in range(dof):

@@ -64,7 +64,8 @@ def pose_matrix(pose: list[list[float]] | PoseSpec, *loc: str | int) -> np.ndarr
             raise RequestError((*loc, "quaternion"), str(exc), "quaternion_norm") from None
     elif pose.ypr is not None:
         R = K.rotation_from_ypr(*pose.ypr)
-    return K.transform_from(R, pose.position)
+    with at(*loc, "position"):  # a position so far that results would overflow
+        return K.check_transform(K.transform_from(R, pose.position))
 
 
 def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:

@@ -8,7 +8,7 @@ handlers for what FastAPI itself raises.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import Any
 
@@ -66,10 +66,13 @@ def validation_details(exc: ValidationError | RequestValidationError,
     may hold a huge body, which is not worth sending back), with size errors naming the
     setting behind the limit."""
     details = []
-    for error in exc.errors():
-        # q's union tags ('one', 'batch') name no field of the request: leave them out
+    errors = _one_member_per_union(exc.errors())
+    for error in errors:
+        # q's union tags ('one', 'batch') and union members' names ('PoseSpec',
+        # 'list[list[float]]') name no field of the request: leave them out
         loc = (*prefix, *(p for i, p in enumerate(error["loc"])
-                          if not (i == 1 and error["loc"][0] == "q" and p in ("one", "batch"))))
+                          if not (i == 1 and error["loc"][0] == "q" and p in ("one", "batch"))
+                          and not _is_member_tag(p)))
         msg, kind = str(error["msg"]), error["type"]
         if kind == "too_long":
             known = _SIZE_LIMITS.get(tuple(str(p) for p in error["loc"] if p != "batch"))
@@ -80,6 +83,30 @@ def validation_details(exc: ValidationError | RequestValidationError,
                                   got=context.get("actual_length")) + f" (setting {setting})"
         details.append({"loc": list(loc), "msg": msg, "type": kind})
     return details
+
+
+_TYPE_MISMATCH = {"list_type", "dict_type", "model_type", "model_attributes_type",
+                  "float_type", "int_type", "string_type"}
+
+
+def _is_member_tag(part: object) -> bool:
+    """A union member's name in a loc: a model's class name or a type like 'list[float]'."""
+    return isinstance(part, str) and ("[" in part or part[:1].isupper())
+
+
+def _one_member_per_union(errors: Sequence[Any]) -> list[Any]:
+    """Of a union's errors, those of the member the input has the shape of: an error that
+    only says the input is not that member's type is dropped where another member's error
+    remains at the same place."""
+    def place(error: Any) -> tuple[object, ...]:
+        loc = error["loc"]
+        tag = next((i for i, p in enumerate(loc) if _is_member_tag(p)), None)
+        return tuple(loc[:tag]) if tag is not None else tuple(loc)
+
+    tagged = [e for e in errors if any(_is_member_tag(p) for p in e["loc"])]
+    informative = {place(e) for e in tagged if e["type"] not in _TYPE_MISMATCH}
+    return [e for e in errors if not (e in tagged and e["type"] in _TYPE_MISMATCH
+                                      and place(e) in informative)]
 
 
 def json_error(body: bytes, exc: ValueError) -> tuple[Loc, str]:

@@ -222,3 +222,14 @@ def test_rotation_from_quaternion(rng):
                                    atol=1e-12)
     with pytest.raises(K.InvalidTransformError, match="norm 1"):
         K.rotation_from_quaternion([1, 1, 0, 0])
+
+
+def test_a_goal_too_far_to_compute_answers_infinite_residuals_not_garbage():
+    chain = K.get_robot("panda").chain
+    far = K.transform_from(np.eye(3), [1e200, 0.0, 0.0])
+    with np.errstate(all="ignore"):
+        result = K.inverse_kinematics(chain, far, restarts=2)
+    assert not result.success and not result.reachable
+    assert result.position_error == np.inf or result.position_error > 1e199
+    lower, upper = K.joint_limits(chain)
+    assert np.all(result.q >= lower) and np.all(result.q <= upper)

@@ -128,3 +128,19 @@ def test_a_vanishing_time_step_is_a_422_not_an_overflow(client):
         detail = r.json()["detail"][0]
         assert detail["loc"] == ["body", "dt"] and "greater than or equal to" in detail["msg"]
         assert len(detail["msg"]) < 100  # no 300-digit number
+
+
+def test_goal_errors_are_at_the_goals_own_fields(client):
+    """A union's errors name the field of the member the input looks like, without the
+    members' schema names; a goal so far away that results would overflow is refused there."""
+    cases = [({"position": [1, 2]}, ["body", "goal", "position"], "at least 3 items"),
+             ([[1, 0, 0, 0], [0, 1, 0]], ["body", "goal", 1], "at least 4 items"),
+             ({"position": [1e200, 0, 0]}, ["body", "goal", "position"], "overflow")]
+    for goal, loc, words in cases:
+        r = client.post("/v1/ik", json={"robot": "panda", "goal": goal})
+        assert r.status_code == 422, r.text
+        details = r.json()["detail"]
+        assert len(details) == 1 and details[0]["loc"] == loc and words in details[0]["msg"]
+    r = client.post("/v1/chain", json={"chain": {"mjcf": "<mujoco/>",
+                                                 "base_pose": {"position": [1]}}})
+    assert r.json()["detail"][0]["loc"] == ["body", "chain", "base_pose", "position"]
