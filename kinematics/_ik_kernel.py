@@ -17,8 +17,9 @@ bound holds it away from the solution), free steps alone 99.5 % of the Panda's; 
 the two solves 100 % of every robot's, in less time than either.
 
 A goal met within both tolerances (and the limits) is done; an attempt also ends after
-:data:`STALL` iterations without progress, and the next start is taken (the caller's seeded
-random starts within the limits). The best q of all attempts is kept, so a goal not reached
+:data:`STALL` iterations without progress, and the next start is drawn here, uniform within
+the limits, from the seed, the goal's index and the attempt (:func:`_uniform`): the same
+starts however the batch is threaded, and no array of starts in memory. The best q of all attempts is kept, so a goal not reached
 still answers with the closest pose found within the limits.
 """
 
@@ -70,6 +71,23 @@ def _rotation_vector(m00: float, m01: float, m02: float, m10: float, m11: float,
         hx, hy, hz = -hx, -hy, -hz
     norm = math.sqrt(hx * hx + hy * hy + hz * hz)
     return theta * hx / norm, theta * hy / norm, theta * hz / norm
+
+
+_GOLDEN, _MIX1, _MIX2 = 0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
+
+
+@compiled(inline=True)
+def _uniform(seed: int, goal: int, attempt: int, joint: int) -> float:
+    """A uniform number in [0, 1) that depends only on its four arguments (SplitMix64 of
+    their combination): the same random starts however the goals are split or threaded."""
+    # pragma: no cover (compiled)
+    x = (np.uint64(seed) * np.uint64(_GOLDEN) + np.uint64(goal) * np.uint64(_MIX1)
+         + np.uint64(attempt) * np.uint64(_MIX2) + np.uint64(joint))
+    z = x + np.uint64(_GOLDEN)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(_MIX1)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(_MIX2)
+    z = z ^ (z >> np.uint64(31))
+    return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
 @compiled(inline=True)
@@ -154,16 +172,19 @@ def _damped_step(J: FloatArray, r: FloatArray, sw: FloatArray, bias: float, A: F
 
 @compiled(inline=True)
 def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
-               slot: np.ndarray, goal: FloatArray, starts: FloatArray, lower: FloatArray,
-               upper: FloatArray, revolute: np.ndarray, sw: FloatArray, tolerances: FloatArray,
-               max_iterations: int, bias: float, project: bool, out_q: FloatArray,
-               out: FloatArray) -> None:
-    """One goal: attempts from each row of ``starts`` (attempts, dof) until one meets both
-    tolerances within the limits; ``out_q`` the best q, ``out`` = [met, iterations,
-    position, angle]. With ``project`` even attempts clamp each step into the limits and odd
-    ones step freely (accepted only within them); without, every attempt steps freely."""
+               slot: np.ndarray, goal: FloatArray, first: FloatArray, attempts: int,
+               seed: int, index: int, sample_low: FloatArray, sample_high: FloatArray,
+               lower: FloatArray, upper: FloatArray, revolute: np.ndarray, sw: FloatArray,
+               tolerances: FloatArray, max_iterations: int, bias: float, project: bool,
+               out_q: FloatArray, out: FloatArray) -> None:
+    """One goal (number ``index``): up to ``attempts`` attempts, the first from ``first``,
+    the others from q uniform in [sample_low, sample_high] (seeded by ``seed``, ``index`` and
+    the attempt), until one meets both tolerances within the limits; ``out_q`` the best q,
+    ``out`` = [met, iterations, position, angle]. With ``project`` even attempts clamp each
+    step into the limits and odd ones step freely (accepted only within them); without,
+    every attempt steps freely."""
     # pragma: no cover (compiled)
-    dof = starts.shape[1]
+    dof = first.shape[0]
     q = np.empty(dof)
     poses, J = np.empty((1, 4, 4)), np.empty((6, dof))
     links, axes, origins = np.empty((0, 4, 4)), np.empty((dof, 3)), np.empty((dof, 3))
@@ -172,11 +193,13 @@ def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
     iterations = 0
     out[0], out[1], out[2], out[3] = 0.0, 0.0, np.inf, np.inf
     for i in range(dof):  # the answer until a better q is found: the first start
-        out_q[i] = min(max(starts[0, i], lower[i]), upper[i])
-    for attempt in range(starts.shape[0]):
+        out_q[i] = min(max(first[i], lower[i]), upper[i])
+    for attempt in range(attempts):
         free = (not project) or attempt % 2 == 1  # every other attempt steps freely
         for i in range(dof):
-            q[i] = min(max(starts[attempt, i], lower[i]), upper[i])
+            start = first[i] if attempt == 0 else sample_low[i] + (
+                sample_high[i] - sample_low[i]) * _uniform(seed, index, attempt, i)
+            q[i] = min(max(start, lower[i]), upper[i])
         attempt_best, since = np.inf, 0
         for it in range(max_iterations + 1):
             _configuration(zero, kind, column, q, frame, slot, poses, frame, J, links, False,
@@ -214,14 +237,16 @@ def _solve_one(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
 
 
 def _batch(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
-           slot: np.ndarray, goals: FloatArray, starts: FloatArray, lower: FloatArray,
+           slot: np.ndarray, goals: FloatArray, first: FloatArray, attempts: int, seed: int,
+           sample_low: FloatArray, sample_high: FloatArray, lower: FloatArray,
            upper: FloatArray, revolute: np.ndarray, sw: FloatArray, tolerances: FloatArray,
            max_iterations: int, bias: float, project: bool, out_q: FloatArray, out: FloatArray
            ) -> None:  # pragma: no cover (compiled)
-    """Every goal: goals (N, 4, 4), starts (N, attempts, dof), out_q (N, dof), out (N, 4)."""
+    """Every goal: goals (N, 4, 4), first starts (N, dof), out_q (N, dof), out (N, 4)."""
     for n in numba.prange(goals.shape[0]):
-        _solve_one(zero, kind, column, frame, slot, goals[n], starts[n], lower, upper,
-                   revolute, sw, tolerances, max_iterations, bias, project, out_q[n], out[n])
+        _solve_one(zero, kind, column, frame, slot, goals[n], first[n], attempts, seed, n,
+                   sample_low, sample_high, lower, upper, revolute, sw, tolerances,
+                   max_iterations, bias, project, out_q[n], out[n])
 
 
 _serial = compiled()(_batch)
@@ -229,22 +254,24 @@ _parallel = compiled(parallel=True)(_batch)
 
 
 def solve(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
-          goals: FloatArray, starts: FloatArray, lower: FloatArray, upper: FloatArray,
-          revolute: np.ndarray, mask: FloatArray, position_tolerance: float,
+          goals: FloatArray, first: FloatArray, attempts: int, seed: int,
+          sample_low: FloatArray, sample_high: FloatArray, lower: FloatArray,
+          upper: FloatArray, revolute: np.ndarray, mask: FloatArray, position_tolerance: float,
           angle_tolerance: float, max_iterations: int, bias: float, threads: int = 1,
           project: bool = True) -> tuple[FloatArray, FloatArray]:
     """(q (N, dof), [met, iterations, position error, angle error] (N, 4)) for goals
-    (N, 4, 4) from starts (N, attempts, dof); the plan's arrays as :func:`._kernel.forward`
-    takes them."""
-    N, dof = goals.shape[0], starts.shape[2]
+    (N, 4, 4), the first attempt from ``first`` (N, dof), the others from seeded uniform q
+    in [sample_low, sample_high] (finite); the plan's arrays as :func:`._kernel.forward`
+    takes them. Memory is O(N · dof), whatever the number of attempts."""
+    N, dof = goals.shape[0], first.shape[1]
     slot = np.full(zero.shape[0] + 1, -1, dtype=np.int64)
     slot[frame] = 0
     out_q, out = np.empty((N, dof)), np.empty((N, 4))
     kernel = _parallel if threads > 1 and N > 1 else _serial
     kernel(zero, kind, column, frame, slot, np.ascontiguousarray(goals),
-           np.ascontiguousarray(starts), lower, upper, revolute, np.sqrt(mask),
-           np.array([position_tolerance, angle_tolerance]), max_iterations, bias, project,
-           out_q, out)
+           np.ascontiguousarray(first), attempts, seed, sample_low, sample_high, lower, upper,
+           revolute, np.sqrt(mask), np.array([position_tolerance, angle_tolerance]),
+           max_iterations, bias, project, out_q, out)
     return out_q, out
 
 
@@ -252,7 +279,8 @@ def warm_up(zero: FloatArray, kind: np.ndarray, column: np.ndarray, parallel: bo
     """Compile (or load from the cache) the solver's variants on a chain's plan arrays."""
     frame, dof = zero.shape[0], int((column >= 0).sum())
     bounds = np.full(dof, np.inf)
-    goals, starts = np.repeat(np.eye(4)[None], 2, axis=0), np.zeros((2, 1, dof))
+    goals, first = np.repeat(np.eye(4)[None], 2, axis=0), np.zeros((2, dof))
     for threads in (1, 2) if parallel else (1,):
-        solve(zero, kind, column, frame, goals, starts, -bounds, bounds, np.ones(dof, bool),
-              np.ones(6), 1e-6, 1e-5, 1, 1e-9, threads=threads)
+        solve(zero, kind, column, frame, goals, first, 2, 0, -np.ones(dof), np.ones(dof),
+              -bounds, bounds, np.ones(dof, bool), np.ones(6), 1e-6, 1e-5, 1, 1e-9,
+              threads=threads)

@@ -293,16 +293,13 @@ def _reach_bound(chain: Chain, frame: int, upper: FloatArray, lower: FloatArray
     return origin, bound
 
 
-def _starts(chain: Chain, rng: np.random.Generator, first: FloatArray, attempts: int,
-            lower: FloatArray, upper: FloatArray) -> FloatArray:
-    """(N, attempts, dof): the first start given, then seeded uniform q within the limits."""
-    N = first.shape[0]
-    starts = np.empty((N, attempts, chain.dof))
-    starts[:, 0] = first
-    if attempts > 1:
-        starts[:, 1:] = _random_q(chain, rng, N * (attempts - 1), lower, upper).reshape(
-            N, attempts - 1, chain.dof)
-    return starts
+def _sampling_box(chain: Chain, lower: FloatArray, upper: FloatArray
+                  ) -> tuple[FloatArray, FloatArray]:
+    """Where random starts are drawn: within the limits; joints without a limit in [−π, π]
+    (revolute) or [−0.5, 0.5] m (prismatic)."""
+    span = chain.memo("random span", lambda c: np.where(
+        np.isin(np.arange(c.dof), c.prismatic_columns), 0.5, np.pi))
+    return np.where(np.isfinite(lower), lower, -span), np.where(np.isfinite(upper), upper, span)
 
 
 def inverse_kinematics(
@@ -358,20 +355,23 @@ def inverse_kinematics(
     p = _plan(chain)
     revolute = chain.memo("revolute mask", lambda c: ~np.isin(np.arange(c.dof),
                                                             c.prismatic_columns))
-    rng = np.random.default_rng(seed)
     attempts = restarts + 1
+    sample_low, sample_high = _sampling_box(chain, lower, upper)
 
-    def run(goals_: FloatArray, starts: FloatArray) -> tuple[FloatArray, FloatArray]:
-        return _ik_kernel.solve(p.zero, p.kind, p.column, k, goals_, starts, lower, upper,
-                                revolute, W, position_tolerance, angle_tolerance,
-                                max_iterations, LM_BIAS, threads=threads)
+    def run(goals_: FloatArray, first_: FloatArray, attempts_: int, seed_: int
+            ) -> tuple[FloatArray, FloatArray]:
+        return _ik_kernel.solve(p.zero, p.kind, p.column, k, goals_, first_, attempts_, seed_,
+                                sample_low, sample_high, lower, upper, revolute, W,
+                                position_tolerance, angle_tolerance, max_iterations, LM_BIAS,
+                                threads=threads)
 
     found = None
-    if solutions == 1:
-        q, out = run(goals, _starts(chain, rng, first, attempts, lower, upper))
+    if solutions == 1:  # random starts drawn in the kernel: memory O(N · dof)
+        q, out = run(goals, first, attempts, seed)
     else:  # each start an attempt of its own: every solution it finds is kept
-        starts = _starts(chain, rng, first, attempts, lower, upper).reshape(attempts, 1, -1)
-        qs, outs = run(np.repeat(goals, attempts, axis=0), starts)
+        rng = np.random.default_rng(seed)
+        starts = np.vstack([first[:1], _random_q(chain, rng, attempts - 1, lower, upper)])
+        qs, outs = run(np.repeat(goals, attempts, axis=0), starts, 1, seed)
         kept: list[FloatArray] = []
         for candidate in qs[outs[:, 0] > 0]:
             if all(np.abs(candidate - other).max() > DISTINCT for other in kept):
@@ -408,10 +408,6 @@ def inverse_kinematics(
 
 def _random_q(chain: Chain, rng: np.random.Generator, count: int, lower: FloatArray,
               upper: FloatArray) -> FloatArray:
-    """Uniform q within the limits; joints without a limit in [−π, π] (revolute) or
-    [−0.5, 0.5] m (prismatic)."""
-    span = chain.memo("random span", lambda c: np.where(
-        np.isin(np.arange(c.dof), c.prismatic_columns), 0.5, np.pi))
-    low = np.where(np.isfinite(lower), lower, -span)
-    high = np.where(np.isfinite(upper), upper, span)
+    """Uniform q within :func:`_sampling_box`."""
+    low, high = _sampling_box(chain, lower, upper)
     return low + (high - low) * rng.random((count, chain.dof))

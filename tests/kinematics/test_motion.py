@@ -170,12 +170,19 @@ def test_the_simulation_keeps_the_published_velocity_limits_by_default():
     assert np.isclose(np.max(np.abs(run.qdot) / franka), 1.0)  # it does go as fast as allowed
 
 
-def test_restarts_are_reproducible_by_seed():
+def test_restarts_are_reproducible_by_seed_however_threaded():
     chain = K.get_robot("panda").chain
-    goal = K.transform_wrt_base(chain, np.array([0.5, 0.3, -0.4, -2.0, 0.6, 1.9, 0.1]), "e")
-    a = K.inverse_kinematics(chain, goal, q0=np.full(7, -0.02), seed=7)
-    b = K.inverse_kinematics(chain, goal, q0=np.full(7, -0.02), seed=7)
+    lower, upper = published_limits(chain)
+    goals = K.transform_wrt_base(chain, np.random.default_rng(4).uniform(lower, upper, (64, 7)),
+                                 "e")
+    start = np.full(7, -0.02)  # a poor first start, so that restarts are used
+    a = K.inverse_kinematics(chain, goals, q0=start, seed=7)
+    b = K.inverse_kinematics(chain, goals, q0=start, seed=7, threads=2)
     np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.iterations, b.iterations)
+    assert a.iterations.max() > 50  # some goals did need a restart
+    other = K.inverse_kinematics(chain, goals, q0=start, seed=8)
+    assert not np.array_equal(other.iterations, a.iterations)  # the seed matters
 
 
 def test_inverse_kinematics_keeps_the_joint_limits(rng):
