@@ -61,6 +61,17 @@ INLINE_RESPONSE_BYTES = 256 * 1024
 the event loop: well under a millisecond of work."""
 INLINE_LINK_STEPS = 50_000
 """…and whose configurations × links stay below this."""
+IK_STEP_SHARE = 4
+"""An IK iteration costs about ``n_links + dof²/2`` link steps (its pose, Jacobian and
+damped solve: 0.76 µs for the Panda); an IK request counts a quarter of its worst case
+(every attempt running all its iterations) against :data:`INLINE_LINK_STEPS`, since its
+attempts stop at the first success or after 8 iterations without progress. So one goal with
+the default 100 restarts stays on the loop (measured worst: an unreachable goal, 2 ms), and
+anything larger goes to a compute process."""
+PAIR_STEPS = 75
+"""What the analysis of one pair of joints (coincident or parallel axes, a Python step of
+about 1.5 µs) costs in link steps (about 20 ns each): 256 joints × 9 configurations, 294,000
+pairs, took 455 ms on the event loop before they were counted."""
 
 JSON = "application/json"
 MEDIA_TYPES = {"markdown": "text/markdown; charset=utf-8", "latex": "application/x-latex",
@@ -265,8 +276,9 @@ def analysis(request: AnalysisRequest, context: ContextDep) -> Answer:
     problem = _problem(request, context)
     frame = frame_name(problem.chain, request.frame, "body", "frame")
     N = _count(problem)
-    check_budget(context, N * (6 + 36 + 2 * problem.chain.dof + 8),
-                 20 * N * problem.chain.n_links)
+    dof = problem.chain.dof
+    check_budget(context, N * (6 + 36 + 2 * dof + 8),
+                 20 * N * problem.chain.n_links + PAIR_STEPS * N * dof * (dof - 1) // 2)
     with at("body"):
         found = K.analyze(problem.chain, problem.q, frame, point=request.point,
                           rows=request.rows)
@@ -409,8 +421,9 @@ def ik(request: IKRequest, context: ContextDep) -> Answer:
     if request.solutions > 1 and batch:
         raise RequestError(("body", "solutions"), "several solutions are for one goal, not a "
                            "batch", "solutions_batch")
+    iterations = N * request.max_iterations * (1 + request.restarts)  # at the most
     check_budget(context, N * (chain.dof + 4) + request.solutions * chain.dof,
-                 N * chain.n_links * request.max_iterations * (1 + request.restarts))
+                 iterations * (chain.n_links + chain.dof * chain.dof // 2) // IK_STEP_SHARE)
     q0 = None
     if request.q0 is not None:
         with at("body", "q0"):

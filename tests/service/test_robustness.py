@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 
 import httpx
+import numpy as np
 import orjson
 import pytest
 
@@ -417,3 +418,36 @@ def test_library_is_unchanged_by_all_this():
                          check=True).stdout.strip()
     assert out == "False"
     assert K.assignment_arm().chain.dof == 7
+
+
+def test_the_analysis_of_many_joint_pairs_leaves_the_loop_free(server):
+    """256 coincident joints × 9 configurations: 294,000 pairs of joints, a Python loop of
+    455 ms that once ran on the event loop; counted now, it runs in a compute process."""
+    links = [{"transform": np.eye(4).tolist(), "joint": "revolute"}] * 256
+    body = orjson.dumps({"chain": {"links": links}, "q": [[0.0] * 256] * 9})
+    with Watch(server) as watch, httpx.Client(base_url=server.url, timeout=60) as c:
+        r = c.post("/v1/analysis", content=body, headers={"content-type": "application/json"})
+    assert r.status_code == 200, r.text[:300]
+    watch.assert_healthy()
+
+
+@pytest.mark.parametrize("body", [
+    {"robot": "panda", "goal": {"position": [5, 5, 5]}},  # 57 bytes, once a 242 ms stall
+    {"chain": {"links": [{"transform": FIXED, "joint": "revolute"}]}, "q0": [0.0],
+     "goals": [{"position": [3, 0, 0]}] * 4, "max_iterations": 500, "restarts": 20},
+], ids=["panda unreachable", "1 link, 4 unreachable goals, 500 x 21"])
+def test_small_ik_requests_do_not_stall_the_loop(server, body):
+    """From 8 clients at once, 5 rounds each, while /healthz is probed from another process
+    (these stalled it for 1.2-1.6 s once)."""
+    payload = orjson.dumps(body)
+
+    def client_rounds(_: int) -> list[int]:
+        with httpx.Client(base_url=server.url, timeout=60) as c:
+            return [c.post("/v1/ik", content=payload,
+                           headers={"content-type": "application/json"}).status_code
+                    for _ in range(5)]
+
+    with Watch(server) as watch, ThreadPoolExecutor(8) as pool:
+        statuses = [s for rounds in pool.map(client_rounds, range(8)) for s in rounds]
+    assert statuses == [200] * 40, statuses
+    watch.assert_healthy()
