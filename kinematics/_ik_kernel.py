@@ -19,8 +19,9 @@ the two solves 100 % of every robot's, in less time than either.
 A goal met within both tolerances (and the limits) is done; an attempt also ends after
 :data:`STALL` iterations without progress, and the next start is drawn here, uniform within
 the limits, from the seed, the goal's index and the attempt (:func:`_uniform`): the same
-starts however the batch is threaded, and no array of starts in memory. The best q of all attempts is kept, so a goal not reached
-still answers with the closest pose found within the limits.
+starts however the batch is threaded, and no array of starts in memory. The best q of all
+attempts is kept, so a goal not reached still answers with the closest pose found within
+the limits.
 """
 
 from __future__ import annotations
