@@ -8,6 +8,10 @@ the headers, and how long a client may stall reading an answer.
   431 and the connection is closed.
 - Write timeout: when the client stops reading and the send buffer stays full for
   ``write_timeout`` s, the connection is aborted, which frees the buffered answer.
+- Early answers: a request answered before its body has all arrived (415, 413, 404, …) closes
+  its connection once the answer is sent, so that no client holds one by trickling, or
+  streaming without end, a body that nobody will read.
+- Malformed HTTP: the 400 has the service's JSON error body, like every other error.
 
 The bounds come from the process's settings (``KINEMATICS_*``).
 """
@@ -92,17 +96,37 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
 
     def send_400_response(self, msg: str) -> None:
         if not self._too_large:
-            super().send_400_response(msg)
+            METRICS.refusals.labels("malformed_http").inc()
+            self._cancel_header_timer()
+            self._send_and_close(b"400 Bad Request", (
+                b'{"detail":[{"loc":["request"],"msg":"malformed HTTP: the request line, '
+                b'headers or chunked body do not parse as HTTP/1.1","type":"malformed_http"}]}'))
             return
         METRICS.refusals.labels("headers_too_large").inc()
         self._cancel_header_timer()
-        body = (b'{"detail":[{"loc":["header"],"msg":"request line and headers exceed '
-                + str(self._max_header_bytes).encode()
-                + b' bytes (setting KINEMATICS_MAX_HEADER_BYTES)","type":"headers_too_large"}]}')
-        self.transport.write(b"HTTP/1.1 431 Request Header Fields Too Large\r\n"
+        self._send_and_close(b"431 Request Header Fields Too Large", (
+            b'{"detail":[{"loc":["header"],"msg":"request line and headers exceed '
+            + str(self._max_header_bytes).encode()
+            + b' bytes (setting KINEMATICS_MAX_HEADER_BYTES)","type":"headers_too_large"}]}'))
+
+    def _send_and_close(self, status: bytes, body: bytes) -> None:
+        """A JSON error answer written straight to the socket, then the connection closed."""
+        self.transport.write(b"HTTP/1.1 " + status + b"\r\n"
                              b"content-type: application/json\r\nconnection: close\r\n"
                              b"content-length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
         self.transport.close()
+
+    # --- early answers ---------------------------------------------------------------
+    def on_response_complete(self) -> None:
+        cycle = self.cycle
+        if (not self.pipeline and cycle is not None and cycle.more_body
+                and not self.transport.is_closing()):
+            # answered before its body arrived: nothing will read the rest of it
+            METRICS.refusals.labels("early_answer_closed").inc()
+            self.server_state.total_requests += 1
+            self.transport.close()
+            return
+        super().on_response_complete()
 
     # --- write timeout ---------------------------------------------------------------
     def pause_writing(self) -> None:

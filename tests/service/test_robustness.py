@@ -451,3 +451,60 @@ def test_small_ik_requests_do_not_stall_the_loop(server, body):
         statuses = [s for rounds in pool.map(client_rounds, range(8)) for s in rounds]
     assert statuses == [200] * 40, statuses
     watch.assert_healthy()
+
+
+def test_malformed_http_gets_the_json_error_shape(short_server):
+    with connection(short_server) as sock:
+        sock.sendall(b"NOT HTTP AT ALL\r\n\r\n")
+        closed, data = closed_within(sock, 3.0)
+    assert closed and data.startswith(b"HTTP/1.1 400"), data[:200]
+    head, _, body = data.partition(b"\r\n\r\n")
+    assert b"content-type: application/json" in head.lower()
+    assert orjson.loads(body)["detail"][0]["type"] == "malformed_http"
+
+
+@pytest.mark.parametrize("request_head", [
+    b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-length: 100000\r\n\r\n",  # 415
+    b"POST /v1/nowhere HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n"
+    b"content-length: 100000\r\n\r\n",  # 404
+    b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n"
+    b"content-length: 999999999\r\n\r\n",  # 413
+], ids=["415", "404", "413"])
+def test_an_early_answer_closes_its_connection(short_server, request_head):
+    """Answered before its body arrived, a request that then trickles its body one byte at a
+    time is not kept: the server closes the connection after the answer (it held 100 such
+    connections for 60 s)."""
+    with connection(short_server) as sock:
+        sock.sendall(request_head)
+        answer = b""
+        deadline = time.monotonic() + 5
+        while b"\r\n\r\n" not in answer and time.monotonic() < deadline:
+            answer += sock.recv(65536)
+        assert answer.split(b" ")[1] in (b"413", b"404", b"415"), answer[:100]
+        closed = False
+        for _ in range(20):  # a byte every 0.1 s, bounded: the server must hang up
+            try:
+                sock.sendall(b"x")
+            except (BrokenPipeError, ConnectionResetError):
+                closed = True
+                break
+            closed, _ = closed_within(sock, 0.1)
+            if closed:
+                break
+    assert closed
+
+
+def test_a_chunked_body_past_the_limit_is_not_read_forever(short_server):
+    with connection(short_server) as sock:
+        sock.sendall(b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-type: application/json"
+                     b"\r\ntransfer-encoding: chunked\r\n\r\n")
+        chunk = b"10000\r\n" + b" " * 0x10000 + b"\r\n"
+        sent, closed = 0, False
+        for _ in range(2_000):  # up to 131 MB, far past the 16 MiB limit: bounded
+            try:
+                sock.sendall(chunk)
+            except (BrokenPipeError, ConnectionResetError):
+                closed = True
+                break
+            sent += len(chunk)
+        assert closed and sent < 64 * 2**20, sent  # cut off soon after the limit
