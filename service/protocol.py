@@ -12,6 +12,9 @@ the headers, and how long a client may stall reading an answer.
   its connection once the answer is sent, so that no client holds one by trickling, or
   streaming without end, a body that nobody will read.
 - Malformed HTTP: the 400 has the service's JSON error body, like every other error.
+- Pipelining: at most :data:`PIPELINE_LIMIT` requests may wait behind the one being answered
+  on a connection; a client that sends more without reading gets a 503 and the connection
+  is closed (one such client once queued 100,000 requests and 340 MB).
 
 The bounds come from the process's settings (``KINEMATICS_*``).
 """
@@ -26,8 +29,15 @@ from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 from .observability import METRICS
 from .settings import get_settings
 
+PIPELINE_LIMIT = 16
+"""Requests that may wait, pipelined, behind the one being answered on one connection."""
+
 
 class _HeadersTooLargeError(Exception):
+    pass
+
+
+class _PipelineTooDeepError(Exception):
     pass
 
 
@@ -42,6 +52,7 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         self._max_header_bytes = settings.max_header_bytes
         self._header_bytes = 0
         self._too_large = False
+        self._too_deep = False
         self._header_timer: asyncio.TimerHandle | None = None
         self._write_timer: asyncio.TimerHandle | None = None
 
@@ -73,6 +84,9 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
     def on_headers_complete(self) -> None:
         self._cancel_header_timer()
         super().on_headers_complete()
+        if len(self.pipeline) > PIPELINE_LIMIT:
+            self._too_deep = True
+            raise _PipelineTooDeepError  # httptools stops parsing; send_400_response answers
 
     def connection_lost(self, exc: Exception | None) -> None:
         self._cancel_header_timer()
@@ -95,6 +109,14 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         super().on_header(name, value)
 
     def send_400_response(self, msg: str) -> None:
+        if self._too_deep:
+            METRICS.refusals.labels("pipeline_too_deep").inc()
+            self.pipeline.clear()
+            self._send_and_close(b"503 Service Unavailable", (
+                b'{"detail":[{"loc":["request"],"msg":"more than ' + str(PIPELINE_LIMIT).encode()
+                + b' requests pipelined on one connection before their answers were read; read '
+                b'the answers, or open another connection","type":"pipeline_too_deep"}]}'))
+            return
         if not self._too_large:
             METRICS.refusals.labels("malformed_http").inc()
             self._cancel_header_timer()

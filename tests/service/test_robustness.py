@@ -508,3 +508,25 @@ def test_a_chunked_body_past_the_limit_is_not_read_forever(short_server):
                 break
             sent += len(chunk)
         assert closed and sent < 64 * 2**20, sent  # cut off soon after the limit
+
+
+def test_a_client_that_pipelines_without_reading_is_cut_off(short_server):
+    """1,000 pipelined requests sent at once and never read: after 16 waiting, 503 and the
+    connection closed; the server stays healthy and small."""
+    request = b"GET /healthz HTTP/1.1\r\nhost: x\r\n\r\n"
+    with Watch(short_server) as watch, connection(short_server) as sock:
+        with contextlib.suppress(BrokenPipeError, ConnectionResetError):
+            sock.sendall(request * 1_000)
+        closed, data = closed_within(sock, 5.0)
+    assert closed
+    assert data.count(b"HTTP/1.1 200") <= 17 and b"pipeline_too_deep" in data
+    watch.assert_healthy()
+
+
+def test_pipelining_within_the_limit_is_answered_in_order(short_server):
+    request = b"GET /healthz HTTP/1.1\r\nhost: x\r\n\r\n"
+    with connection(short_server) as sock:
+        last = b"GET /healthz HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n"
+        sock.sendall(request * 10 + last)
+        closed, data = closed_within(sock, 5.0)
+    assert closed and data.count(b"HTTP/1.1 200") == 11 and b"pipeline_too_deep" not in data
