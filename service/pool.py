@@ -133,36 +133,51 @@ class ComputePool:
         if not self._closed:
             self._replace()
 
-    async def run(self, name: str, body: bytes) -> Answer:
-        """The answer of operation ``name`` for ``body``, computed in a compute process."""
+    def admit(self) -> None:
+        """Take one of the ``max_in_flight`` places for a large request (its body still to be
+        read, or its answer to compute), or refuse at once with a 503; :meth:`release` gives
+        it back."""
         if self._in_flight >= self.settings.max_in_flight:
             raise RequestError((), f"the server is busy with {self._in_flight} large requests "
                                "(setting KINEMATICS_MAX_IN_FLIGHT); retry shortly",
                                "overloaded", status=503, headers={"retry-after": "1"})
         self._in_flight += 1
+
+    def release(self) -> None:
+        self._in_flight -= 1
+
+    async def run(self, name: str, body: bytes, *, admitted: bool = False) -> Answer:
+        """The answer of operation ``name`` for ``body``, computed in a compute process; with
+        ``admitted``, the caller already holds its place (:meth:`admit`)."""
+        if not admitted:
+            self.admit()
+        try:
+            return await self._run(name, body)
+        finally:
+            if not admitted:
+                self.release()
+
+    async def _run(self, name: str, body: bytes) -> Answer:
         loop = asyncio.get_running_loop()
         deadline = loop.time() + self.settings.request_timeout
         try:
-            try:
-                worker = await asyncio.wait_for(self._idle.get(), self.settings.request_timeout)
-            except TimeoutError:
-                raise self._timeout() from None
-            try:
-                answer = await asyncio.wait_for(asyncio.to_thread(worker.call, name, body),
-                                                max(deadline - loop.time(), 0.001))
-            except TimeoutError:
-                self._discard(worker)
-                raise self._timeout() from None
-            except (EOFError, OSError) as exc:
-                log.error("a compute process died answering %s: %r", name, exc)
-                self._discard(worker)
-                raise RequestError((), "the computation failed (its process ended); retry, "
-                                   "or ask for less", "compute_failed", status=503,
-                                   headers={"retry-after": "1"}) from None
-            self._idle.put_nowait(worker)
-            return answer
-        finally:
-            self._in_flight -= 1
+            worker = await asyncio.wait_for(self._idle.get(), self.settings.request_timeout)
+        except TimeoutError:
+            raise self._timeout() from None
+        try:
+            answer = await asyncio.wait_for(asyncio.to_thread(worker.call, name, body),
+                                            max(deadline - loop.time(), 0.001))
+        except TimeoutError:
+            self._discard(worker)
+            raise self._timeout() from None
+        except (EOFError, OSError) as exc:
+            log.error("a compute process died answering %s: %r", name, exc)
+            self._discard(worker)
+            raise RequestError((), "the computation failed (its process ended); retry, "
+                               "or ask for less", "compute_failed", status=503,
+                               headers={"retry-after": "1"}) from None
+        self._idle.put_nowait(worker)
+        return answer
 
     def _timeout(self) -> RequestError:
         return RequestError((), f"the request did not finish within "

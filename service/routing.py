@@ -52,8 +52,22 @@ async def _answer(request: Request, name: str) -> Answer:
                                  f"'Content-Type: application/json' (got {said})",
                                  "unsupported_media_type"), status=415,
                       refusal="unsupported_media_type")
-    body = await request.body()
     state = request.app.state
+    length = next((value for key, value in request.scope["headers"]
+                   if key == b"content-length"), None)
+    if length is None or int(length) > INLINE_BODY_BYTES:
+        # a large body (or a chunked one, of unknown size) holds an in-flight place while it
+        # is read, not only while it computes: beyond the bound, 503 before reading it
+        try:
+            state.pool.admit()
+        except RequestError as exc:
+            return error_answer(exc)
+        try:
+            body = await request.body()
+            return await _computed(state, name, body, admitted=True)
+        finally:
+            state.pool.release()
+    body = await request.body()
     if len(body) <= INLINE_BODY_BYTES:
         context = Context(settings=state.settings, cache=state.chain_cache, inline=True)
         try:
@@ -63,8 +77,13 @@ async def _answer(request: Request, name: str) -> Answer:
         except Exception:
             log.exception("internal error answering %s", name)
             return internal_error()
+    return await _computed(state, name, body)
+
+
+async def _computed(state: Any, name: str, body: bytes, *, admitted: bool = False) -> Answer:
+    """The answer computed in a compute process (503 at once beyond the in-flight bound)."""
     try:
-        result: Answer = await state.pool.run(name, body)
+        result: Answer = await state.pool.run(name, body, admitted=admitted)
     except RequestError as exc:
         return error_answer(exc)
     return result

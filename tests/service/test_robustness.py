@@ -530,3 +530,20 @@ def test_pipelining_within_the_limit_is_answered_in_order(short_server):
         sock.sendall(request * 10 + last)
         closed, data = closed_within(sock, 5.0)
     assert closed and data.count(b"HTTP/1.1 200") == 11 and b"pipeline_too_deep" not in data
+
+
+def test_bodies_being_read_hold_in_flight_places(short_server):
+    """max_in_flight 2: two large bodies still arriving hold both places, so a third large
+    request is refused with 503 before its body is read (the body was read first, so 512
+    clients could hold 16 MiB each)."""
+    head = (b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n"
+            b"content-length: 200000\r\n\r\n")
+    with connection(short_server) as first, connection(short_server) as second, \
+            connection(short_server) as third:
+        for sock in (first, second):
+            sock.sendall(head + b'{"robot": ')  # and nothing more, for now
+        time.sleep(0.2)
+        third.sendall(head)
+        closed, data = closed_within(third, 0.8)  # answered, and closed, at once
+        assert closed and data.startswith(b"HTTP/1.1 503"), data[:200]
+        assert b'"overloaded"' in data
