@@ -6,6 +6,10 @@ answers ``(operation, body)`` messages with the answer's bytes. A request waits 
 ``request_timeout`` seconds in all; past it, its process is killed and replaced and the
 client gets 504. At most ``max_in_flight`` requests may wait or run; beyond that, 503 at
 once with ``Retry-After``.
+
+Each process leads a process group of its own and keeps its temporary files in a folder of
+its own: killing it kills every program it started (a TeX run) and removes that folder, so a
+request that times out leaves no child process and no temporary file behind.
 """
 
 from __future__ import annotations
@@ -17,6 +21,9 @@ import mmap
 import multiprocessing
 import os
 import resource
+import shutil
+import signal
+import tempfile
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
 
@@ -39,9 +46,10 @@ class _Worker:
     def __init__(self, settings: Settings) -> None:
         parent, child = _SPAWN.Pipe()
         self.conn: Connection = parent
+        self.scratch = tempfile.mkdtemp(prefix="kinematics-compute-")
         self.process: BaseProcess = _SPAWN.Process(
-            target=serve, args=(child, settings.model_dump(mode="json")), daemon=True,
-            name="kinematics-compute")
+            target=serve, args=(child, settings.model_dump(mode="json"), self.scratch),
+            daemon=True, name="kinematics-compute")
         self.process.start()
         child.close()
 
@@ -70,10 +78,16 @@ class _Worker:
         return Answer(body=view, **meta)
 
     def kill(self) -> None:
+        """End the process and everything it started, and remove its temporary files."""
+        pid = self.process.pid
         with contextlib.suppress(OSError):
-            self.process.kill()
+            if pid is not None and os.getpgid(pid) == pid:  # its own group: all of it
+                os.killpg(pid, signal.SIGKILL)
+            else:
+                self.process.kill()
         self.conn.close()
         self.process.join(timeout=5)
+        shutil.rmtree(self.scratch, ignore_errors=True)
 
 
 class ComputePool:
@@ -197,10 +211,13 @@ class ComputePool:
         self._all.clear()
 
 
-def serve(conn: Connection, settings: dict[str, object]) -> None:  # pragma: no cover (child)
-    """The compute process: limit memory, yield the CPU to the event loop (so that small
-    requests and probes stay fast while large ones compute), warm up, then answer requests
-    until the pipe ends."""
+def serve(conn: Connection, settings: dict[str, object], scratch: str
+          ) -> None:  # pragma: no cover (child)
+    """The compute process: lead a process group, keep temporary files in ``scratch``, limit
+    memory, yield the CPU to the event loop (so that small requests and probes stay fast
+    while large ones compute), warm up, then answer requests until the pipe ends."""
+    os.setpgid(0, 0)
+    os.environ["TMPDIR"] = tempfile.tempdir = scratch
     limit = int(settings["compute_memory_bytes"])  # type: ignore[call-overload]
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     os.nice(COMPUTE_NICENESS)

@@ -547,3 +547,42 @@ def test_bodies_being_read_hold_in_flight_places(short_server):
         closed, data = closed_within(third, 0.8)  # answered, and closed, at once
         assert closed and data.startswith(b"HTTP/1.1 503"), data[:200]
         assert b'"overloaded"' in data
+
+
+def _scratch_folders() -> set[str]:
+    import tempfile
+    from pathlib import Path
+    return {str(p) for p in Path(tempfile.gettempdir()).glob("kinematics-compute-*")}
+
+
+@pytest.mark.skipif(__import__("shutil").which("lualatex") is None
+                    and __import__("os").environ.get("CI") != "true",
+                    reason="lualatex not installed")
+def test_a_request_that_times_out_leaves_no_child_process_and_no_temporary_file():
+    """A LuaLaTeX PDF (about 4 s) under a 1 s request timeout: 504, and its compute process,
+    the lualatex it started and their temporary folder are all gone."""
+    before = _scratch_folders()
+    env = {"KINEMATICS_REQUEST_TIMEOUT": "1", "KINEMATICS_COMPUTE_PROCESSES": "1"}
+    with running_server(env=env) as server:
+        ours = _scratch_folders() - before
+        assert len(ours) == 1  # the compute process's own folder
+        r = httpx.post(server.url + "/v1/report", timeout=30, json={
+            "robot": "assignment2", "format": "pdf", "pdf_engine": "lualatex"})
+        assert r.status_code == 504, r.text
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:  # bounded: the replacement starts in the background
+            alive = subprocess.run(["pgrep", "-f", "lualatex.*report.tex"],
+                                   capture_output=True, check=False).stdout
+            if not alive and not (ours & _scratch_folders()):
+                break
+            time.sleep(0.2)
+        assert not alive, alive
+        assert not (ours & _scratch_folders())  # the killed process's folder is removed
+        for _ in range(100):  # bounded: until the replacement is warm
+            if httpx.get(server.url + "/readyz").status_code == 200:
+                break
+            time.sleep(0.1)
+        ok = httpx.post(server.url + "/v1/report", timeout=30,
+                        json={"robot": "assignment2", "format": "pdf"})
+        assert ok.status_code == 200  # the replacement answers (Typst: well within 1 s)
+    assert _scratch_folders() <= before  # and the server's exit removes the rest
