@@ -341,9 +341,18 @@ def _problem(chain: Chain, q: np.ndarray, answer: Answer) -> _Problem:
             raise AnswerError(f"{answer.name}: unknown link {answer.link!r}; the chain has "
                               f"links 1 to {chain.n_links}", location=("link",))
         return _Problem(chain, q, answer, answer.link, answer.link - 1)
-    frame = chain.n_links if answer.frame is None else chain.frame_index(answer.frame)
-    wrt = 0 if answer.wrt is None else chain.frame_index(answer.wrt)
-    return _Problem(chain, q, answer, frame, wrt)
+    return _Problem(chain, q, answer, _frame(chain, answer.frame, chain.n_links, "frame"),
+                    _frame(chain, answer.wrt, 0, "wrt"))
+
+
+def _frame(chain: Chain, frame: str | int | None, default: int, field_name: str) -> int:
+    """The index of an answer's frame; an unknown one is located at its field."""
+    if frame is None:
+        return default
+    try:
+        return chain.frame_index(frame)
+    except KinematicsError as exc:
+        raise exc.at(field_name) from None
 
 
 def _expected(p: _Problem) -> np.ndarray:

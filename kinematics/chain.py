@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import operator
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import astuple, dataclass, field, replace
+from dataclasses import asdict, astuple, dataclass, field, replace
 from enum import StrEnum
 from functools import cached_property
 from typing import Any, TypeVar
@@ -26,6 +26,7 @@ from .exceptions import (
     UnknownFrameError,
     shown,
 )
+from .transforms import rotation_onto_z, transform_from
 from .validation import check_transform, check_transforms
 
 __all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointLimits", "JointType", "Link"]
@@ -91,6 +92,10 @@ class JointLimits:
     velocity: float | None = None
     effort: float | None = None
 
+    def given(self) -> dict[str, float]:
+        """The limits that are given, by name (``{"lower": …, "upper": …}``)."""
+        return {key: value for key, value in asdict(self).items() if value is not None}
+
 
 @dataclass(frozen=True, eq=False)
 class Link:
@@ -100,6 +105,22 @@ class Link:
     joint: JointType = JointType.REVOLUTE
     name: str | None = None
     limits: JointLimits | None = None
+
+
+def joint_links(placement: Transform, joint: JointType, axis: ArrayLike, *,
+                anchor: ArrayLike = (0.0, 0.0, 0.0), joint_frame: str, child: str,
+                limits: JointLimits | None = None) -> list[Link]:
+    """A moving joint of a robot description as chain links. ``placement`` is the child's
+    frame at q = 0 in the parent's; the joint turns about (slides along) the unit ``axis``
+    through ``anchor``, both in the child's frame. One link when the axis is +z through the
+    origin; else the joint's own frame ``joint_frame`` (z along the axis, at the anchor), then
+    a fixed link back to the child's frame ``child``."""
+    A = rotation_onto_z(axis)
+    p = np.asarray(anchor, dtype=np.float64)
+    if np.allclose(A, np.eye(3), atol=1e-12, rtol=0) and not np.any(p):
+        return [Link(placement, joint, name=child, limits=limits)]
+    return [Link(placement @ transform_from(A, p), joint, name=joint_frame, limits=limits),
+            Link(transform_from(A.T, -A.T @ p), JointType.FIXED, name=child)]
 
 
 def _link(transform: Transform, joint: JointType, name: str | None,
@@ -257,6 +278,11 @@ class Chain:
     def moving_links(self) -> tuple[int, ...]:
         """1-based indices of the links whose joint moves (one per entry of q)."""
         return tuple(j for j, jt in enumerate(self.joint_types, start=1) if jt.is_moving)
+
+    def limits_by_joint(self) -> dict[str, dict[str, float]]:
+        """The given limits of every moving joint that has any, by joint (frame) name."""
+        return {self.frame_names[j]: limits.given() for j in self.moving_links
+                if (limits := self.links[j - 1].limits) is not None}
 
     @cached_property
     def moving_joint_types(self) -> tuple[JointType, ...]:

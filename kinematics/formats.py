@@ -7,7 +7,7 @@ Course form: ``{"name": str | None, "base_name": "b", "links": [{"transform": 4x
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, fields
+from dataclasses import fields
 from typing import Any
 
 from .chain import Chain, JointLimits, Link
@@ -24,7 +24,7 @@ def chain_to_dict(chain: Chain) -> dict[str, Any]:
         if link.name is not None:
             entry["name"] = link.name
         if link.limits is not None:
-            entry["limits"] = {k: v for k, v in asdict(link.limits).items() if v is not None}
+            entry["limits"] = link.limits.given()
         links.append(entry)
     return {"name": chain.name, "base_name": chain.base_name, "links": links}
 

@@ -25,7 +25,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from ._types import Rotation
-from .chain import Chain, JointLimits, JointType, Link
+from .chain import Chain, JointLimits, JointType, Link, joint_links
 from .exceptions import ChainError, MJCFError, UnsupportedJointError, listed, shown
 from .transforms import (
     rotation_from_quaternion,
@@ -248,14 +248,8 @@ def _links(body: _Body) -> list[Link]:
     joint = body.joint
     if joint is None:
         return [Link(body.pose, JointType.FIXED, name=body.name)]
-    A = rotation_onto_z(joint.axis)
-    if np.allclose(A, np.eye(3), atol=1e-12, rtol=0) and not np.any(joint.position):
-        return [Link(body.pose, joint.type, name=body.name, limits=joint.limits)]
-    return [
-        Link(body.pose @ transform_from(A, joint.position), joint.type, name=joint.name,
-             limits=joint.limits),
-        Link(transform_from(A.T, -A.T @ joint.position), JointType.FIXED, name=body.name),
-    ]
+    return joint_links(body.pose, joint.type, joint.axis, anchor=joint.position,
+                       joint_frame=joint.name, child=body.name, limits=joint.limits)
 
 
 def chain_from_mjcf(

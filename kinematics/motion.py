@@ -372,26 +372,23 @@ def inverse_kinematics(
         rng = np.random.default_rng(seed)
         starts = np.vstack([first[:1], _random_q(chain, rng, attempts - 1, lower, upper)])
         qs, outs = run(np.repeat(goals, attempts, axis=0), starts, 1, seed)
-        kept: list[FloatArray] = []
-        for candidate in qs[outs[:, 0] > 0]:
-            if all(np.abs(candidate - other).max() > DISTINCT for other in kept):
-                kept.append(candidate)
-        kept.sort(key=lambda c: float(np.linalg.norm(c - first[0])))
-        found = np.array(kept[:solutions]).reshape(-1, chain.dof)
-        best = int(np.argmin(outs[:, 2] / position_tolerance + outs[:, 3] / angle_tolerance))
-        pick = 0 if len(found) else best
-        q = found[:1] if len(found) else qs[best:best + 1]
-        out = np.array([[float(len(found) > 0), outs[:, 1].sum(), outs[pick, 2],
-                         outs[pick, 3]]])
-        if len(found):  # the nearest solution's own residuals
-            rho, e = pose_error(forward_kinematics(chain, q, jacobian_of=None).pose(k), goals)
-            out[0, 2] = np.linalg.norm(e[0] * (W[3:] > 0))
-            out[0, 3] = np.linalg.norm(rho[0] * (W[:3] > 0))
+        kept: list[int] = []  # rows of distinct solutions
+        for row in np.flatnonzero(outs[:, 0] > 0):
+            if all(np.abs(qs[row] - qs[other]).max() > DISTINCT for other in kept):
+                kept.append(int(row))
+        kept.sort(key=lambda row: float(np.linalg.norm(qs[row] - first[0])))
+        found = qs[kept[:solutions]].reshape(-1, chain.dof)
+        best = kept[0] if kept else int(np.argmin(outs[:, 2] / position_tolerance
+                                                  + outs[:, 3] / angle_tolerance))
+        q = qs[best:best + 1]  # the nearest solution, or the closest pose found
+        out = np.array([[float(bool(kept)), outs[:, 1].sum(), outs[best, 2], outs[best, 3]]])
     # the kernel's own forward pass measured the errors; success is within the limits too
     success = out[:, 0] > 0
     pos_err, ang_err = out[:, 2], out[:, 3]
-    origin, bound = chain.memo(f"reach {k} {lower.tobytes()!r} {upper.tobytes()!r}",
-                               lambda c: _reach_bound(c, k, upper, lower))
+    # the chain's own limits: computed once per frame; a caller's: each time (a memo keyed by
+    # them would grow without bound on a chain shared by every request)
+    origin, bound = (_reach_bound(chain, k, upper, lower) if limits is not None else
+                     chain.memo(f"reach {k}", lambda c: _reach_bound(c, k, upper, lower)))
     distance = np.linalg.norm(goals[:, :3, 3] - origin, axis=-1)
     reachable = ~(np.any(W[3:] > 0) & (distance > bound * (1 + 1e-9) + position_tolerance))
     reasons: list[str | None] = [

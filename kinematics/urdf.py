@@ -16,9 +16,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from ._types import Transform
-from .chain import Chain, JointLimits, JointType, Link
+from .chain import Chain, JointLimits, JointType, Link, joint_links
 from .exceptions import ChainError, UnsupportedJointError, URDFError, listed, shown
-from .transforms import rotation_from_ypr, rotation_onto_z, transform_from, ypr_from_rotation
+from .transforms import rotation_from_ypr, transform_from, ypr_from_rotation
 from .xml_safe import line_of as _line_of
 from .xml_safe import parse_xml
 
@@ -125,14 +125,8 @@ class _Joint:
         joint = _JOINT_TYPES[self.kind]
         if not joint.is_moving:
             return [Link(self.origin, joint, name=self.child)]
-        A = rotation_onto_z(self.axis)
-        if np.allclose(A, np.eye(3), atol=1e-12, rtol=0):
-            return [Link(self.origin, joint, name=self.child, limits=self.limits)]
-        return [
-            Link(self.origin @ transform_from(A, np.zeros(3)), joint, name=f"{self.name}_axis",
-                 limits=self.limits),
-            Link(transform_from(A.T, np.zeros(3)), JointType.FIXED, name=self.child),
-        ]
+        return joint_links(self.origin, joint, self.axis, joint_frame=f"{self.name}_axis",
+                           child=self.child, limits=self.limits)
 
 
 def chain_from_urdf(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -39,10 +39,7 @@ class Problem:
             "joints": list(self.chain.joint_names),
             "joint_types": [joint.value for joint in self.chain.moving_joint_types],
         }
-        limits = {self.chain.frame_names[j]: {k: v for k, v in asdict(link.limits).items()
-                                              if v is not None}
-                  for j, link in enumerate(self.chain.links, start=1)
-                  if link.limits and link.joint.is_moving}
+        limits = self.chain.limits_by_joint()
         if limits:
             info["limits"] = limits
         return info

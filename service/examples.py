@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict
 from typing import Any
 
 import numpy as np
@@ -19,10 +18,7 @@ _KIN = K.forward_kinematics(_ROBOT.chain, _ROBOT.q, jacobian_of="e")
 _INFO: dict[str, Any] = {"robot": _ROBOT.name, "batch": False, "configurations": 1,
          "frames": list(_ROBOT.chain.frame_names), "joints": list(_ROBOT.chain.joint_names),
          "joint_types": [joint.value for joint in _ROBOT.chain.moving_joint_types],
-         "limits": {_ROBOT.chain.frame_names[j]: {
-             key: value for key, value in asdict(limits).items() if value is not None}
-             for j in _ROBOT.chain.moving_links
-             if (limits := _ROBOT.chain.links[j - 1].limits) is not None}}
+         "limits": _ROBOT.chain.limits_by_joint()}
 
 
 def _rounded(array: np.ndarray) -> list[Any]:

@@ -358,10 +358,6 @@ def check(request: CheckRequest, context: ContextDep) -> Answer:
     if problem.batch:
         raise RequestError(("body", "q"), "answers are checked at one configuration, not a "
                            "batch", "batch_not_supported")
-    for i, spec in enumerate(request.answers):  # frames located as in the other operations
-        for name in ("frame", "wrt"):
-            if getattr(spec, name) is not None:
-                frame_name(problem.chain, getattr(spec, name), "body", "answers", i, name)
     answers = [answer_from(spec, i) for i, spec in enumerate(request.answers)]
     with at("body"):
         verdicts = K.check_answers(problem.chain, problem.q, answers)

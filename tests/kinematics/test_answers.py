@@ -305,7 +305,7 @@ def test_wrong_sizes_unknown_frames_and_links_are_errors_at_their_fields():
     with pytest.raises(K.UnknownFrameError) as f:
         K.check_answers(CHAIN, Q, [bte(BTE), K.Answer("x", "transform", printed(BTE),
                                                       frame="9")])
-    assert f.value.location == ("answers", 1)
+    assert f.value.location == ("answers", 1, "frame")
     with pytest.raises(K.AnswerError, match="unknown link 8; the chain has links 1 to 7"):
         K.check_answer(CHAIN, Q, K.Answer("7T8", "link_transform", printed(BTE), link=8))
 
