@@ -27,7 +27,7 @@ from ._types import ArrayLike, FloatArray, Jacobian
 from .chain import Chain, JointType
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
 from .exceptions import ConfigurationError, RepresentationSingularityError
-from .forward import Frame, check_chain_configuration, forward_kinematics
+from .forward import Frame, check_chain_configuration, forward_kinematics, pose_and_jacobian
 
 __all__ = [
     "Analysis",
@@ -126,9 +126,7 @@ def _point_jacobian(chain: Chain, q: FloatArray, frame: Frame | None, r: FloatAr
                                                                                   FloatArray]:
     """(the Jacobian in the requested layout, the point's pose ``(..., 4, 4)``)."""
     k = chain.n_links if frame is None else chain.frame_index(frame)
-    kin = forward_kinematics(chain, q, jacobian_of=k)
-    J = np.array(kin.jacobian(k))
-    pose = np.array(kin.pose(k))
+    pose, J = pose_and_jacobian(chain, q, k)
     if r is not None:
         r_base = pose[..., :3, :3] @ r
         J[..., 3:, :] -= np.cross(r_base[..., None, :], J[..., :3, :], axisb=-2, axisc=-2)
@@ -174,25 +172,23 @@ def jacobian_derivative(
     if r is None and Reference(reference) is Reference.BASE:
         Jd = express_jacobian(Jd, _IDENTITY, Reference.BASE, rows)  # rows only: no pose
         return Jd, np.einsum("...ij,...j->...i", Jd, qd)
-    kin = forward_kinematics(chain, q_arr, jacobian_of=k)
-    poses = kin.base_transforms
+    pose, J = pose_and_jacobian(chain, q_arr, k)
     # ω_k, the angular velocity of frame k, is the angular part of its twist
-    omega_k = np.einsum("...ij,...j->...i", kin.jacobian(k)[..., :3, :], qd)
+    omega_k = np.einsum("...ij,...j->...i", J[..., :3, :], qd)
 
     def crossed(vector: FloatArray, block: FloatArray) -> FloatArray:
         """``vector × column`` for every column of a (..., 3, dof) block."""
         return np.swapaxes(np.cross(vector[..., None, :], np.swapaxes(block, -1, -2)), -1, -2)
 
-    J = np.array(kin.jacobian(k))
     if r is not None:
-        r_base = poses[..., k, :3, :3] @ r
+        r_base = pose[..., :3, :3] @ r
         Jd[..., 3:, :] -= crossed(np.cross(omega_k, r_base), J[..., :3, :]) \
             + crossed(r_base, Jd[..., :3, :])
         J[..., 3:, :] -= crossed(r_base, J[..., :3, :])
     if Reference(reference) is Reference.FRAME:  # d/dt (R_bkᵀ J) = R_bkᵀ (J̇ − [ω_k]× J)
         Jd = Jd - np.concatenate([crossed(omega_k, J[..., :3, :]),
                                   crossed(omega_k, J[..., 3:, :])], axis=-2)
-    Jd = express_jacobian(Jd, poses[..., k, :, :], reference, rows)
+    Jd = express_jacobian(Jd, pose, reference, rows)
     return Jd, np.einsum("...ij,...j->...i", Jd, qd)
 
 

@@ -150,6 +150,15 @@ def forward_kinematics(
     return Kinematics(chain, q_arr, poses, {frame: J})
 
 
+def pose_and_jacobian(chain: Chain, q: FloatArray, frame: int) -> tuple[Transform, Jacobian]:
+    """``bTk(q)`` ``(..., 4, 4)`` and the geometric Jacobian ``(..., 6, dof)`` (base axes,
+    angular rows first) of frame index ``frame``, for a checked q, in one pass that walks the
+    chain only up to it and keeps no other frame's pose: fresh, writable arrays."""
+    poses, J, _ = _kernel.forward(chain, q, frames=(frame,), jacobian_of=frame)
+    assert poses is not None and J is not None
+    return poses[..., 0, :, :], J
+
+
 def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     """q checked for ``chain``: shape ``(dof,)`` or ``(N, dof)``, finite, and prismatic
     displacements within :data:`~kinematics.validation.MAX_LENGTH` (beyond it the results

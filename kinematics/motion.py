@@ -20,7 +20,12 @@ from ._kernel import plan as _plan
 from ._types import ArrayLike, FloatArray, Jacobian, Transform
 from .chain import Chain, JointType, Link
 from .exceptions import ConfigurationError
-from .forward import Frame, base_transforms, check_chain_configuration, forward_kinematics
+from .forward import (
+    Frame,
+    base_transforms,
+    check_chain_configuration,
+    pose_and_jacobian,
+)
 from .transforms import rotation_from_ypr, transform_from
 
 __all__ = [
@@ -211,8 +216,7 @@ def simulate(
     when = np.full(q.shape[:-1], steps, dtype=np.int64)
     clamped = np.zeros(q.shape, dtype=bool)
     for step in range(steps + 1):
-        kin = forward_kinematics(chain, q, jacobian_of=k)
-        T = kin.pose(k)
+        T, J = pose_and_jacobian(chain, q, k)
         rho, e = pose_error(T, T_goal)
         a, b = np.linalg.norm(rho, axis=-1), np.linalg.norm(e, axis=-1)
         qs.append(q.copy())
@@ -224,7 +228,7 @@ def simulate(
         done |= reached
         if step == steps or done.all():
             break
-        qdot = joint_velocities(kin.jacobian(k), reference_twist(
+        qdot = joint_velocities(J, reference_twist(
             rho, e, k_a=k_a, k_l=k_l, max_angular=max_angular, max_linear=max_linear),
             damping=damping)
         if v_max is not None:

@@ -129,5 +129,6 @@ class Observability:
                     "request_id": request_id, "method": method, "path": scope["path"],
                     "route": path, "status": status, "duration_ms": round(duration * 1e3, 3),
                     "configurations": scope.get("kinematics.configurations", 0),
+                    "work_bytes": scope.get("kinematics.work_bytes", 0),
                     "bytes_in": received, "bytes_out": sent,
                     **({"refusal": reason} if reason and status >= 400 else {})}})

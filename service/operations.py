@@ -21,6 +21,8 @@ from pydantic import BaseModel, ValidationError
 
 import kinematics as K
 
+from . import budget
+from .budget import Cost, Offload
 from .check import answer_from, verdict_json
 from .convert import (
     ChainCache,
@@ -54,13 +56,6 @@ from .settings import Settings
 
 log = logging.getLogger("kinematics.service")
 
-BYTES_PER_NUMBER = 25
-"""Upper bound of one float64 in the answer's JSON: '-1.2345678901234567e-123,'."""
-INLINE_RESPONSE_BYTES = 256 * 1024
-"""Requests whose answer is estimated below this (and whose work is small) are answered on
-the event loop: well under a millisecond of work."""
-INLINE_LINK_STEPS = 50_000
-"""…and whose configurations × links stay below this."""
 IK_STEP_SHARE = 4
 """An IK iteration costs about ``n_links + dof²/2`` link steps (its pose, Jacobian and
 damped solve: 0.76 µs for the Panda); an IK request counts a quarter of its worst case
@@ -88,6 +83,7 @@ class Answer:
     headers: dict[str, str] = field(default_factory=dict)
     configurations: int = 0
     refusal: str | None = None  # why a request was refused (for the metrics), if it was
+    work_bytes: int = 0  # the working-memory estimate (bytes), once the request was costed
 
 
 @dataclass
@@ -99,10 +95,8 @@ class Context:
     cache: ChainCache
     chain_key: bytes | None = None
     inline: bool = False
-
-
-class Offload(Exception):  # noqa: N818 (a signal, not an error)
-    """Raised on the event loop when a request is too large to answer there."""
+    body_bytes: int = 0
+    work_bytes: int = 0
 
 
 async def _context(request: Request) -> Context:  # pragma: no cover (documentation only)
@@ -114,18 +108,11 @@ ContextDep = Annotated[Context, Depends(_context)]
 the OpenAPI document; the route class calls the operations itself)."""
 
 
-def check_budget(context: Context, numbers: int, link_steps: int) -> None:
-    """Refuse an answer of ``numbers`` floats beyond the response budget, before any work;
-    on the event loop, hand large work to a compute process."""
-    limit = context.settings.max_response_bytes
-    estimate = numbers * BYTES_PER_NUMBER
-    if estimate > limit:
-        raise RequestError(
-            ("body",), f"the answer would be about {estimate:,} bytes ({numbers:,} numbers), "
-            f"over the limit of {limit:,} bytes (setting KINEMATICS_MAX_RESPONSE_BYTES); ask "
-            "for fewer configurations, frames or outputs", "response_too_large")
-    if context.inline and (estimate > INLINE_RESPONSE_BYTES or link_steps > INLINE_LINK_STEPS):
-        raise Offload
+def check_budget(context: Context, cost: Cost) -> None:
+    """Refuse a request beyond its budgets before any work (:func:`budget.check`); on the
+    event loop, hand large work to a compute process."""
+    context.work_bytes = budget.check(context.settings, cost, context.body_bytes,
+                                      inline=context.inline)
 
 
 def _count(problem: Problem) -> int:
@@ -166,7 +153,8 @@ def geometry(request: GeometryRequest, context: ContextDep) -> Answer:
     links, poses = "link_transforms" in request.include, "base_transforms" in request.include
     numbers = N * (16 * chain.n_links * links + 16 * len(frames) * poses
                    + (6 * chain.dof if jacobian_frame is not None else 0))
-    check_budget(context, numbers, N * chain.n_links)
+    check_budget(context, Cost(numbers, N * chain.n_links, inputs=problem.q.size,
+                               floats=numbers))  # each output computed, then copied out
     body: dict[str, Any] = problem.info()
     if links:
         body["link_transforms"] = K.link_transforms(chain, problem.q)
@@ -186,7 +174,8 @@ def transform(request: TransformRequest, context: ContextDep) -> Answer:
     target = frame_name(problem.chain, request.frame, "body", "frame")
     wrt = frame_name(problem.chain, 0 if request.wrt is None else request.wrt, "body", "wrt")
     N = _count(problem)
-    check_budget(context, 16 * N, N * problem.chain.n_links)
+    check_budget(context, Cost(16 * N, N * problem.chain.n_links, inputs=problem.q.size,
+                               floats=64 * N))  # two poses, an inverse, the product
     result = K.transform(problem.chain, problem.q, target, wrt=wrt)
     return Answer(dumps({**problem.info(), "frame": target, "wrt": wrt, "transform": result}),
                   configurations=N)
@@ -210,9 +199,13 @@ def jacobian(request: JacobianRequest, context: ContextDep) -> Answer:
     qdot = None if request.qdot is None else joint_rates(problem, request.qdot,
                                                          request.degrees)
     N, dof = _count(problem), problem.chain.dof
-    check_budget(context, N * (7 * dof + 16 * request.include_pose
-                               + (6 * dof + 6 if qdot is not None else 0)),
-                 N * problem.chain.n_links * (1 + 3 * (qdot is not None)))
+    relaid = (request.point is not None or analytic or request.reference != "base"
+              or request.rows != "angular_first")
+    check_budget(context, Cost(
+        N * (7 * dof + 16 * request.include_pose + (6 * dof + 6 if qdot is not None else 0)),
+        N * problem.chain.n_links * (1 + 3 * (qdot is not None)),
+        inputs=problem.q.size * (1 + (qdot is not None)),
+        floats=N * (6 * dof + 16) * (relaid + 4 * (qdot is not None))))  # J moved, J-dot
     block = _jacobian_block(problem, request, include_pose=request.include_pose)
     if qdot is not None:
         with at("body"):
@@ -258,7 +251,8 @@ def velocity(request: VelocityRequest, context: ContextDep) -> Answer:
     frame = frame_name(problem.chain, request.frame, "body", "frame")
     qdot = joint_rates(problem, request.qdot, request.degrees)
     N = _count(problem)
-    check_budget(context, 6 * N, N * problem.chain.n_links)
+    check_budget(context, Cost(6 * N, N * problem.chain.n_links, inputs=2 * problem.q.size,
+                               floats=N * (6 * problem.chain.dof + 16) * 3))  # J, moved
     with at("body"):
         result = K.twist(problem.chain, problem.q, qdot, frame, request.point,
                          reference=request.reference, rows=request.rows)
@@ -277,8 +271,10 @@ def analysis(request: AnalysisRequest, context: ContextDep) -> Answer:
     frame = frame_name(problem.chain, request.frame, "body", "frame")
     N = _count(problem)
     dof = problem.chain.dof
-    check_budget(context, N * (6 + 36 + 2 * dof + 8),
-                 20 * N * problem.chain.n_links + PAIR_STEPS * N * dof * (dof - 1) // 2)
+    check_budget(context, Cost(
+        N * (6 + 36 + 2 * dof + 8),
+        20 * N * problem.chain.n_links + PAIR_STEPS * N * dof * (dof - 1) // 2,
+        inputs=problem.q.size, floats=N * (6 * dof + 16) * 4 + N * dof * dof))  # J, SVD
     with at("body"):
         found = K.analyze(problem.chain, problem.q, frame, point=request.point,
                           rows=request.rows)
@@ -418,8 +414,11 @@ def ik(request: IKRequest, context: ContextDep) -> Answer:
         raise RequestError(("body", "solutions"), "several solutions are for one goal, not a "
                            "batch", "solutions_batch")
     iterations = N * request.max_iterations * (1 + request.restarts)  # at the most
-    check_budget(context, N * (chain.dof + 4) + request.solutions * chain.dof,
-                 iterations * (chain.n_links + chain.dof * chain.dof // 2) // IK_STEP_SHARE)
+    check_budget(context, Cost(
+        N * (chain.dof + 4) + request.solutions * chain.dof,
+        iterations * (chain.n_links + chain.dof * chain.dof // 2) // IK_STEP_SHARE,
+        inputs=N * 16 + (0 if request.q0 is None else N * chain.dof),
+        floats=N * (2 * chain.dof + 32)))  # q0, random starts, goals, errors
     q0 = None
     if request.q0 is not None:
         with at("body", "q0"):
@@ -470,7 +469,11 @@ def simulate(request: SimulateRequest, context: ContextDep) -> Answer:
         raise RequestError(("body", "q0"), "one goal takes one q0", "q0_shape")
     steps = int(np.ceil(request.duration / request.dt)) + 1
     N = len(goals)
-    check_budget(context, steps * N * (2 * chain.dof + 5), steps * N * chain.n_links * 3)
+    check_budget(context, Cost(
+        steps * N * (2 * chain.dof + 5), steps * N * chain.n_links * 3,
+        inputs=N * 16 + q0.size,
+        # each step: the pose, J, the solve; kept, then stacked: q, q-dot, the pose, two errors
+        floats=N * (6 * chain.dof + 16) * 2 + 2 * steps * N * (2 * chain.dof + 18)))
     with at("body"):
         run = K.simulate(chain, q0, goals if batch else goals[0], frame=frame, dt=request.dt,
                          duration=request.duration, k_a=request.k_a, k_l=request.k_l,
@@ -529,7 +532,9 @@ def answer(name: str, body: bytes, context: Context) -> Answer:
     Infinity refused), validate strictly, compute, encode; every client error as its 4xx.
     On the event loop (``context.inline``) raises :class:`Offload` for large work."""
     operation = OPERATIONS[name]
+    context.body_bytes, context.work_bytes = len(body), 0
     try:
+        budget.check_parse(context.settings, body)
         try:
             data = jiter.from_json(body, catch_duplicate_keys=True, allow_inf_nan=False,
                                    cache_mode="keys")
@@ -547,7 +552,9 @@ def answer(name: str, body: bytes, context: Context) -> Answer:
             return Answer(orjson.dumps({"detail": validation_details(exc, ("body",))}),
                           status=422, refusal="validation")
         with at("body"):  # any library error not located more precisely
-            return operation.function(request, context)
+            result = operation.function(request, context)
+        result.work_bytes = context.work_bytes
+        return result
     except RequestError as exc:
         return error_answer(exc)
     except MemoryError:

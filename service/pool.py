@@ -249,7 +249,8 @@ def serve(conn: Connection, settings: dict[str, object], scratch: str
             result = internal_error()
         meta = {"status": result.status, "media_type": result.media_type,
                 "headers": result.headers, "configurations": result.configurations,
-                "refusal": result.refusal, "size": len(result.body)}
+                "refusal": result.refusal, "work_bytes": result.work_bytes,
+                "size": len(result.body)}
         conn.send_bytes(orjson.dumps(meta))
         view, fd = memoryview(result.body), conn.fileno()
         while view:  # the body follows raw: the parent reads it into memory of its own

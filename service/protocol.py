@@ -15,6 +15,10 @@ the headers, and how long a client may stall reading an answer.
 - Pipelining: at most :data:`PIPELINE_LIMIT` requests may wait behind the one being answered
   on a connection; a client that sends more without reading gets a 503 and the connection
   is closed (one such client once queued 100,000 requests and 340 MB).
+- Connections per client: one client address may hold at most
+  ``settings.connections_per_client`` of the worker's connections; a connection beyond it is
+  answered 503 ``too_many_connections`` and closed as soon as it is made, so that one client
+  cannot take every connection the worker has (which made everyone else's ``/healthz`` a 503).
 
 The bounds come from the process's settings (``KINEMATICS_*``).
 """
@@ -31,6 +35,10 @@ from .settings import get_settings
 
 PIPELINE_LIMIT = 16
 """Requests that may wait, pipelined, behind the one being answered on one connection."""
+
+
+_CONNECTIONS: dict[str, int] = {}
+"""Open connections of this process, by client address."""
 
 
 class _HeadersTooLargeError(Exception):
@@ -55,6 +63,8 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         self._too_deep = False
         self._header_timer: asyncio.TimerHandle | None = None
         self._write_timer: asyncio.TimerHandle | None = None
+        self._per_client = settings.connections_per_client
+        self._client: str | None = None  # the address this connection is counted against
 
     # --- header timeout --------------------------------------------------------------
     def _start_header_timer(self) -> None:
@@ -74,6 +84,18 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
 
     def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
         super().connection_made(transport)
+        peer = transport.get_extra_info("peername")
+        address = str(peer[0]) if isinstance(peer, tuple) and peer else "unknown"
+        if _CONNECTIONS.get(address, 0) >= self._per_client:
+            METRICS.refusals.labels("too_many_connections").inc()
+            self._send_and_close(b"503 Service Unavailable", (
+                b'{"detail":[{"loc":["request"],"msg":"this client already holds '
+                + str(self._per_client).encode() + b' connections to this worker (setting '
+                b'KINEMATICS_MAX_CONNECTIONS_PER_CLIENT): reuse one of them",'
+                b'"type":"too_many_connections"}]}'))
+            return
+        self._client = address
+        _CONNECTIONS[address] = _CONNECTIONS.get(address, 0) + 1
         self._start_header_timer()
 
     def on_message_begin(self) -> None:
@@ -91,6 +113,11 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
     def connection_lost(self, exc: Exception | None) -> None:
         self._cancel_header_timer()
         self._cancel_write_timer()
+        if self._client is not None:
+            left = _CONNECTIONS.pop(self._client) - 1
+            if left:
+                _CONNECTIONS[self._client] = left
+            self._client = None
         super().connection_lost(exc)
 
     # --- header size -----------------------------------------------------------------

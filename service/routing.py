@@ -11,8 +11,9 @@ from typing import Any
 from fastapi import Request, Response
 from fastapi.routing import APIRoute
 
+from .budget import Offload
 from .errors import RequestError, error_body
-from .operations import OPERATIONS, Answer, Context, Offload, answer, error_answer, internal_error
+from .operations import OPERATIONS, Answer, Context, answer, error_answer, internal_error
 
 log = logging.getLogger("kinematics.service")
 
@@ -37,6 +38,7 @@ class WorkRoute(APIRoute):
             result = await _answer(request, name)
             request.scope["kinematics.configurations"] = result.configurations
             request.scope["kinematics.refusal"] = result.refusal
+            request.scope["kinematics.work_bytes"] = result.work_bytes
             return Response(result.body, status_code=result.status,
                             media_type=result.media_type, headers=result.headers)
 

@@ -6,12 +6,35 @@ and how long and how much a client may hold the server (timeouts and connection 
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cached_property, lru_cache
+from pathlib import Path
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 MIB = 1024 * 1024
+GIB = 1024 * MIB
+PROCESS_FLOOR_BYTES = 200 * MIB
+"""Resident memory of one idle process of the service (the event loop's or a compute
+process's): Python, numpy, numba and llvmlite, the compiled kernels. Measured: 190-200 MB."""
+CGROUP_FILES = (Path("/sys/fs/cgroup/memory.max"),  # cgroup v2
+                Path("/sys/fs/cgroup/memory/memory.limit_in_bytes"))  # cgroup v1
+NO_CGROUP_LIMIT = 1 << 60
+"""cgroup v1 writes "no limit" as a number near 2**63; anything above this is none."""
+
+
+def container_memory(files: tuple[Path, ...] = CGROUP_FILES) -> int | None:
+    """The memory limit of this process's container (cgroup v2, else v1), bytes; None when
+    there is none."""
+    for path in files:
+        try:
+            text = path.read_text().strip()
+        except OSError:
+            continue
+        if text.isdigit() and int(text) < NO_CGROUP_LIMIT:
+            return int(text)
+        return None  # "max", or v1's "unlimited"
+    return None
 
 
 class Settings(BaseSettings):
@@ -39,6 +62,15 @@ class Settings(BaseSettings):
         description="Largest answer a request may ask for, bytes, estimated from the request "
         "before any work (25 bytes per number); 422 beyond.")
     max_name_length: int = Field(64, ge=1, le=1024, description="Longest frame or robot name.")
+
+    memory_bytes: int = Field(
+        0, ge=0, description="Memory one worker may use, its compute processes included "
+        "(bytes); 0: the container's memory limit (cgroup) divided among the workers, else "
+        "1 GiB. Sizes the working-memory budget.")
+    max_work_bytes: int = Field(
+        0, ge=0, description="Working memory one request may need, estimated from the request "
+        "before any work (its parsed body, arrays and answer; bytes); 422 beyond. 0: "
+        "(memory - 200 MiB a process) / compute processes.")
 
     # --- where the work runs ------------------------------------------------------------
     compute_processes: int = Field(
@@ -68,8 +100,36 @@ class Settings(BaseSettings):
                                   description="Largest request line plus headers (431 beyond).")
     max_connections: int = Field(
         512, ge=1, description="Concurrent connections per worker (503 beyond).")
+    max_connections_per_client: int = Field(
+        0, ge=0, description="Concurrent connections per worker from one client address "
+        "(503 beyond); 0: a quarter of max_connections. Behind a proxy every client has the "
+        "proxy's address: raise it, and let the proxy cap clients.")
     shutdown_timeout: float = Field(
         10.0, gt=0, description="Seconds in-flight requests get to finish on SIGTERM.")
+
+    @cached_property
+    def memory(self) -> int:
+        """Memory this worker may use in all (bytes): ``memory_bytes``, else its share of the
+        container's limit, else 1 GiB."""
+        if self.memory_bytes:
+            return self.memory_bytes
+        limit = container_memory()
+        return GIB if limit is None else limit // self.workers
+
+    @cached_property
+    def work_budget(self) -> int:
+        """Working memory one request may need (bytes): ``max_work_bytes``, else what the
+        memory leaves once every process's floor is counted, shared by the compute processes
+        (each may run one request), and at least 64 MiB."""
+        if self.max_work_bytes:
+            return self.max_work_bytes
+        free = self.memory - (1 + self.compute_processes) * PROCESS_FLOOR_BYTES
+        return max(64 * MIB, free // self.compute_processes)
+
+    @cached_property
+    def connections_per_client(self) -> int:
+        """Concurrent connections one client address may hold on this worker."""
+        return self.max_connections_per_client or max(1, self.max_connections // 4)
 
 
 @lru_cache

@@ -1,7 +1,9 @@
-# The service as stateless replicas. Sizing (measured, see README "Scaling out"): ~180 MiB
-# resident when idle with its two compute processes; below 1 GiB for the largest request the
-# default budgets accept (a 16 MiB body, a 128 MiB answer). Two compute processes use up to two
-# cores; the event loop stays responsive because they run at niceness +10.
+# The service as stateless replicas. Sizing (measured, see README "Scaling out"): ~600 MiB
+# resident when idle with its two compute processes (200 MiB a process). The service reads
+# the 1536Mi limit from its cgroup and gives each request up to (1536 - 600) / 2 = 468 MiB of
+# working memory, estimated before any work, so that both compute processes may work at
+# once within the limit. Two compute processes use up to two cores; the event loop stays
+# responsive because they run at niceness +10.
 apiVersion: apps/v1
 kind: Deployment
 metadata:

@@ -232,3 +232,35 @@ def test_image_is_built_from_this_tree():
                     timeout=60)
     assert hashlib.sha256((inside + "\n").encode()).hexdigest() == \
         hashlib.sha256(here.read_bytes()).hexdigest()
+
+
+def test_under_a_1g_memory_limit_the_largest_requests_are_answered_and_nothing_is_killed():
+    """``docker run --memory 1g``: the service reads the limit from its cgroup (a request
+    over the budget says 212 MiB: (1024 - 3 × 200) / 2), the budget issue's largest requests,
+    two at a time, are answered 200 or refused 422 before their work, and the container is
+    never OOM-killed (no compute process dies: that would be a 503)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from tests.service.test_work_memory import ISSUE_REPRODUCTIONS
+
+    container = run_container("--memory", "1g", "--memory-swap", "1g")
+    try:
+        def one(case: str) -> tuple[str, int, str]:
+            name, body = ISSUE_REPRODUCTIONS[case]
+            r = httpx.post(f"{container.url}/v1/{name}", content=body, timeout=120,
+                           headers={"content-type": "application/json"})
+            return case, r.status_code, r.text[:300] if r.status_code != 200 else ""
+
+        with ThreadPoolExecutor(2) as pool:
+            results = list(pool.map(one, list(ISSUE_REPRODUCTIONS) * 2))
+        for case, status, text in results:
+            assert status in (200, 422), (case, status, text)
+        refusals = [text for _, status, text in results if status == 422]
+        assert any("over the limit of 212 MiB" in text for text in refusals), refusals
+        assert {case for case, status, _ in results if status == 200} >= {
+            "jacobian 256 x 2,500, near the largest accepted", "ik 256 links x 2,000 goals"}
+        state = container.state()
+        assert state["Running"] and not state["OOMKilled"], state
+        assert container.answers("/healthz")
+    finally:
+        remove(container)

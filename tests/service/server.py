@@ -32,6 +32,11 @@ class Server:
         """Resident memory of the server and every process below it (compute processes)."""
         return sum(_rss(pid) for pid in _tree(self.process.pid))
 
+    def peak_bytes(self) -> int:
+        """The sum of each process's peak resident memory (VmHWM) over the server's tree: an
+        upper bound of the tree's peak, however briefly it lasted."""
+        return sum(_rss(pid, "VmHWM:") for pid in _tree(self.process.pid))
+
     def log_lines(self) -> list[str]:
         assert self.log is not None, "start the server with log=... to read its log"
         return self.log.read_text().splitlines()
@@ -42,18 +47,18 @@ def _tree(pid: int) -> list[int]:
     while stack:
         current = stack.pop()
         pids.append(current)
-        try:
-            children = Path(f"/proc/{current}/task/{current}/children").read_text().split()
-        except OSError:
-            continue
-        stack.extend(int(child) for child in children)
+        for task in Path(f"/proc/{current}/task").glob("*"):  # children of every thread
+            try:
+                stack.extend(int(child) for child in (task / "children").read_text().split())
+            except OSError:
+                continue
     return pids
 
 
-def _rss(pid: int) -> int:
+def _rss(pid: int, field: str = "VmRSS:") -> int:
     try:
         for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith("VmRSS:"):
+            if line.startswith(field):
                 return int(line.split()[1]) * 1024
     except OSError:
         pass

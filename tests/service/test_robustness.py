@@ -121,13 +121,33 @@ def test_a_huge_answer_is_refused_before_any_work(server, client):
     watch.assert_healthy()
 
 
-def test_an_answer_within_budget_is_computed_only_as_far_as_asked(server, client):
-    """/v1/transform of frame 1 on a 256-link chain with a 16 MiB body of zeros: served,
-    computing two frames per configuration, under the memory bound."""
-    rows = 32_000
-    text = b'{"chain": ' + orjson.dumps(long_chain(moving=256)) + b', "frame": 1, "q": [' + \
+def zeros_body(rows: int) -> bytes:
+    """/v1/transform of frame 1 on a 256-link chain, q of ``rows`` × 256 zeros."""
+    return b'{"chain": ' + orjson.dumps(long_chain(moving=256)) + b', "frame": 1, "q": [' + \
         b",".join([b"[" + b",".join([b"0"] * 256) + b"]"] * rows) + b"]}"
+
+
+def test_a_body_whose_parse_passes_the_memory_budget_is_refused_before_parsing(server,
+                                                                               client):
+    """16 MiB of zeros: 8.2 million numbers would hold about 500 MiB once parsed (61 bytes
+    each, measured), over the default 212 MiB budget: refused from its commas, at once."""
+    text = zeros_body(32_000)
     assert 15.5 * 2**20 < len(text) < 16 * 2**20
+    with Watch(server) as watch:
+        r, seconds = timed(lambda: client.post("/v1/transform", content=text,
+                                               headers={"content-type": "application/json"}))
+    error = only_error(r)
+    assert r.status_code == 422 and error["type"] == "work_too_large" and seconds < 0.5
+    assert error["loc"] == ["body"] and "KINEMATICS_MAX_WORK_BYTES" in error["msg"]
+    assert "over the limit of 212 MiB" in error["msg"]
+    watch.assert_healthy()
+
+
+def test_an_answer_within_budget_is_computed_only_as_far_as_asked(server, client):
+    """/v1/transform of frame 1 on a 256-link chain with 10,000 × 256 zeros (5 MiB): served,
+    computing two frames per configuration, under the memory bound."""
+    rows = 10_000
+    text = zeros_body(rows)
     with Watch(server) as watch:
         r, _ = timed(lambda: client.post("/v1/transform", content=text,
                                                headers={"content-type": "application/json"}))
@@ -586,3 +606,34 @@ def test_a_request_that_times_out_leaves_no_child_process_and_no_temporary_file(
                         json={"robot": "assignment2", "format": "pdf"})
         assert ok.status_code == 200  # the replacement answers (Typst: well within 1 s)
     assert _scratch_folders() <= before  # and the server's exit removes the rest
+
+
+def test_one_client_holding_every_connection_leaves_others_served():
+    """--max-connections 64: a client (127.0.0.1) that opens 64 and holds them gets 16 (a
+    quarter); the 17th and later are answered 503 at once and closed; another client
+    (127.0.0.2, also loopback) still gets its /healthz, and the first gets its places back
+    once it lets go."""
+    with running_server(env={"KINEMATICS_MAX_CONNECTIONS": "64"}) as srv:
+        held = [socket.create_connection(("127.0.0.1", srv.port), timeout=5) for _ in range(64)]
+        try:
+            refused = 0
+            for sock in held[16:]:
+                answer = sock.recv(4096)
+                assert answer.startswith(b"HTTP/1.1 503 ") and b"too_many_connections" in answer
+                assert b"KINEMATICS_MAX_CONNECTIONS_PER_CLIENT" in answer
+                refused += 1
+            assert refused == 48
+            other = httpx.HTTPTransport(local_address="127.0.0.2")
+            with httpx.Client(transport=other, timeout=5) as client:
+                for _ in range(5):
+                    assert client.get(f"{srv.url}/healthz").status_code == 200
+        finally:
+            for sock in held:
+                sock.close()
+        deadline = time.monotonic() + 5
+        while True:  # the closes reach the server: the first client is served again
+            status = httpx.get(f"{srv.url}/healthz", timeout=5).status_code
+            if status == 200 or time.monotonic() > deadline:
+                break
+            time.sleep(0.05)
+        assert status == 200

@@ -1,0 +1,43 @@
+"""Measure one request's peak working memory: ``python -m tests.service.peak_memory OP``
+with the body on stdin answers it in this process (every budget lifted) and prints
+``{"status", "peak", "estimate"}``: the peak resident memory above the warm process (VmHWM
+after resetting it, bytes) and the service's own estimate."""
+
+from __future__ import annotations
+
+import gc
+import json
+import sys
+from pathlib import Path
+
+from kinematics import _kernel
+from service.convert import ChainCache
+from service.operations import Context, answer
+from service.settings import Settings
+
+
+def _status(field: str) -> int:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field):
+            return int(line.split()[1]) * 1024
+    raise LookupError(field)
+
+
+def main() -> None:
+    name, body = sys.argv[1], sys.stdin.buffer.read()
+    _kernel.set_threads(1)
+    _kernel.warm_up()
+    settings = Settings(max_response_bytes=2**40, max_work_bytes=2**40,
+                        max_configurations=10**7, max_body_bytes=2**31)
+    context = Context(settings=settings, cache=ChainCache(0))
+    answer(name, b'{"robot": "assignment2", "q": [[0, 0, 0, 0, 0, 0, 0]]}', context)  # warm
+    gc.collect()
+    Path("/proc/self/clear_refs").write_text("5")  # resets VmHWM to the current VmRSS
+    before = _status("VmRSS:")
+    result = answer(name, body, context)
+    print(json.dumps({"status": result.status, "peak": _status("VmHWM:") - before,
+                      "estimate": result.work_bytes}))
+
+
+if __name__ == "__main__":
+    main()
