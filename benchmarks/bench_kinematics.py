@@ -32,7 +32,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np
 
 import kinematics as K
-from kinematics import _kernel
 
 
 def textbook(chain: K.Chain, q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
@@ -91,9 +90,9 @@ def main() -> None:
         number = 20 if size == 1_000 else 3
         repeat = max(int(7 * scale), 2)
         t_b = best(ours_batch, number, repeat)
-        _kernel.set_threads(2)
+        K.set_threads(2)
         t_2 = best(ours_batch, number, repeat)
-        _kernel.set_threads(1)
+        K.set_threads(1)
         t_floor = best(lambda size=size: output_floor(size, chain), number, repeat)
         print(f"  batch of {size:>7,}: {t_b / size * 1e6:8.3f} us/config, 1 thread"
               f"   {t_2 / size * 1e6:8.3f} us/config, 2 threads (x{t_b / t_2:.2f});"

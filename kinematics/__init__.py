@@ -1,29 +1,36 @@
-"""Geometry and direct kinematics of serial manipulators, in numpy.
+"""Geometry and kinematics of serial manipulators: numpy arrays in and out, compiled by numba.
+
+Modules by topic: :mod:`~kinematics.chain` (the model; tool, limits, base), its readers
+(:mod:`~kinematics.dh`, :mod:`~kinematics.urdf`, :mod:`~kinematics.mjcf`,
+:mod:`~kinematics.formats`), :mod:`~kinematics.transforms` (SO(3) and SE(3)),
+:mod:`~kinematics.forward` (poses and the geometric Jacobian), :mod:`~kinematics.jacobians`
+(point, analytic, J-dot, twists), :mod:`~kinematics.analysis` (singularities),
+:mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`, and
+:mod:`~kinematics.answers` (checking a student's matrices). Every public name is here.
 
 Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
 j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian rows are
 angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is asked for.
 """
 
+from .analysis import Analysis, analyze, reach
 from .answers import Answer, Diagnosis, Verdict, check_answer, check_answers
-from .chain import END_EFFECTOR_ALIAS, Chain, JointLimits, JointType, Link
+from .chain import (
+    END_EFFECTOR_ALIAS,
+    Chain,
+    JointLimits,
+    JointType,
+    Link,
+    joint_limits,
+    joint_velocity_limits,
+    with_tool,
+)
+from .control import joint_velocities, pose_error, reference_twist
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
 from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform
-from .differential import (
-    Analysis,
-    AngleSet,
-    RepresentationSingularityError,
-    analytic_jacobian,
-    analyze,
-    jacobian_derivative,
-    point_jacobian,
-    quaternion_from_rotation,
-    radians,
-    reach,
-    twist,
-)
 from .exceptions import (
     AnswerError,
+    ArgumentError,
     BottomRowError,
     ChainError,
     ConfigurationError,
@@ -39,6 +46,7 @@ from .exceptions import (
     MJCFError,
     NonFiniteConfigurationError,
     NonFiniteTransformError,
+    RepresentationSingularityError,
     TransformShapeError,
     TranslationRangeError,
     UnknownFrameError,
@@ -55,20 +63,16 @@ from .forward import (
     transform,
     transform_wrt_base,
 )
-from .mjcf import chain_from_mjcf, chain_to_mjcf
-from .motion import (
-    IKResult,
-    Simulation,
-    inverse_kinematics,
-    joint_limits,
-    joint_velocities,
-    joint_velocity_limits,
-    pose_error,
-    reference_twist,
-    rotation_vector,
-    simulate,
-    with_tool,
+from .ik import IKResult, inverse_kinematics
+from .jacobians import (
+    AngleSet,
+    analytic_jacobian,
+    jacobian_derivative,
+    point_jacobian,
+    radians,
+    twist,
 )
+from .mjcf import chain_from_mjcf, chain_to_mjcf
 from .numerical import numerical_jacobian
 from .printed import (
     PrintedMatrix,
@@ -77,14 +81,21 @@ from .printed import (
     printed_matrix,
 )
 from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
+from .runtime import set_threads, warm_up
+from .simulation import Simulation, simulate
 from .transforms import (
     invert_transform,
+    quaternion_from_rotation,
     rotation_from_quaternion,
+    rotation_from_rotation_vector,
     rotation_from_ypr,
+    rotation_vector,
     rotation_x,
     rotation_y,
     rotation_z,
+    skew,
     transform_from,
+    vee,
     ypr_from_rotation,
 )
 from .urdf import UnsupportedJointError, URDFError, chain_from_urdf, chain_to_urdf
@@ -98,6 +109,7 @@ __all__ = [
     "AngleSet",
     "Answer",
     "AnswerError",
+    "ArgumentError",
     "BottomRowError",
     "Chain",
     "ChainError",
@@ -176,17 +188,22 @@ __all__ = [
     "reach",
     "reference_twist",
     "rotation_from_quaternion",
+    "rotation_from_rotation_vector",
     "rotation_from_ypr",
     "rotation_vector",
     "rotation_x",
     "rotation_y",
     "rotation_z",
     "row_labels",
+    "set_threads",
     "simulate",
+    "skew",
     "transform",
     "transform_from",
     "transform_wrt_base",
     "twist",
+    "vee",
+    "warm_up",
     "with_tool",
     "ypr_from_rotation",
 ]

@@ -29,7 +29,7 @@ from ._types import FloatArray, Jacobian, Transform
 from .chain import Chain, JointType
 
 __all__ = ["CHUNK", "Plan", "forward", "jacobian_derivative", "max_abs", "plan", "set_threads",
-           "warm_up"]
+           "threads", "warm_up"]
 
 CHUNK = 256
 """Configurations per chunk: the unit of work a thread takes."""
@@ -294,6 +294,11 @@ _parallel = compiled(parallel=True)(_batch)
 _threads = 1
 
 
+def threads() -> int:
+    """The threads a batch larger than one chunk uses."""
+    return _threads
+
+
 def set_threads(count: int) -> None:
     """Use ``count`` threads for batches larger than one chunk (1: serial, the default)."""
     global _threads
@@ -399,12 +404,10 @@ def max_abs(values: FloatArray) -> float:  # pragma: no cover (compiled)
     return top
 
 
-def warm_up(parallel: bool = False) -> None:
-    """Compile (or load from the cache) every kernel variant a request can reach."""
-    from .robots import assignment_arm
-
-    robot = assignment_arm()
-    chain, q = robot.chain, np.ascontiguousarray(robot.q[None, :])
+def warm_up(chain: Chain, q_one: FloatArray, parallel: bool = False) -> None:
+    """Compile (or load from the cache) every kernel variant a request can reach, on
+    ``chain`` at ``q_one`` ``(dof,)`` (any chain with a revolute and a prismatic joint)."""
+    q = np.ascontiguousarray(np.asarray(q_one, dtype=np.float64)[None, :])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", numba.NumbaWarning)
         every = tuple(range(chain.n_links + 1))

@@ -181,9 +181,8 @@ def _inverse(p: _Problem) -> Iterator[Candidate]:
 def _unit_slip(code: str, convert: Callable[[np.ndarray], np.ndarray], message: str
                ) -> Mistake:
     def mistake(p: _Problem) -> Iterator[Candidate]:
-        revolute = [k for k, kind in enumerate(p.chain.moving_joint_types)
-                    if kind is JointType.REVOLUTE]
-        if p.answer.at == "q" and revolute:
+        revolute = p.chain.revolute_mask
+        if p.answer.at == "q" and revolute.any():
             q = p.q.copy()
             q[revolute] = convert(q[revolute])
             yield _result(p, q), Diagnosis(code, message)

@@ -13,12 +13,14 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, astuple, dataclass, field, replace
 from enum import StrEnum
 from functools import cached_property
-from typing import Any, TypeVar
+from typing import TypeVar
 
 import numpy as np
 
-from ._types import ArrayLike, Transform
+from ._memo import memo as _memo
+from ._types import ArrayLike, FloatArray, Transform
 from .exceptions import (
+    ArgumentError,
     EmptyChainError,
     FrameNameError,
     JointLimitsError,
@@ -26,7 +28,7 @@ from .exceptions import (
     UnknownFrameError,
     shown,
 )
-from .transforms import rotation_onto_z, transform_from
+from .transforms import rotation_from_ypr, rotation_onto_z, transform_from
 from .validation import check_transform, check_transforms
 
 __all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointLimits", "JointType", "Link"]
@@ -171,7 +173,7 @@ class Chain:
     links: tuple[Link, ...]
     name: str | None = None
     base_name: str = "b"
-    _memo: dict[str, Any] = field(default_factory=dict, init=False, repr=False)
+    _zero: Transform = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         links = tuple(self.links)
@@ -198,7 +200,7 @@ class Chain:
                 _check_limits(limits, j)
             normalized.append(_link(stack[j - 1], joint, link.name, limits))
         object.__setattr__(self, "links", tuple(normalized))
-        self._memo["zero_transforms"] = stack
+        object.__setattr__(self, "_zero", stack)
         if self.name is not None and not isinstance(self.name, str):
             raise FrameNameError(f"chain name must be a string, got {shown(self.name)}")
         _check_name(self.base_name, "base frame")
@@ -253,6 +255,12 @@ class Chain:
                 velocity=None if speed is None else float(speed)))
         return replace(self, links=tuple(links))
 
+    def with_tool(self, eTt: ArrayLike | None = None, *, ypr: ArrayLike | None = None,
+                  origin: ArrayLike | None = None, name: str = "t") -> Chain:
+        """The same chain with a tool frame rigidly attached to its last frame: see
+        :func:`with_tool`."""
+        return with_tool(self, eTt, ypr=ypr, origin=origin, name=name)
+
     def with_base(self, T_world_base: np.ndarray) -> Chain:
         """The same chain placed in the world: its base frame at ``T_world_base`` (4x4, the
         base's pose in the world frame). Frame 0 becomes the world frame, so every
@@ -288,6 +296,15 @@ class Chain:
     def moving_joint_types(self) -> tuple[JointType, ...]:
         """Type of each moving joint, in q order."""
         return tuple(self.joint_types[j - 1] for j in self.moving_links)
+
+    @cached_property
+    def revolute_mask(self) -> np.ndarray:
+        """``(dof,)`` bool, read-only: which entries of q belong to revolute joints
+        (radians); the others are prismatic (metres)."""
+        mask = np.array([joint is JointType.REVOLUTE for joint in self.moving_joint_types],
+                        dtype=bool)
+        mask.setflags(write=False)
+        return mask
 
     @cached_property
     def prismatic_columns(self) -> tuple[int, ...]:
@@ -342,13 +359,59 @@ class Chain:
     @property
     def zero_transforms(self) -> Transform:
         """``iTj_0`` of every link, shape (n, 4, 4), read-only."""
-        stack: Transform = self._memo["zero_transforms"]
-        return stack
+        return self._zero
 
     def memo(self, key: str, build: Callable[[Chain], _T]) -> _T:
-        """Per-chain cache for data that algorithms precompute once (the chain is immutable)."""
-        try:
-            return self._memo[key]
-        except KeyError:
-            value = self._memo[key] = build(self)
-            return value
+        """Data that algorithms precompute once per chain (the chain is immutable), kept in a
+        cache beside the chain, keyed by its identity (:mod:`kinematics._memo`): not in it."""
+        return _memo(self, key, build)
+
+
+def with_tool(chain: Chain, eTt: ArrayLike | None = None, *, ypr: ArrayLike | None = None,
+              origin: ArrayLike | None = None, name: str = "t") -> Chain:
+    """``chain`` with a tool frame rigidly attached to its last frame, given as ``eTt`` (4x4)
+    or as a yaw-pitch-roll rotation ``Rz(ψ) Ry(θ) Rx(φ)`` (radians) and an origin (metres,
+    in the end-effector's axes). The tool becomes the last frame: every function's default."""
+    if eTt is None:
+        angles = np.zeros(3) if ypr is None else np.asarray(ypr, dtype=np.float64)
+        if angles.shape != (3,):
+            raise ArgumentError(f"ypr: expected 3 angles, got shape {angles.shape}",
+                                     location=("ypr",))
+        eTt = transform_from(rotation_from_ypr(*angles),
+                             np.zeros(3) if origin is None else origin)
+    tool = Link(np.asarray(eTt, dtype=np.float64), JointType.FIXED, name=name)
+    return replace(chain, links=(*chain.links, tool))
+
+
+def joint_limits(chain: Chain) -> tuple[FloatArray, FloatArray]:
+    """(lower, upper) of every joint, in q order, from the chain's limits (±inf where none)."""
+    lower, upper = np.full(chain.dof, -np.inf), np.full(chain.dof, np.inf)
+    for col, j in enumerate(chain.moving_links):
+        limits = chain.links[j - 1].limits
+        if limits is not None:
+            lower[col] = -np.inf if limits.lower is None else limits.lower
+            upper[col] = np.inf if limits.upper is None else limits.upper
+    return lower, upper
+
+
+def joint_velocity_limits(chain: Chain) -> FloatArray | None:
+    """Every joint's velocity limit in q order (rad/s or m/s; inf where none), or None when
+    the chain has none at all."""
+    limits = [chain.links[j - 1].limits for j in chain.moving_links]
+    speeds = [None if lim is None else lim.velocity for lim in limits]
+    if all(v is None for v in speeds):
+        return None
+    return np.array([np.inf if v is None else v for v in speeds])
+
+
+def position_bounds(chain: Chain, limits: ArrayLike | None = None
+                    ) -> tuple[FloatArray, FloatArray]:
+    """(lower, upper) ``(dof,)`` each: ``limits`` ``[lower, upper]`` checked for the chain, else
+    the chain's own (:func:`joint_limits`)."""
+    if limits is None:
+        return joint_limits(chain)
+    bounds = np.asarray(limits, dtype=np.float64)
+    if bounds.shape != (2, chain.dof) or np.any(bounds[0] > bounds[1]):
+        raise ArgumentError(f"limits: expected [lower, upper] with {chain.dof} values "
+                                 "each, lower ≤ upper", location=("limits",))
+    return bounds[0], bounds[1]

@@ -21,7 +21,8 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     │   └── MJCFError              an MJCF model is malformed or not a usable serial chain
     ├── ConfigurationError         q is wrong
     │   ├── JointCountError        q has the wrong shape or number of joints
-    │   └── NonFiniteConfigurationError  NaN or infinity in q
+    │   ├── NonFiniteConfigurationError  NaN or infinity in q
+    │   └── ArgumentError          another argument is wrong: point, rows, mask, goal, dt, ...
     ├── RepresentationSingularityError  an angle set singular at this orientation
     ├── UnknownFrameError          a frame name or index the chain does not have
     ├── UnknownRobotError          no built-in robot of that name
@@ -41,6 +42,7 @@ from collections.abc import Sequence
 
 __all__ = [
     "AnswerError",
+    "ArgumentError",
     "BottomRowError",
     "ChainError",
     "ConfigurationError",
@@ -236,6 +238,13 @@ class ConfigurationError(KinematicsError):
     """The joint configuration q is invalid."""
 
     code = "invalid_configuration"
+
+
+class ArgumentError(ConfigurationError):
+    """An argument other than q is invalid: a point, rows, a mask, a goal, dt, angles, limits.
+
+    A subclass of :class:`ConfigurationError` so that code written when every argument error
+    was one still catches it; its ``code`` (the service's error type) is unchanged too."""
 
 
 class JointCountError(ConfigurationError):

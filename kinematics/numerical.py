@@ -8,6 +8,7 @@ from ._types import ArrayLike, Jacobian
 from .chain import Chain
 from .exceptions import ConfigurationError
 from .forward import Frame, check_chain_configuration, forward_kinematics
+from .transforms import vee
 
 __all__ = ["numerical_jacobian"]
 
@@ -31,6 +32,5 @@ def numerical_jacobian(
     plus, minus, here = poses[: chain.dof], poses[chain.dof : -1], poses[-1]
     derivative = (plus - minus) / (2 * step)  # (dof, 4, 4)
     spin = derivative[:, :3, :3] @ here[:3, :3].T  # (dof, 3, 3), skew-symmetric up to O(h²)
-    angular = 0.5 * np.stack([spin[:, 2, 1] - spin[:, 1, 2], spin[:, 0, 2] - spin[:, 2, 0],
-                              spin[:, 1, 0] - spin[:, 0, 1]])
+    angular = vee(0.5 * (spin - np.swapaxes(spin, -1, -2))).T  # (3, dof)
     return np.vstack([angular, derivative[:, :3, 3].T])

@@ -7,7 +7,7 @@ from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
 
-from kinematics import _kernel
+import kinematics as K
 
 from . import errors
 from .convert import ChainCache
@@ -38,8 +38,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        _kernel.set_threads(1)  # the event loop answers small requests only
-        _kernel.warm_up()  # compiled (or loaded) before the first request is served
+        K.set_threads(1)  # the event loop answers small requests only
+        K.warm_up()  # compiled (or loaded) before the first request is served
         app.state.pool = ComputePool(settings)
         app.state.pool.start()
         try:

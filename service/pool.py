@@ -223,7 +223,7 @@ def serve(conn: Connection, settings: dict[str, object], scratch: str
     os.nice(COMPUTE_NICENESS)
     for key, value in settings.items():  # the schema's limits are read from the environment
         os.environ[f"KINEMATICS_{key.upper()}"] = str(value)
-    from kinematics import _kernel
+    import kinematics as K
 
     from .convert import ChainCache
     from .operations import Context, answer, internal_error
@@ -231,8 +231,8 @@ def serve(conn: Connection, settings: dict[str, object], scratch: str
 
     get_settings.cache_clear()
     current = get_settings()
-    _kernel.set_threads(current.threads)
-    _kernel.warm_up(parallel=current.threads > 1)
+    K.set_threads(current.threads)
+    K.warm_up(parallel=current.threads > 1)
     context = Context(settings=current, cache=ChainCache(current.chain_cache_size))
     answer("jacobian", b'{"robot": "assignment2"}', context)  # warm pydantic and orjson too
     conn.send_bytes(b"ready")

@@ -25,8 +25,8 @@ from pydantic_core import PydanticCustomError
 
 from kinematics import ROBOTS, get_robot
 from kinematics.exceptions import shown
+from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
 from kinematics.mjcf import MAX_MJCF_BYTES
-from kinematics.motion import IK_ITERATIONS, IK_RESTARTS
 from kinematics.urdf import MAX_URDF_BYTES
 
 from .examples import (

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import kinematics as K
-from kinematics import differential as D
+from kinematics import jacobians as D
 
 from ..conftest import random_chain, random_q
 
@@ -207,7 +207,7 @@ def test_analytic_jacobians_against_finite_differences(rng, arm, representation)
     def angles(q):
         R = pose(arm.chain, q, "e")[:3, :3]
         if representation == "quaternion":
-            return D.quaternion_from_rotation(R)
+            return K.quaternion_from_rotation(R)
         yaw, pitch, roll = K.ypr_from_rotation(R)
         return np.array([yaw, pitch, roll] if representation == "zyx" else [roll, pitch, yaw])
 
@@ -227,7 +227,7 @@ def test_quaternion_rates_follow_the_kinematic_equation(rng, arm):
     """q̇uat = ½ Ω(ω) quat, with Ω(ω) the matrix of [0; ω] ⊗ ·."""
     q, qdot = rng.uniform(-1, 1, size=7), rng.normal(size=7)
     Ja, _ = K.analytic_jacobian(arm.chain, q, representation="quaternion")
-    w, x, y, z = D.quaternion_from_rotation(pose(arm.chain, q, "e")[:3, :3])
+    w, x, y, z = K.quaternion_from_rotation(pose(arm.chain, q, "e")[:3, :3])
     wx, wy, wz = K.twist(arm.chain, q, qdot)[:3]
     omega = np.array([[0, -wx, -wy, -wz], [wx, 0, -wz, wy], [wy, wz, 0, -wx],
                       [wz, -wy, wx, 0]])  # [0; ω] ⊗ quat, ω on the base axes

@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from kinematics import _kernel
+import kinematics as K
 from service.convert import ChainCache
 from service.operations import Context, answer
 from service.settings import Settings
@@ -25,8 +25,8 @@ def _status(field: str) -> int:
 
 def main() -> None:
     name, body = sys.argv[1], sys.stdin.buffer.read()
-    _kernel.set_threads(1)
-    _kernel.warm_up()
+    K.set_threads(1)
+    K.warm_up()
     settings = Settings(max_response_bytes=2**40, max_work_bytes=2**40,
                         max_configurations=10**7, max_body_bytes=2**31)
     context = Context(settings=settings, cache=ChainCache(0))

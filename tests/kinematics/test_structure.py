@@ -1,0 +1,140 @@
+"""The library's structure: one home for rotations, modules by topic, moved names that still
+work (with a warning), a chain that carries no cache, public run-time controls, and an error
+class for arguments that are not q. Numbers come from hand-derived cases and identities."""
+
+from __future__ import annotations
+
+import gc
+import importlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import kinematics as K
+from kinematics import _memo
+
+from ..conftest import random_rotation
+
+
+def test_skew_and_vee_are_the_cross_product_and_its_inverse():
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
+    assert np.allclose(K.skew(a) @ b[..., None], np.cross(a, b)[..., None], atol=1e-14)
+    assert np.allclose(K.vee(K.skew(a)), a, atol=0)
+    assert np.allclose(K.skew([1.0, 2.0, 3.0]), [[0, -3, 2], [3, 0, -1], [-2, 1, 0]], atol=0)
+
+
+def test_the_exponential_of_a_rotation_vector_by_hand():
+    """θ = π/2 about z is Rz(π/2); about the diagonal by 2π/3 it permutes the axes."""
+    assert np.allclose(K.rotation_from_rotation_vector([0, 0, np.pi / 2]),
+                       [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
+    turn = K.rotation_from_rotation_vector(np.ones(3) / np.sqrt(3) * 2 * np.pi / 3)
+    assert np.allclose(turn, [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-15)
+    assert np.allclose(K.rotation_from_rotation_vector(np.zeros(3)), np.eye(3), atol=0)
+    tiny = K.rotation_from_rotation_vector([1e-9, 0, 0])  # the series branch: I + [w]×
+    assert np.allclose(tiny, np.eye(3) + K.skew([1e-9, 0, 0]), atol=1e-18)
+
+
+def test_exponential_and_logarithm_invert_each_other_in_a_batch():
+    rng = np.random.default_rng(4)
+    R = np.stack([random_rotation(rng) for _ in range(50)])
+    assert np.allclose(K.rotation_from_rotation_vector(K.rotation_vector(R)), R, atol=1e-12)
+    w = rng.normal(size=(50, 3))
+    w *= (rng.uniform(0, np.pi - 1e-3, 50) / np.linalg.norm(w, axis=-1))[:, None]
+    assert np.allclose(K.rotation_vector(K.rotation_from_rotation_vector(w)), w, atol=1e-10)
+
+
+def test_yaw_pitch_roll_is_batched_and_agrees_with_one_at_a_time():
+    rng = np.random.default_rng(5)
+    R = np.stack([random_rotation(rng) for _ in range(20)])
+    yaw, pitch, roll = K.ypr_from_rotation(R)
+    assert yaw.shape == (20,)
+    for i in range(20):
+        one = K.ypr_from_rotation(R[i])
+        assert all(isinstance(angle, float) for angle in one)
+        assert np.allclose(one, (yaw[i], pitch[i], roll[i]), atol=0)
+        assert np.allclose(K.rotation_from_ypr(*one), R[i], atol=1e-12)
+
+
+def test_the_revolute_mask_of_the_assignment_arm():
+    """Joints 1-5 and 7 revolute, joint 6 prismatic (the assignment's table)."""
+    mask = K.assignment_arm().chain.revolute_mask
+    assert mask.tolist() == [True, True, True, True, True, False, True]
+    assert not mask.flags.writeable
+
+
+@pytest.mark.parametrize(("old", "name", "new"), [
+    ("differential", "point_jacobian", "jacobians"),
+    ("differential", "analyze", "analysis"),
+    ("differential", "quaternion_from_rotation", "transforms"),
+    ("motion", "simulate", "simulation"),
+    ("motion", "inverse_kinematics", "ik"),
+    ("motion", "pose_error", "control"),
+    ("motion", "with_tool", "chain"),
+    ("motion", "rotation_vector", "transforms"),
+])
+def test_a_moved_name_still_works_with_a_deprecation_warning(old, name, new):
+    module = importlib.import_module(f"kinematics.{old}")
+    with pytest.warns(DeprecationWarning, match=f"kinematics.{new}.{name}"):
+        value = getattr(module, name)
+    assert value is getattr(importlib.import_module(f"kinematics.{new}"), name)
+    assert value is getattr(K, name)
+    with pytest.raises(AttributeError):
+        module.no_such_name  # noqa: B018
+
+
+def test_new_modules_import_without_warnings():
+    """In a fresh interpreter, warnings as errors: only the old module paths warn."""
+    code = ("import kinematics, kinematics.jacobians, kinematics.analysis, kinematics.control, "
+            "kinematics.simulation, kinematics.ik, kinematics.transforms, kinematics.runtime")
+    subprocess.run([sys.executable, "-W", "error", "-c", code], check=True, timeout=120)
+
+
+def test_the_chain_carries_no_cache_and_its_precomputed_data_goes_with_it():
+    chain = K.Chain.from_transforms([np.eye(4)] * 3, [0, 1, 0])
+    assert not any(isinstance(value, dict) for value in vars(chain).values())
+    K.jacobian(chain, np.zeros(3))  # builds the kernel's plan
+    assert id(chain) in _memo._CACHE
+    key = id(chain)
+    del chain
+    gc.collect()
+    assert key not in _memo._CACHE
+
+
+def test_chain_with_tool_is_the_function():
+    chain = K.assignment_arm().chain
+    by_method = chain.with_tool(ypr=[0.1, 0.2, 0.3], origin=[0, 0, 0.1])
+    by_function = K.with_tool(chain, ypr=[0.1, 0.2, 0.3], origin=[0, 0, 0.1])
+    assert by_method.frame_names == by_function.frame_names
+    assert np.array_equal(by_method.zero_transforms, by_function.zero_transforms)
+    assert by_method.frame_names[-1] == "t"
+
+
+def test_a_bad_argument_that_is_not_q_is_an_argument_error():
+    chain = K.assignment_arm().chain
+    q = np.zeros(chain.dof)
+    with pytest.raises(K.ArgumentError) as info:
+        K.point_jacobian(chain, q, "e", [1.0, 2.0])
+    assert isinstance(info.value, K.ConfigurationError)  # as before: still caught as one
+    assert info.value.location == ("point",)
+    with pytest.raises(K.ArgumentError):
+        K.simulate(chain, q, np.eye(4), dt=0.0, duration=1.0)
+    with pytest.raises(K.ArgumentError):
+        K.inverse_kinematics(chain, np.eye(4), mask=[0, 0, 0, 0, 0, 0])
+    with pytest.raises(K.ConfigurationError) as info:
+        K.jacobian(chain, np.zeros(3))  # q itself: not an ArgumentError
+    assert not isinstance(info.value, K.ArgumentError)
+
+
+def test_threads_and_warm_up_are_public():
+    K.warm_up()
+    K.set_threads(2)
+    try:
+        from kinematics import runtime
+        assert runtime.threads() == 2
+    finally:
+        K.set_threads(1)
+    with pytest.raises(ValueError):
+        K.set_threads(0)
