@@ -28,8 +28,9 @@ class _ReadableInTreeLocator(InTreeCacheLocator):
     """The in-tree cache, accepted when it can be read (numba asks for write access)."""
 
     def ensure_cache_path(self) -> None:
-        if not os.access(self.get_cache_path(), os.R_OK | os.X_OK):
-            raise OSError(f"numba cache {self.get_cache_path()} cannot be read")
+        path = self.get_cache_path()  # type: ignore[no-untyped-call]
+        if not os.access(path, os.R_OK | os.X_OK):
+            raise OSError(f"numba cache {path} cannot be read")
 
 
 class _ReadOnlyCacheImpl(CompileResultCacheImpl):
@@ -65,7 +66,7 @@ def compiled(*, inline: bool = False, parallel: bool = False) -> Callable[[_F], 
                                 error_model="numpy", boundscheck=False, parallel=parallel,
                                 inline="always" if inline else "never")
         if READ_ONLY_CACHE and not parallel:
-            dispatcher._cache = _ReadOnlyCache(function)  # type: ignore[attr-defined]
+            dispatcher._cache = _ReadOnlyCache(function)  # type: ignore[no-untyped-call]
         return cast(_F, dispatcher)
     return wrap
 

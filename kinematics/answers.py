@@ -124,7 +124,8 @@ def _frame_to_frame(poses: np.ndarray, c: int, a: int) -> np.ndarray:
     R, p = poses[a][:3, :3], poses[a][:3, 3]
     inverse = np.eye(4)
     inverse[:3, :3], inverse[:3, 3] = R.T, -R.T @ p
-    return inverse @ poses[c]
+    relative: np.ndarray = inverse @ poses[c]
+    return relative
 
 
 def _geometric_jacobian(chain: Chain, poses: np.ndarray, k: int,
@@ -327,7 +328,8 @@ MISTAKES: tuple[tuple[str, Mistake], ...] = (
 # ---- checking -------------------------------------------------------------------------------
 
 def _tolerances(value: PrintedMatrix, expected: np.ndarray) -> np.ndarray:
-    return value.resolution + RELATIVE * np.maximum(1.0, np.abs(expected))
+    tolerance: np.ndarray = value.resolution + RELATIVE * np.maximum(1.0, np.abs(expected))
+    return tolerance
 
 
 def _matches(value: PrintedMatrix, candidate: np.ndarray) -> bool:

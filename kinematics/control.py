@@ -36,7 +36,8 @@ def _saturated(v: FloatArray, limit: float | None) -> FloatArray:
     if limit is None:
         return v
     norm = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v * np.minimum(1.0, limit / np.maximum(norm, 1e-300))
+    scaled: FloatArray = v * np.minimum(1.0, limit / np.maximum(norm, 1e-300))
+    return scaled
 
 
 def reference_twist(angular: ArrayLike, linear: ArrayLike, *, k_a: float, k_l: float,
@@ -59,6 +60,9 @@ def joint_velocities(J: Jacobian, twist: ArrayLike, *, damping: float = 0.0) -> 
     J_arr = np.asarray(J, dtype=np.float64)
     nu = np.asarray(twist, dtype=np.float64)
     if damping == 0.0:
-        return np.einsum("...ij,...j->...i", np.linalg.pinv(J_arr), nu)
+        plain: FloatArray = np.einsum("...ij,...j->...i", np.linalg.pinv(J_arr), nu)
+        return plain
     JJt = J_arr @ np.swapaxes(J_arr, -1, -2) + damping ** 2 * np.eye(J_arr.shape[-2])
-    return np.einsum("...ji,...j->...i", J_arr, np.linalg.solve(JJt, nu[..., None])[..., 0])
+    damped: FloatArray = np.einsum("...ji,...j->...i", J_arr,
+                                   np.linalg.solve(JJt, nu[..., None])[..., 0])
+    return damped

@@ -153,7 +153,8 @@ def twist(
     q_arr, qd = _checked(chain, q, qdot, degrees)
     assert qd is not None
     J = _point_jacobian(chain, q_arr, frame, _offset(point), reference, rows)[0]
-    return np.einsum("...ij,...j->...i", J, qd)
+    result: FloatArray = np.einsum("...ij,...j->...i", J, qd)
+    return result
 
 
 def jacobian_derivative(

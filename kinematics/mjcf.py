@@ -29,6 +29,7 @@ from .chain import Chain, JointLimits, JointType, Link, joint_links
 from .exceptions import ChainError, MJCFError, UnsupportedJointError, listed, shown
 from .transforms import (
     rotation_from_quaternion,
+    rotation_from_rotation_vector,
     rotation_onto_z,
     rotation_x,
     rotation_y,
@@ -137,8 +138,7 @@ def _orientation(body: ET.Element, compiler: _Compiler, where: str) -> Rotation:
 
 def rotation_about(axis: np.ndarray, angle: float) -> Rotation:
     """Rotation by ``angle`` radians about the unit vector ``axis`` (Rodrigues)."""
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+    return rotation_from_rotation_vector(np.asarray(axis, dtype=np.float64) * angle)
 
 
 class _Defaults:
@@ -357,7 +357,8 @@ def _quaternion(R: Rotation) -> np.ndarray:
         q[1 + j] = (R[j, i] + R[i, j]) / s
         q[1 + k] = (R[k, i] + R[i, k]) / s
     quaternion = np.array(q)
-    return quaternion / np.linalg.norm(quaternion)
+    unit: np.ndarray = quaternion / np.linalg.norm(quaternion)
+    return unit
 
 
 def chain_to_mjcf(chain: Chain, *, model: str | None = None) -> str:

@@ -154,7 +154,8 @@ def rotation_from_rotation_vector(v: ArrayLike) -> Rotation:
     a = np.where(small, 1.0 - theta ** 2 / 6, np.sin(safe) / safe)
     b = np.where(small, 0.5 - theta ** 2 / 24, (1.0 - np.cos(safe)) / safe ** 2)
     W = skew(w)
-    return np.eye(3) + a * W + b * (W @ W)
+    R: Rotation = np.eye(3) + a * W + b * (W @ W)
+    return R
 
 
 def quaternion_from_rotation(R: ArrayLike) -> FloatArray:
@@ -188,13 +189,13 @@ def rotation_vector(R: ArrayLike) -> FloatArray:
     symmetric part instead, ``h hᵀ = ((R + Rᵀ)/2 − cos θ I) / (1 − cos θ)``, signed by the
     skew part."""
     M = np.asarray(R, dtype=np.float64)
-    skew = vee(M - np.swapaxes(M, -1, -2)) / 2  # sin θ · h
-    s = np.linalg.norm(skew, axis=-1)
+    axial = vee(M - np.swapaxes(M, -1, -2)) / 2  # sin θ · h
+    s = np.linalg.norm(axial, axis=-1)
     c = np.clip((np.trace(M, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)
     theta = np.arctan2(s, c)
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.where(s > 1e-12, theta / s, 1.0 + theta ** 2 / 6)  # θ/sin θ, its series
-    result = skew * scale[..., None]
+    result: FloatArray = axial * scale[..., None]
     near_pi = c < -0.99
     if np.any(near_pi):
         sym = (M[near_pi] + np.swapaxes(M[near_pi], -1, -2)) / 2
@@ -203,7 +204,7 @@ def rotation_vector(R: ArrayLike) -> FloatArray:
         column = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
         h = B[np.arange(len(B)), :, column]
         h /= np.linalg.norm(h, axis=-1, keepdims=True)
-        sign = np.sign(np.sum(h * skew[near_pi], axis=-1))
+        sign = np.sign(np.sum(h * axial[near_pi], axis=-1))
         h *= np.where(sign == 0, 1.0, sign)[..., None]
         result[near_pi] = h * theta[near_pi][..., None]
     return result

@@ -23,7 +23,8 @@ _INFO: dict[str, Any] = {"robot": _ROBOT.name, "batch": False, "configurations":
 
 def _rounded(array: np.ndarray) -> list[Any]:
     """A matrix for the documentation: 4 decimals, as in the assignment, without -0.0."""
-    return (np.round(array, 4) + 0.0).tolist()
+    rounded: list[Any] = (np.round(array, 4) + 0.0).tolist()
+    return rounded
 
 
 JACOBIAN_RESULT_EXAMPLE: dict[str, Any] = {

@@ -108,7 +108,8 @@ def _nice_length(span: float) -> float:
     """1, 2 or 5 times a power of ten, about a quarter of ``span``."""
     target = max(span / 4, 1e-12)
     power = 10 ** math.floor(math.log10(target))
-    return max((m * power for m in (1, 2, 5) if m * power <= target), default=power)
+    step: float = max((m * power for m in (1, 2, 5) if m * power <= target), default=power)
+    return step
 
 
 def _metres(value: float) -> str:
