@@ -19,6 +19,6 @@ def test_ruff_is_clean():
 
 @pytest.mark.timeout(600)
 def test_mypy_strict_is_clean():
-    result = subprocess.run([sys.executable, "-m", "mypy", "--strict", "kinematics", "service"], cwd=ROOT,
-                            capture_output=True, text=True, check=False)
+    result = subprocess.run([sys.executable, "-m", "mypy", "--strict", "kinematics", "service"],
+                            cwd=ROOT, capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stdout + result.stderr
