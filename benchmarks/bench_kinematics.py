@@ -97,6 +97,22 @@ def main() -> None:
         print(f"  batch of {size:>7,}: {t_b / size * 1e6:8.3f} us/config, 1 thread"
               f"   {t_2 / size * 1e6:8.3f} us/config, 2 threads (x{t_b / t_2:.2f});"
               f" floor (allocating and writing the output once) {t_floor / size * 1e6:.3f}")
+        for dtype in (np.float64, np.float32):  # the way past the floor: arrays reused
+            out = (np.empty((size, chain.n_links + 1, 4, 4), dtype=dtype),
+                   np.empty((size, 6, chain.dof), dtype=dtype))
+
+            def ours_out(Q: np.ndarray = Q, out: tuple = out) -> None:
+                K.forward_kinematics(chain, Q, jacobian_of="e", out=out).jacobian()
+
+            ours_out()
+            t_o = best(ours_out, number, repeat)
+            print(f"      with out= ({np.dtype(dtype).name} arrays reused): "
+                  f"{t_o / size * 1e6:8.3f} us/config, 1 thread")
+        J_only = np.empty((size, 6, chain.dof))
+        t_j = best(lambda Q=Q, J_only=J_only: K.jacobian(chain, Q, "e", out=J_only), number,
+                   repeat)
+        print(f"      only the Jacobian asked (K.jacobian, out=): {t_j / size * 1e6:8.3f} "
+              "us/config, 1 thread")
     construction_section(chain, scale)
     cold_start_section()
     pinocchio_section(scale)

@@ -27,9 +27,10 @@ import numpy as np
 from ._compiled import compiled
 from ._types import FloatArray, Jacobian, Transform
 from .chain import Chain, JointType
+from .exceptions import ArgumentError
 
-__all__ = ["CHUNK", "Plan", "forward", "jacobian_derivative", "max_abs", "plan", "set_threads",
-           "threads", "warm_up"]
+__all__ = ["CHUNK", "Plan", "forward", "forward_every", "jacobian_derivative", "max_abs", "plan",
+           "set_threads", "threads", "warm_up"]
 
 CHUNK = 256
 """Configurations per chunk: the unit of work a thread takes."""
@@ -287,7 +288,27 @@ def jacobian_derivative(chain: Chain, q: FloatArray, qd: FloatArray, frame: int)
     return Jd if batch else Jd[0]
 
 
+def _every_one(zero: FloatArray, code: np.ndarray, q: FloatArray, poses: FloatArray,
+               jac_frame: int, J: FloatArray) -> float:  # pragma: no cover (compiled)
+    """One configuration, every frame's pose (poses (n + 1, 4, 4)) and the Jacobian of
+    ``jac_frame`` (J (6, dof), if ``jac_frame >= 0``), in one call with few arguments (each
+    costs numba's dispatch): ``code`` (3, n + 1) holds the kinds, columns and slots. Returns
+    ``max |q|`` (NaN if q holds one), which the caller checks after."""
+    top = 0.0
+    for v in q:
+        a = abs(v)
+        if not a <= top:
+            top = a
+            if a != a:  # NaN: nothing to compute, the caller raises
+                return float(a)
+    dof = q.shape[0]
+    _configuration(zero, code[0], code[1], q, zero.shape[0], code[2], poses, jac_frame, J,
+                   poses, False, np.empty((dof, 3)), np.empty((dof, 3)))
+    return top
+
+
 _single = compiled()(_one)
+_every_single = compiled()(_every_one)
 _serial = compiled()(_batch)
 _parallel = compiled(parallel=True)(_batch)
 
@@ -314,6 +335,8 @@ class Plan(NamedTuple):
     kind: np.ndarray  # (n,) int64: REVOLUTE, PRISMATIC or FIXED
     column: np.ndarray  # (n,) int64: column of q of link j's joint, -1 for a fixed link
     selections: dict[tuple[int, ...], tuple[np.ndarray, int, int]]  # frames -> _selection
+    every: tuple[np.ndarray, int, int]  # the selection of every frame, 0..n
+    code: np.ndarray  # (3, n + 1) int64: kind, column (padded with -1) and every slot
 
 
 _SELECTIONS_KEPT = 32
@@ -324,7 +347,23 @@ def _build_plan(chain: Chain) -> Plan:
     kind = np.array([_KIND[t] for t in chain.joint_types], dtype=np.int64)
     column = np.full(chain.n_links, -1, dtype=np.int64)
     column[np.array(chain.moving_links, dtype=np.int64) - 1] = np.arange(chain.dof)
-    return Plan(np.ascontiguousarray(chain.zero_transforms), kind, column, {})
+    n = chain.n_links
+    every = (np.arange(n + 1, dtype=np.int64), n + 1, n)
+    code = np.full((3, n + 1), -1, dtype=np.int64)
+    code[0, :n], code[1, :n], code[2] = kind, column, every[0]
+    return Plan(np.ascontiguousarray(chain.zero_transforms), kind, column, {}, every, code)
+
+
+def forward_every(chain: Chain, q: FloatArray, jacobian_of: int) -> tuple[Transform, Jacobian,
+                                                                         float]:
+    """One configuration q ``(dof,)`` (float64, C-contiguous, not yet checked): every frame's
+    pose ``(n + 1, 4, 4)``, the Jacobian of ``jacobian_of`` ``(6, dof)`` (or an empty one if
+    it is -1) and ``max |q|`` for the caller's check (NaN if q holds one)."""
+    p = plan(chain)
+    poses = np.empty((chain.n_links + 1, 4, 4))
+    J = np.empty((6, chain.dof)) if jacobian_of >= 0 else _NO_JACOBIAN_ONE
+    top: float = _every_single(p.zero, p.code, q, poses, jacobian_of, J)
+    return poses, J, top
 
 
 def plan(chain: Chain) -> Plan:
@@ -345,42 +384,64 @@ def _selection(p: Plan, n: int, frames: tuple[int, ...]) -> tuple[np.ndarray, in
     return found
 
 
+_OUTPUT_TYPES = (np.dtype(np.float64), np.dtype(np.float32))
+
+
+def _output(given: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
+    """``given`` checked as an output of ``shape``, else a fresh float64 array."""
+    if given is None:
+        return np.empty(shape)
+    if not isinstance(given, np.ndarray) or given.shape != shape \
+            or given.dtype not in _OUTPUT_TYPES or not given.flags.c_contiguous \
+            or not given.flags.writeable:
+        got = (f"shape {given.shape}, {given.dtype}" if isinstance(given, np.ndarray)
+               else type(given).__name__)
+        raise ArgumentError(f"out: expected a writable C-contiguous float64 or float32 array "
+                            f"of shape {shape}, got {got}", location=("out",))
+    return given
+
+
 _NO_POSES = np.empty((1, 0, 4, 4))  # the dummies of outputs not asked for (never written)
 _NO_JACOBIAN = np.empty((1, 6, 0))
 _NO_LINKS = np.empty((0, 4, 4))
+_NO_JACOBIAN_ONE = np.empty((6, 0))
 
 
 def forward(
     chain: Chain,
     q: FloatArray,
     *,
-    frames: tuple[int, ...] = (),
+    frames: tuple[int, ...] | None = (),
     jacobian_of: int | None = None,
     links: bool = False,
+    out: tuple[np.ndarray | None, np.ndarray | None] = (None, None),
 ) -> tuple[Transform | None, Jacobian | None, Transform | None]:
     """Poses ``bTk`` of ``frames`` ``(..., len(frames), 4, 4)``, the Jacobian of frame
     ``jacobian_of`` ``(..., 6, dof)`` (base axes, angular first) and the link transforms
     ``iTj(q)`` ``(..., n, 4, 4)`` (if ``links``), for a checked, C-contiguous float64 q of
     shape ``(dof,)`` or ``(N, dof)``.
 
-    Frame indices are 0..n, already checked and distinct. Nothing beyond the last frame
-    asked is computed; what is not asked for is returned as None.
+    Frame indices are 0..n, already checked and distinct; ``frames=None`` is every frame.
+    Nothing beyond the last frame asked is computed; what is not asked for is returned as
+    None. ``out`` gives the arrays to write the poses and the Jacobian into (float64 or
+    float32, C-contiguous, writable, of exactly those shapes) instead of fresh ones.
     """
     p = plan(chain)
     n = chain.n_links
-    slot, count, last = _selection(p, n, frames)
+    slot, count, last = p.every if frames is None else _selection(p, n, frames)
     jac = -1 if jacobian_of is None else jacobian_of
     if jac > last:
         last = jac
+    given_poses, given_J = out
     if q.ndim == 1:
-        poses = np.empty((count, 4, 4))
-        J = np.empty((6, chain.dof))
+        poses = _output(given_poses, (count, 4, 4))
+        J = _output(given_J, (6, chain.dof))
         L = np.empty((n, 4, 4)) if links else _NO_LINKS
         _single(p.zero, p.kind, p.column, q, last, slot, poses, jac, J, L)
     else:
         N = q.shape[0]
-        poses = np.empty((N, count, 4, 4)) if count else _NO_POSES
-        J = np.empty((N, 6, chain.dof)) if jac >= 0 else _NO_JACOBIAN
+        poses = _output(given_poses, (N, count, 4, 4)) if count else _NO_POSES
+        J = _output(given_J, (N, 6, chain.dof)) if jac >= 0 else _NO_JACOBIAN
         L = np.empty((N, n, 4, 4)) if links else _NO_POSES
         kernel = _serial
         if _threads > 1 and N > CHUNK:
@@ -414,6 +475,8 @@ def warm_up(chain: Chain, q_one: FloatArray, parallel: bool = False) -> None:
         for qs in (q, q[0]):
             forward(chain, qs, frames=every, jacobian_of=chain.n_links, links=True)
             forward(chain, qs, frames=(1,))
+            forward_every(chain, q[0], chain.n_links)
+            forward_every(chain, np.array(q[0]), -1)  # q writable and read-only
             max_abs(qs)
             jacobian_derivative(chain, qs, qs, chain.n_links)
         from ._ik_kernel import warm_up as warm_up_ik  # it builds on this module

@@ -125,14 +125,6 @@ def joint_links(placement: Transform, joint: JointType, axis: ArrayLike, *,
             Link(transform_from(A.T, -A.T @ p), JointType.FIXED, name=child)]
 
 
-def _link(transform: Transform, joint: JointType, name: str | None,
-          limits: JointLimits | None) -> Link:
-    """A Link of checked parts, built without the dataclass's per-field ``__setattr__``."""
-    link = object.__new__(Link)
-    link.__dict__.update(transform=transform, joint=joint, name=name, limits=limits)
-    return link
-
-
 def _check_name(name: object, where: str, link: int | None = None) -> str:
     if not isinstance(name, str) or not name.strip():
         raise FrameNameError(f"{where}: frame name must be a non-empty string, got "
@@ -177,40 +169,49 @@ class Chain:
 
     def __post_init__(self) -> None:
         links = tuple(self.links)
-        if not links:
-            raise EmptyChainError("a chain needs at least one link")
         for j, link in enumerate(links, start=1):
             if not isinstance(link, Link):
                 raise TypeError(f"link {j}: expected a Link, got {type(link).__name__}")
-        stack = check_transforms([link.transform for link in links])  # all links at once
+        self._settle([link.transform for link in links], [link.joint for link in links],
+                     [link.name for link in links], [link.limits for link in links])
+
+    def _settle(self, transforms: list[ArrayLike], joints: Sequence[object],
+                names: Sequence[str | None], limits: Sequence[JointLimits | None]) -> None:
+        """Check the links' parts (all transforms at once) and set the links from them."""
+        if not transforms:
+            raise EmptyChainError("a chain needs at least one link")
+        stack = check_transforms(transforms)
         normalized = []
-        for j, link in enumerate(links, start=1):
-            joint = link.joint
+        for j, (transform, joint, name, bounds) in enumerate(
+                zip(stack, joints, names, limits, strict=True), start=1):
             if type(joint) is not JointType:
                 try:
                     joint = JointType.parse(joint)
                 except JointTypeError as exc:
                     raise JointTypeError(f"link {j}: {exc}", link=j) from None
-            if link.name is not None:
-                _check_name(link.name, f"link {j}", link=j)
-            limits = link.limits
-            if limits is not None:
+            if name is not None:
+                _check_name(name, f"link {j}", link=j)
+            if bounds is not None:
                 if joint is JointType.FIXED:
                     raise JointLimitsError(f"link {j}: a fixed joint has no limits", link=j)
-                _check_limits(limits, j)
-            normalized.append(_link(stack[j - 1], joint, link.name, limits))
+                _check_limits(bounds, j)
+            link = object.__new__(Link)  # parts checked: no per-field __setattr__
+            link.__dict__.update(transform=transform, joint=joint, name=name, limits=bounds)
+            normalized.append(link)
         object.__setattr__(self, "links", tuple(normalized))
         object.__setattr__(self, "_zero", stack)
         if self.name is not None and not isinstance(self.name, str):
             raise FrameNameError(f"chain name must be a string, got {shown(self.name)}")
         _check_name(self.base_name, "base frame")
-        seen: dict[str, int] = {}
-        for index, frame in enumerate(self.frame_names):
-            if frame in seen:
-                raise FrameNameError(
-                    f"frame name {shown(frame)} is used by frame {seen[frame]} and frame {index};"
-                    " names must be unique", link=index or None)
-            seen[frame] = index
+        frames = self.frame_names
+        if len(set(frames)) != len(frames):  # find the first repeated name, to say so
+            seen: dict[str, int] = {}
+            for index, frame in enumerate(frames):
+                if frame in seen:
+                    raise FrameNameError(
+                        f"frame name {shown(frame)} is used by frame {seen[frame]} and frame "
+                        f"{index}; names must be unique", link=index or None)
+                seen[frame] = index
 
     @classmethod
     def from_transforms(
@@ -235,10 +236,11 @@ class Chain:
         frame_names: Sequence[str | None] = names if names is not None else [None] * len(types)
         if len(frame_names) != len(types):
             raise FrameNameError(f"got {len(frame_names)} names for {len(types)} links")
-        # parts unchecked as yet: Chain checks and normalises them
-        links = tuple(_link(T, jt, n, None)  # type: ignore[arg-type]
-                      for T, jt, n in zip(transforms, types, frame_names, strict=True))
-        return cls(links=links, name=name, base_name=base_name)
+        chain = object.__new__(cls)  # the parts are checked once, by _settle
+        object.__setattr__(chain, "name", name)
+        object.__setattr__(chain, "base_name", base_name)
+        chain._settle(transforms, types, frame_names, [None] * len(types))
+        return chain
 
     def renamed(self, name: str | None) -> Chain:
         """The same chain under another robot name."""
@@ -272,7 +274,7 @@ class Chain:
 
     # --- sizes and names -------------------------------------------------------------
 
-    @property
+    @cached_property
     def n_links(self) -> int:
         """Number of links n; frames are 0 (base) to n."""
         return len(self.links)

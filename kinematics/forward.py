@@ -26,7 +26,7 @@ from . import _kernel
 from ._types import ArrayLike, FloatArray, Jacobian, Transform
 from .chain import Chain
 from .conventions import Reference, RowOrder, express_jacobian
-from .exceptions import ConfigurationError
+from .exceptions import ArgumentError, ConfigurationError
 from .transforms import invert_transform
 from .validation import MAX_LENGTH, check_configuration
 
@@ -127,22 +127,57 @@ _NOTHING = np.empty((0, 0, 0))
 _NOTHING.setflags(write=False)
 
 
-def _all_frames(chain: Chain) -> tuple[int, ...]:
-    return chain.memo("all_frames", lambda c: tuple(range(c.n_links + 1)))
-
 
 def forward_kinematics(
-    chain: Chain, q: ArrayLike, *, jacobian_of: Frame | None = None
+    chain: Chain, q: ArrayLike, *, jacobian_of: Frame | None = None,
+    out: tuple[np.ndarray | None, np.ndarray | None] | None = None,
 ) -> Kinematics:
     """Poses of every frame at q in one pass, plus the Jacobian of ``jacobian_of`` if given.
 
-    Asking for the Jacobian here, rather than later from the result, computes it in the same
-    pass as the poses.
+    Parameters
+    ----------
+    chain : Chain
+    q : array_like, shape (dof,) or (N, dof)
+        Radians (revolute) and metres (prismatic).
+    jacobian_of : frame name or index, optional
+        Asking for the Jacobian here, rather than later from the result, computes it in the
+        same pass as the poses.
+    out : (poses, J), optional
+        Arrays to write into instead of fresh ones: poses ``(..., n + 1, 4, 4)`` and J
+        ``(..., 6, dof)`` (or None for either), float64 or float32 (computed in float64,
+        stored in their type), C-contiguous. Reusing them across calls skips the allocation
+        and first touch of fresh memory, the floor of large batches. The result then holds
+        them as they are (writable: the caller owns them).
+
+    Returns
+    -------
+    Kinematics
+        ``base_transforms`` ``(..., n + 1, 4, 4)``; ``jacobian()`` ``(..., 6, dof)``.
     """
-    q_arr = check_chain_configuration(chain, q)
     frame = None if jacobian_of is None else chain.frame_index(jacobian_of)
-    poses, J, _ = _kernel.forward(chain, q_arr, frames=_all_frames(chain), jacobian_of=frame)
-    assert poses is not None
+    if out is not None:
+        q_arr = check_chain_configuration(chain, q)
+        all_poses, J_out, _ = _kernel.forward(chain, q_arr, frames=None, jacobian_of=frame,
+                                              out=out)
+        assert all_poses is not None
+        jacobians = {} if J_out is None or frame is None else {frame: J_out}
+        return Kinematics(chain, q_arr, all_poses, jacobians)
+    if type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (chain.dof,) \
+            and q.flags.c_contiguous and chain.dof:
+        # one configuration: q checked by the kernel itself, in the same call
+        q_arr = q
+        if q.flags.writeable:
+            q_arr = q.copy()
+            q_arr.setflags(write=False)
+        poses, J_one, top = _kernel.forward_every(chain, q_arr, -1 if frame is None else frame)
+        J: Jacobian | None = J_one
+        if not top <= MAX_LENGTH:  # NaN, or a large value: the full check says which
+            q_arr = check_chain_configuration(chain, q_arr)
+    else:
+        q_arr = check_chain_configuration(chain, q)
+        all_poses, J, _ = _kernel.forward(chain, q_arr, frames=None, jacobian_of=frame)
+        assert all_poses is not None
+        poses = all_poses
     poses.setflags(write=False)
     if J is None or frame is None:
         return Kinematics(chain, q_arr, poses, {})
@@ -227,15 +262,25 @@ def jacobian(
     *,
     reference: Reference | str = Reference.BASE,
     rows: RowOrder | str = RowOrder.ANGULAR_FIRST,
+    out: np.ndarray | None = None,
 ) -> Jacobian:
     """Geometric Jacobian of ``frame`` (updateJacobian), shape ``(..., 6, dof)``.
 
     See :meth:`Kinematics.jacobian`. The default is the last frame, projected on the base,
-    angular rows first ``[wx wy wz vx vy vz]``. Only frames up to ``frame`` are computed.
+    angular rows first ``[wx wy wz vx vy vz]``. Only frames up to ``frame`` are computed, and
+    no pose is stored. ``out``: an array ``(..., 6, dof)`` (float64 or float32, C-contiguous)
+    to write into and return, in the default layout only.
     """
     q_arr = check_chain_configuration(chain, q)
     k = chain.n_links if frame is None else chain.frame_index(frame)
     if reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST:
+        if out is not None:
+            J = _kernel.forward(chain, q_arr, jacobian_of=k, out=(None, out))[1]
+            assert J is not None
+            return J
         return _compute(chain, q_arr, jacobian_of=k)[1]
+    if out is not None:
+        raise ArgumentError("out: given for the default layout only (base axes, angular "
+                            "rows first)", location=("out",))
     poses, J, _ = _compute(chain, q_arr, frames=(k,), jacobian_of=k)
     return express_jacobian(J, poses[..., 0, :, :], reference, rows)

@@ -138,3 +138,31 @@ def test_threads_and_warm_up_are_public():
         K.set_threads(1)
     with pytest.raises(ValueError):
         K.set_threads(0)
+
+
+def test_out_arrays_receive_what_fresh_ones_would_and_float32_is_rounded_from_float64():
+    chain = K.assignment_arm().chain
+    Q = np.random.default_rng(6).uniform(-1, 1, (300, chain.dof))  # more than one chunk
+    fresh = K.forward_kinematics(chain, Q, jacobian_of="e")
+    poses, J = np.empty((300, chain.n_links + 1, 4, 4)), np.empty((300, 6, chain.dof))
+    given = K.forward_kinematics(chain, Q, jacobian_of="e", out=(poses, J))
+    assert given.base_transforms is poses and given.jacobian() is J
+    assert np.array_equal(poses, fresh.base_transforms) and np.array_equal(J, fresh.jacobian())
+    single = np.empty((6, chain.dof), dtype=np.float32)
+    K.jacobian(chain, Q[0], "e", out=single)
+    assert np.array_equal(single, fresh.jacobian()[0].astype(np.float32))
+    J_only = np.empty((300, 6, chain.dof))
+    assert K.jacobian(chain, Q, "e", out=J_only) is J_only
+    assert np.array_equal(J_only, fresh.jacobian())
+
+
+@pytest.mark.parametrize("bad", [np.empty((300, 6, 6)), np.empty((300, 6, 7), dtype=np.int64),
+                                 np.empty((300, 7, 6)).transpose(0, 2, 1), [[0.0]]])
+def test_a_wrong_out_array_is_an_argument_error_at_out(bad):
+    chain = K.assignment_arm().chain
+    Q = np.zeros((300, chain.dof))
+    with pytest.raises(K.ArgumentError, match="out: expected a writable C-contiguous") as info:
+        K.jacobian(chain, Q, "e", out=bad)
+    assert info.value.location == ("out",)
+    with pytest.raises(K.ArgumentError, match="default layout only"):
+        K.jacobian(chain, Q, "e", rows="linear_first", out=np.empty((300, 6, 7)))
