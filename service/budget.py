@@ -76,6 +76,19 @@ def check_parse(settings: Settings, body: bytes) -> None:
                                                  f"({len(body):,} bytes)"), "work_too_large")
 
 
+def check_links(settings: Settings, body: bytes) -> None:
+    """Refuse, before parsing it, a body that holds more links than a chain may have: each
+    link has one ``"transform"`` key, and a valid request names ``"transform"`` at most three
+    times a link (the key, the link's name, a frame asked for). Parsing a 14 MB body of
+    200,000 links only to count them took a second."""
+    count = body.count(b'"transform"')
+    if count > 3 * settings.max_links + 8:
+        raise RequestError(("body", "chain", "links"), f"a chain may have at most "
+                           f"{settings.max_links} links; this body holds {count:,} "
+                           "\"transform\" keys (setting KINEMATICS_MAX_LINKS)",
+                           "too_many_links")
+
+
 def check(settings: Settings, cost: Cost, body_bytes: int, *, inline: bool) -> int:
     """Refuse a request whose answer or working memory would pass its budget, before any
     work; on the event loop (``inline``), hand large work to a compute process. Returns the

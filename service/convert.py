@@ -13,7 +13,7 @@ import orjson
 import kinematics as K
 
 from .errors import RequestError, at
-from .schemas import ChainQuery, ChainRequest, ChainSpec, JacobianOptions, PoseSpec
+from .schemas import ChainQuery, ChainRequest, ChainSpec, PoseSpec
 from .settings import Settings
 
 
@@ -219,19 +219,4 @@ def frame_name(chain: K.Chain, frame: str | int | None, *loc: str | int) -> str:
     return chain.frame_names[index]
 
 
-def jacobian_result(
-    kin: K.Kinematics, options: JacobianOptions, *, include_pose: bool = False
-) -> dict[str, Any]:
-    """The Jacobian block of a response (frame already checked)."""
-    frame = frame_name(kin.chain, options.frame)
-    result: dict[str, Any] = {
-        "frame": frame,
-        "reference": options.reference,
-        "rows": list(K.row_labels(options.rows)),
-        "columns": list(kin.chain.joint_names),
-        "matrix": kin.jacobian(frame, reference=options.reference, rows=options.rows),
-    }
-    if include_pose:
-        result["pose"] = np.ascontiguousarray(kin.pose(frame))
-    return result
 

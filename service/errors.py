@@ -35,6 +35,22 @@ _SIZE_LIMITS: dict[tuple[str, ...], tuple[str, str, str]] = {
 }
 
 
+def check_sizes(data: object, limits: dict[tuple[str, ...], int]) -> None:
+    """Refuse, before validation, a parsed body whose chain or q is longer than its limit
+    (``limits``: path -> most items), with the error validation would give: validating
+    200,000 links only to count them took 1.2 s."""
+    if not isinstance(data, dict):
+        return
+    for path, most in limits.items():
+        value: object = data
+        for key in path:
+            value = value.get(key) if isinstance(value, dict) else None
+        if isinstance(value, list) and len(value) > most:
+            text, setting, kind = _SIZE_LIMITS[path]
+            raise RequestError(("body", *path), text.format(max=most, got=len(value))
+                               + f" (setting {setting})", kind)
+
+
 class RequestError(Exception):
     """A problem with one field of the request: answered as ``status`` with its location."""
 

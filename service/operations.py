@@ -34,7 +34,14 @@ from .convert import (
     problem_from,
     resolve_chain,
 )
-from .errors import RequestError, at, error_body, json_error, validation_details
+from .errors import (
+    RequestError,
+    at,
+    check_sizes,
+    error_body,
+    json_error,
+    validation_details,
+)
 from .reports.context import ReportInput, UnprintableCharacterError, build_context, user_text
 from .reports.engines import EngineMissingError, MissingCharacterError, PdfEngine, PdfError
 from .reports.pdf import report_pdf
@@ -402,6 +409,20 @@ def _limits(chain: K.Chain, request: Any) -> Any:
     return bounds
 
 
+def _velocity_limits(chain: K.Chain, request: Any) -> Any:
+    """The request's joint velocity limits in rad/s and m/s (given in deg/s for revolute
+    joints when ``degrees``), or None for the chain's own."""
+    if request.velocity_limits is None:
+        return None
+    speeds = np.array(request.velocity_limits, dtype=np.float64)
+    if speeds.shape != (chain.dof,):
+        raise RequestError(("body", "velocity_limits"), f"velocity_limits: expected "
+                           f"{chain.dof} values, one per joint", "limits_shape")
+    if request.degrees:
+        speeds = np.where(chain.revolute_mask, np.deg2rad(speeds), speeds)
+    return speeds
+
+
 def ik(request: IKRequest, context: ContextDep) -> Answer:
     """Joint values that put `frame` (default: the last, or the tool) at each goal pose, by
     Levenberg-Marquardt (damping ½ rᵀWr + 1e-9) within the joint limits, with a mask for
@@ -480,7 +501,7 @@ def simulate(request: SimulateRequest, context: ContextDep) -> Answer:
                          damping=request.damping,
                          tolerance=(request.tolerance[0], request.tolerance[1]),
                          limits=_limits(chain, request),
-                         velocity_limits=request.velocity_limits,
+                         velocity_limits=_velocity_limits(chain, request),
                          max_angular=request.max_angular, max_linear=request.max_linear)
     names = chain.joint_names
     clamped = [[names[j] for j in np.flatnonzero(row)] for row in np.atleast_2d(run.clamped)]
@@ -534,6 +555,7 @@ def answer(name: str, body: bytes, context: Context) -> Answer:
     operation = OPERATIONS[name]
     context.body_bytes, context.work_bytes = len(body), 0
     try:
+        budget.check_links(context.settings, body)
         budget.check_parse(context.settings, body)
         try:
             data = jiter.from_json(body, catch_duplicate_keys=True, allow_inf_nan=False,
@@ -541,6 +563,10 @@ def answer(name: str, body: bytes, context: Context) -> Answer:
         except ValueError as exc:
             loc, msg = json_error(body, exc)
             raise RequestError(loc, msg, "json_invalid") from None
+        settings = context.settings
+        check_sizes(data, {("chain", "links"): settings.max_links,
+                           ("chain", "dh", "rows"): settings.max_links,
+                           ("q",): settings.max_configurations})
         chain = data.get("chain") if isinstance(data, dict) else None
         context.chain_key = chain_key(chain) if isinstance(chain, dict) else None
         kept = context.cache.find(context.chain_key)

@@ -30,11 +30,11 @@ from kinematics.mjcf import MAX_MJCF_BYTES
 from kinematics.urdf import MAX_URDF_BYTES
 
 from .examples import (
+    ANALYSIS_EXAMPLE,
     ASSIGNMENT_CHAIN,
     ASSIGNMENT_Q,
     ERROR_EXAMPLE,
     GEOMETRY_EXAMPLE,
-    JACOBIAN_EXAMPLE,
     JACOBIAN_RESULT_EXAMPLE,
     TRANSFORM_EXAMPLE,
 )
@@ -168,7 +168,9 @@ class LinkSpec(Model):
         "(prismatic). Joint j turns about, or slides along, the z axis of frame j.",
     )
     name: Name | None = Field(None, description="Name of frame j (default: 'j').")
-    limits: LimitsSpec | None = Field(None, description="Joint limits, reported, not enforced.")
+    limits: LimitsSpec | None = Field(None, description="Joint limits: kept and reported; "
+                                      "inverse kinematics and simulation stay within them, "
+                                      "the forward kinematics and Jacobians take any q.")
 
 
 class DHRowSpec(Model):
@@ -488,7 +490,9 @@ class SimulateRequest(_GoalRequest):
     damping: Annotated[float, Field(ge=0, le=10)] = 0.0
     tolerance: Annotated[list[Annotated[float, Field(gt=0)]], Field(
         min_length=2, max_length=2)] = Field([1e-4, 1e-3], description="[m, rad] to stop at.")
-    velocity_limits: Configuration | None = Field(None, description="|q̇| bounds per joint.")
+    velocity_limits: Configuration | None = Field(
+        None, description="|q̇| bounds per joint: rad/s (deg/s with `degrees`) for revolute "
+        "joints, m/s for prismatic ones; default: the chain's own, if it has any.")
     max_linear: Annotated[float, Field(gt=0)] | None = None
     max_angular: Annotated[float, Field(gt=0)] | None = None
 
@@ -616,7 +620,7 @@ class ChainInfo(BaseModel):
         "radians (revolute) and which metres (prismatic).")
     limits: dict[str, LimitsSpec] | None = Field(
         None, description="Limits of the joints that have them (from URDF or the chain), by "
-        "joint name; reported, not enforced.")
+        "joint name; IK and simulation stay within them.")
 
 
 class ChainDescription(ChainInfo):
@@ -741,7 +745,7 @@ class AnalysisResponse(ChainInfo):
     frame: str
     analysis: AnalysisResult | list[AnalysisResult]
 
-    model_config = ConfigDict(json_schema_extra={"examples": [JACOBIAN_EXAMPLE]})
+    model_config = ConfigDict(json_schema_extra={"examples": [ANALYSIS_EXAMPLE]})
 
 
 class DiagnosisResult(BaseModel):

@@ -144,3 +144,29 @@ def test_goal_errors_are_at_the_goals_own_fields(client):
     r = client.post("/v1/chain", json={"chain": {"mjcf": "<mujoco/>",
                                                  "base_pose": {"position": [1]}}})
     assert r.json()["detail"][0]["loc"] == ["body", "chain", "base_pose", "position"]
+
+
+def test_simulate_in_degrees_converts_the_velocity_limits_too(client):
+    """The same motion asked in radians and in degrees (q0, limits in deg/s for the revolute
+    joints, m/s for the prismatic one) is the same motion; and each commanded rate keeps
+    within its limit (the limits are small enough to bind)."""
+    arm = K.assignment_arm().chain
+    revolute = arm.revolute_mask
+    q0 = np.array([0.3, -0.4, 0.2, -0.5, 0.1, 0.1, 0.2])
+    speeds = np.array([0.05, 0.05, 0.05, 0.05, 0.05, 0.01, 0.05])  # rad/s, m/s
+    common = {"robot": "assignment2", "goal": {"position": [0.4, 0.1, 0.5]}, "dt": 0.01,
+              "duration": 0.1}
+    radians = client.post("/v1/simulate", json={**common, "q0": q0.tolist(),
+                                                 "velocity_limits": speeds.tolist()})
+    degrees = client.post("/v1/simulate", json={
+        **common, "degrees": True, "q0": np.where(revolute, np.rad2deg(q0), q0).tolist(),
+        "velocity_limits": np.where(revolute, np.rad2deg(speeds), speeds).tolist()})
+    assert radians.status_code == 200 and degrees.status_code == 200, degrees.text
+    qdot = np.array(radians.json()["qdot"])
+    assert np.all(np.abs(qdot) <= speeds + 1e-12)
+    assert np.isclose(np.abs(qdot).max(axis=0), speeds, rtol=1e-9).any()  # the limit binds
+    np.testing.assert_allclose(degrees.json()["qdot"], qdot, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(degrees.json()["q"], radians.json()["q"], rtol=1e-9, atol=1e-12)
+    wrong = client.post("/v1/simulate", json={**common, "q0": q0.tolist(),
+                                              "velocity_limits": [0.1] * 6})
+    assert only_error(wrong)["loc"] == ["body", "velocity_limits"]

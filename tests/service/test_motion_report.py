@@ -16,6 +16,7 @@ from service.reports.motion import MotionInput, build_motion_context
 from service.reports.pdf import motion_pdf
 from service.reports.render import render_motion
 
+from ..kinematics.numpy_reference import reference
 from .test_reports import ENGINES, pdf_bytes_text
 
 ARM = K.assignment_arm()
@@ -37,12 +38,42 @@ def test_markdown_states_the_tool_goal_and_the_run():
     text = result.stdout
     c, s = math.cos(math.pi / 10), math.sin(math.pi / 10)
     assert f"{c:.4f} & {-s:.4f} & 0.0000" in text and f"{s:.4f} & {c:.4f} & 0.0000" in text
-    goal = K.transform_wrt_base(tool_chain(), ARM.q + OFFSET, "t")
-    run = K.simulate(tool_chain(), ARM.q, goal, duration=20, k_a=2, k_l=2)
-    assert run.converged
-    assert f"reached the goal in {run.steps * 0.01:.3f} s ({run.steps} steps" in text
+    goal = reference_pose(tool_chain(), ARM.q + OFFSET)
+    steps = reference_arrival(tool_chain(), ARM.q, goal, k=2.0, dt=0.01, duration=20)
+    assert f"reached the goal in {steps * 0.01:.3f} s ({steps} steps" in text
     assert text.count("data:image/svg+xml;base64,") == 6  # every plot, as an image GitHub shows
     assert "<svg" not in text
+
+
+def reference_pose(chain: K.Chain, q: np.ndarray) -> np.ndarray:
+    """The last frame's pose by plain matrix products (tests/kinematics/numpy_reference)."""
+    return reference(chain, q)[1][-1]
+
+
+def rotation_vector(R: np.ndarray) -> np.ndarray:
+    """θh of R from its angle (arccos) and skew part: fine away from θ = π."""
+    theta = np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
+    return w if theta < 1e-12 else w * theta / np.sin(theta)
+
+
+def reference_arrival(chain: K.Chain, q0: np.ndarray, goal: np.ndarray, *, k: float,
+                      dt: float, duration: float) -> int:
+    """The course's law written out: Euler steps of q̇ = J⁺ [k ρ; k e] (numpy's pinv, the
+    plain-numpy poses and Jacobian), q clamped to the arm's limits; the first step at which
+    |e| ≤ 1e-4 m and |ρ| ≤ 1e-3 rad (the report's tolerances)."""
+    lower, upper = K.joint_limits(chain)
+    q = np.array(q0, dtype=float)
+    for step in range(int(np.ceil(duration / dt)) + 1):
+        _, poses, jacobians = reference(chain, q)
+        T = poses[-1]
+        rho = rotation_vector(goal[:3, :3] @ T[:3, :3].T)
+        e = goal[:3, 3] - T[:3, 3]
+        if np.linalg.norm(e) <= 1e-4 and np.linalg.norm(rho) <= 1e-3:
+            return step
+        q = np.clip(q + dt * np.linalg.pinv(jacobians[-1]) @ np.concatenate([k * rho, k * e]),
+                    lower, upper)
+    raise AssertionError("the reference did not arrive")
 
 
 def test_an_unreachable_goal_is_reported_as_such():

@@ -12,6 +12,7 @@ from schemathesis.config import SchemathesisConfig
 from service.convert import chain_from_spec
 from service.schemas import ChainSpec
 from service.settings import get_settings
+from tests.reference import PRINTED_5T3, PRINTED_UPDATED, TOL, PRINTED_bTe
 
 
 @pytest.fixture(scope="module")
@@ -96,8 +97,15 @@ def test_fuzz_finds_no_server_error_and_no_schema_violation(api_schema):
 
 
 def test_response_examples_are_what_the_server_answers(client):
-    """The documented responses are real: the server's answers, rounded to 4 decimals."""
+    """The documented responses are the assignment's numbers (printed bTe and 5T3; the
+    textbook Jacobian of the printed link transforms; numpy's SVD of it), and the server
+    answers them, to the printed precision."""
     from service import examples, schemas
+    assert examples.PRINTED_bTe == PRINTED_bTe and examples.PRINTED_5T3 == PRINTED_5T3
+    J = textbook_jacobian(PRINTED_UPDATED, "RRRRRPR")
+    np.testing.assert_allclose(examples.TEXTBOOK_J, J, atol=5e-5)
+    np.testing.assert_allclose(examples.SINGULAR_VALUES, np.linalg.svd(J, compute_uv=False),
+                               atol=5e-5)
     pairs = [
         (schemas.GeometryResponse, examples.GEOMETRY_EXAMPLE, "/v1/geometry",
          {"robot": "assignment2", "include": ["base_transforms"], "frames": ["e"],
@@ -106,6 +114,8 @@ def test_response_examples_are_what_the_server_answers(client):
          {"robot": "assignment2", "frame": "3", "wrt": "5"}),
         (schemas.JacobianResponse, examples.JACOBIAN_EXAMPLE, "/v1/jacobian",
          {"robot": "assignment2"}),
+        (schemas.AnalysisResponse, examples.ANALYSIS_EXAMPLE, "/v1/analysis",
+         {"robot": "assignment2"}),
     ]
     for model, example, path, request in pairs:
         model.model_validate(example)
@@ -113,11 +123,39 @@ def test_response_examples_are_what_the_server_answers(client):
         assert set(answer) == set(example)
         for key, value in example.items():
             if isinstance(value, list) and value and not isinstance(value[0], str):
-                np.testing.assert_allclose(answer[key], value, atol=5e-5)
+                np.testing.assert_allclose(answer[key], value, atol=TOL)
             elif key == "jacobian":
-                np.testing.assert_allclose(answer[key]["matrix"], value["matrix"], atol=5e-5)
+                np.testing.assert_allclose(answer[key]["matrix"], value["matrix"], atol=TOL)
                 assert {k: v for k, v in answer[key].items() if k != "matrix"} == \
                     {k: v for k, v in value.items() if k != "matrix"}
+            elif key == "analysis":
+                for name, expected in value.items():
+                    if isinstance(expected, float):
+                        assert answer[key][name] == pytest.approx(expected, rel=1e-3)
+                    elif name == "singular_values":
+                        np.testing.assert_allclose(answer[key][name], expected, atol=TOL)
+                    elif name == "manipulability":
+                        for part, figure in expected.items():
+                            assert answer[key][name][part] == pytest.approx(figure, abs=TOL)
+                    else:
+                        assert answer[key][name] == expected, name
             else:
                 assert answer[key] == value
     schemas.ErrorResponse.model_validate(examples.ERROR_EXAMPLE)
+
+
+def textbook_jacobian(links: list, types: str) -> np.ndarray:
+    """[z_j; z_j × (p_e − p_j)] (revolute) or [0; z_j] (prismatic), from link transforms
+    iTj(q) by plain matrix products: the reference the documentation's Jacobian follows."""
+    poses, T = [], np.eye(4)
+    for M in links:
+        T = T @ np.array(M, dtype=float)
+        poses.append(T)
+    J = np.zeros((6, len(links)))
+    for j, kind in enumerate(types):
+        z, p = poses[j][:3, 2], poses[j][:3, 3]
+        if kind == "R":
+            J[:3, j], J[3:, j] = z, np.cross(z, poses[-1][:3, 3] - p)
+        else:
+            J[3:, j] = z
+    return J

@@ -637,3 +637,19 @@ def test_one_client_holding_every_connection_leaves_others_served():
                 break
             time.sleep(0.05)
         assert status == 200
+
+
+def test_a_14_mb_body_of_200000_links_is_refused_within_half_a_second(server, client):
+    """Refused from its keys before it is parsed (parsing it alone takes about a second)."""
+    short = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.01], [0, 0, 0, 1]]
+    text = orjson.dumps({"chain": {"links": [{"transform": short, "joint": "revolute"}]
+                                   * 200_000}, "q": [0.0]})
+    assert 14 * 10**6 < len(text) < 16 * 2**20
+    with Watch(server) as watch:
+        r, seconds = timed(lambda: client.post("/v1/jacobian", content=text,
+                                               headers={"content-type": "application/json"}))
+    error = only_error(r)
+    assert r.status_code == 422 and error["type"] == "too_many_links", error
+    assert error["loc"] == ["body", "chain", "links"] and "KINEMATICS_MAX_LINKS" in error["msg"]
+    assert seconds < 0.5, f"{seconds:.2f} s"
+    watch.assert_healthy()
