@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import sys
+import tempfile
 from collections.abc import Sequence
 
 import uvicorn
@@ -34,6 +36,19 @@ def main(argv: Sequence[str] | None = None) -> None:
     # Worker processes rebuild the settings from the environment: hand them the final values.
     for name in Settings.model_fields:
         os.environ[f"KINEMATICS_{name.upper()}"] = str(getattr(settings, name))
+    metrics_folder = None
+    if settings.workers > 1:  # the workers' metrics in files, summed by /metrics
+        metrics_folder = tempfile.mkdtemp(prefix="kinematics-metrics-")
+        os.environ["PROMETHEUS_MULTIPROC_DIR"] = metrics_folder
+    try:
+        _run(settings)
+    finally:
+        if metrics_folder is not None:
+            shutil.rmtree(metrics_folder, ignore_errors=True)
+
+
+def _run(settings: Settings) -> None:
+    """uvicorn with the service's protocol and bounds."""
     uvicorn.run(
         "service.main:create_app",
         factory=True,

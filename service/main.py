@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
+from prometheus_client import multiprocess
 
 import kinematics as K
 
@@ -46,6 +48,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             await app.state.pool.close()
+            if os.environ.get("PROMETHEUS_MULTIPROC_DIR"):  # this worker's gauges end here
+                multiprocess.mark_process_dead(os.getpid())  # type: ignore[no-untyped-call]
 
     configure_logging(settings.log_level)
     app = FastAPI(title="Kinematics service", version="0.2.0", description=DESCRIPTION,

@@ -2,7 +2,10 @@
 answer, and Prometheus metrics.
 
 The middleware here is the outermost layer, so it sees every answer, refusals included.
-Metrics are per process (with several workers, each answers ``/metrics`` for itself).
+With several workers the metrics are prometheus-client's multiprocess kind: every worker
+writes its values to files in ``PROMETHEUS_MULTIPROC_DIR`` (a private temporary folder that
+``kinematics-service`` makes and removes), and ``/metrics`` answers their sum, whichever
+worker is asked.
 """
 
 from __future__ import annotations
@@ -15,7 +18,15 @@ import sys
 import time
 from typing import Any
 
-from prometheus_client import CollectorRegistry, Counter, Gauge, Histogram
+from prometheus_client import (
+    CONTENT_TYPE_LATEST,
+    CollectorRegistry,
+    Counter,
+    Gauge,
+    Histogram,
+    generate_latest,
+    multiprocess,
+)
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 REQUEST_ID = re.compile(r"[A-Za-z0-9._:\-]{1,128}")
@@ -38,11 +49,21 @@ class Metrics:
             buckets=(0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5,
                      5, 10, 30))
         self.in_flight = Gauge("kinematics_requests_in_flight", "Requests being answered.",
-                               registry=self.registry)
+                               registry=self.registry, multiprocess_mode="livesum")
         self.refusals = Counter("kinematics_refusals", "Requests refused, by reason.",
                                 ["reason"], registry=self.registry)
         self.chain_cache = Counter("kinematics_chain_cache", "Inline chains looked up in the "
                                    "chain cache, by result.", ["result"], registry=self.registry)
+
+
+    def exposition(self) -> tuple[bytes, str]:
+        """The metrics in Prometheus's text format, and its media type: this process's, or
+        with several workers every worker's summed (gauges: over the live ones)."""
+        if os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
+            registry = CollectorRegistry()
+            multiprocess.MultiProcessCollector(registry)  # type: ignore[no-untyped-call]
+            return generate_latest(registry), CONTENT_TYPE_LATEST
+        return generate_latest(self.registry), CONTENT_TYPE_LATEST
 
 
 METRICS = Metrics()

@@ -6,7 +6,6 @@ from typing import Any
 
 from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
-from prometheus_client import CONTENT_TYPE_LATEST, generate_latest
 
 from ..observability import METRICS
 
@@ -59,5 +58,6 @@ async def readyz(request: Request) -> JSONResponse:
                              "description": "Metrics in the Prometheus text format."}})
 async def metrics() -> Response:
     """Requests by route, method and status; latency histograms; requests in flight;
-    refusals by reason; chain-cache hits and misses. Per worker process."""
-    return Response(generate_latest(METRICS.registry), media_type=CONTENT_TYPE_LATEST)
+    refusals by reason; chain-cache hits and misses. With several workers, their sum."""
+    body, media_type = METRICS.exposition()
+    return Response(body, media_type=media_type)
