@@ -1,5 +1,11 @@
 """Service benchmark: a real uvicorn (1 worker) on 127.0.0.1, a load client in this process.
 
+0. Throughput against the framework (``--throughput``, needs ``wrk``): a minimal FastAPI app
+   answering /healthz with ORJSONResponse (``benchmarks/minimal_app.py``, the same uvicorn,
+   httptools and uvloop), our /healthz at the default log level (request ids, metrics and a
+   JSON log line per request on, written to a file), and one-configuration Jacobians by
+   robot name and with the chain inline; one worker, 8 connections, best of 3 rounds of 5 s,
+   interleaved. Prints each figure and its ratio against its target.
 1. Single requests of one configuration, against the framework floor (GET /healthz) of the
    same app, in the same run: the Jacobian of the assignment arm by robot name and with the
    chain inline (POST /v1/jacobian), and geometry plus the Jacobian (POST /v1/geometry).
@@ -22,8 +28,12 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import re
+import shutil
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -33,7 +43,7 @@ import orjson
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.service.server import running_server
+from tests.service.server import free_port, running_server, wait_until
 
 
 async def _one_connection(host: str, port: int, requests: list[bytes], deadline: float,
@@ -109,6 +119,8 @@ def main() -> None:
     parser.add_argument("--batch-repeats", type=int, default=5)
     parser.add_argument("--soak", type=float, default=0.0,
                         help="seconds of mixed load after the rest (0: none; 300 for 5 min)")
+    parser.add_argument("--throughput", action="store_true",
+                        help="only the wrk comparison with a minimal FastAPI app (section 0)")
     parser.add_argument("--url", help="only the single requests, against a running service "
                         "(e.g. a container or deploy/compose.yaml's proxy)")
     args = parser.parse_args()
@@ -118,6 +130,9 @@ def main() -> None:
     inline_chain = K.chain_to_dict(arm.chain)
     opts = {"requests": args.requests, "seconds": args.seconds,
             "connections": args.connections}
+    if args.throughput:
+        throughput(inline_chain, arm.q.tolist())
+        return
     if args.url:
         single_requests(args.url, opts, inline_chain, arm.q.tolist(), f"at {args.url}")
         return
@@ -155,6 +170,76 @@ def main() -> None:
     t_json = min(timeit(lambda: json.dumps(as_lists)) for _ in range(3))
     print("  JSON encoding of that response: orjson (numpy arrays) "
           f"{t_orjson * 1e3:.1f} ms; tolist + json.dumps {(t_tolist + t_json) * 1e3:.1f} ms")
+
+
+def _wrk(url: str, body: bytes | None, seconds: float = 5.0) -> float:
+    """Requests/s from wrk (1 thread, 8 connections) on ``url``, GET or POST ``body``."""
+    script = None
+    if body is not None:
+        script = tempfile.NamedTemporaryFile("w", suffix=".lua", delete=False)  # noqa: SIM115
+        script.write('wrk.method = "POST"\nwrk.headers["Content-Type"] = "application/json"'
+                     f"\nwrk.body = {json.dumps(body.decode())}\n")
+        script.close()
+    try:
+        out = subprocess.run(["wrk", "-t1", "-c8", f"-d{seconds:g}s",
+                              *(["-s", script.name] if script else []), url],
+                             capture_output=True, text=True, timeout=seconds + 30, check=True)
+    finally:
+        if script is not None:
+            Path(script.name).unlink()
+    return float(re.search(r"Requests/sec:\s+([\d.]+)", out.stdout).group(1))
+
+
+def throughput(inline_chain: dict, q: list[float]) -> None:
+    """Section 0: our /healthz and Jacobians beside a minimal FastAPI app, same run."""
+    if shutil.which("wrk") is None:
+        print("wrk not installed (apt-get install wrk): skipping the throughput comparison")
+        return
+    port = free_port()
+    minimal = subprocess.Popen(
+        [sys.executable, "-m", "uvicorn", "benchmarks.minimal_app:app", "--port", str(port),
+         "--http", "httptools", "--loop", "uvloop", "--log-level", "warning",
+         "--no-access-log"], cwd=Path(__file__).resolve().parents[1])
+    floor_url = f"http://127.0.0.1:{port}"
+    try:
+        wait_until(floor_url, "/healthz", minimal, 30, interval=0.05)
+        _compare(floor_url, inline_chain, q)
+    finally:
+        minimal.terminate()
+        minimal.wait(timeout=10)
+
+
+def _compare(floor_url: str, inline_chain: dict, q: list[float]) -> None:
+    with tempfile.TemporaryDirectory() as folder, \
+            running_server(env={"KINEMATICS_LOG_LEVEL": "info"},
+                           log=Path(folder) / "service.log") as ours:
+        cases = {
+            "minimal FastAPI GET /healthz": (floor_url + "/healthz", None),
+            "GET /healthz": (ours.url + "/healthz", None),
+            "POST /v1/jacobian, robot": (ours.url + "/v1/jacobian",
+                                         orjson.dumps({"robot": "assignment2"})),
+            "POST /v1/jacobian, inline": (ours.url + "/v1/jacobian",
+                                          orjson.dumps({"chain": inline_chain, "q": q})),
+        }
+        for url, body in cases.values():  # warm
+            _wrk(url, body, seconds=1)
+        best = {name: 0.0 for name in cases}
+        for _ in range(3):  # interleaved rounds: the machine's noise hits every case alike
+            for name, (url, body) in cases.items():
+                best[name] = max(best[name], _wrk(url, body))
+        lines = len((Path(folder) / "service.log").read_text().splitlines())
+    base, health = best["minimal FastAPI GET /healthz"], best["GET /healthz"]
+    print("throughput, one worker, wrk -t1 -c8, best of 3 rounds of 5 s (req/s)")
+    for name, against, target in (
+            ("minimal FastAPI GET /healthz", None, None),
+            ("GET /healthz", base, 0.80),
+            ("POST /v1/jacobian, robot", health, 0.85),
+            ("POST /v1/jacobian, inline", health, 0.80)):
+        which = "the minimal app" if against is base else "our /healthz"
+        ratio = "" if against is None else (
+            f"   {best[name] / against:.2f} of {which} (target {target:.2f})")
+        print(f"  {name:<30} {best[name]:8.0f}{ratio}")
+    print(f"  ({lines:,} access log lines written meanwhile)")
 
 
 def single_requests(url: str, opts: dict, inline_chain: dict, q: list[float], where: str

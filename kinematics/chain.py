@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import operator
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import asdict, astuple, dataclass, field, replace
+from dataclasses import astuple, dataclass, field, replace
 from enum import StrEnum
 from functools import cached_property
 from typing import TypeVar
@@ -96,7 +96,9 @@ class JointLimits:
 
     def given(self) -> dict[str, float]:
         """The limits that are given, by name (``{"lower": …, "upper": …}``)."""
-        return {key: value for key, value in asdict(self).items() if value is not None}
+        given = {"lower": self.lower, "upper": self.upper, "velocity": self.velocity,
+                 "effort": self.effort}
+        return {key: value for key, value in given.items() if value is not None}
 
 
 @dataclass(frozen=True, eq=False)

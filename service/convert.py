@@ -17,6 +17,17 @@ from .schemas import ChainQuery, ChainRequest, ChainSpec, PoseSpec
 from .settings import Settings
 
 
+def _labels(chain: K.Chain) -> dict[str, Any]:
+    """The chain's labels in every response (built once per chain: shared, never changed)."""
+    labels: dict[str, Any] = {
+        "frames": list(chain.frame_names), "joints": list(chain.joint_names),
+        "joint_types": [joint.value for joint in chain.moving_joint_types]}
+    limits = chain.limits_by_joint()
+    if limits:
+        labels["limits"] = limits
+    return labels
+
+
 @dataclass(frozen=True)
 class Problem:
     """What a request asks about: the chain, q (checked) and a display name."""
@@ -31,18 +42,9 @@ class Problem:
 
     def info(self) -> dict[str, Any]:
         """The labels every response carries (and the joint limits, where there are any)."""
-        info: dict[str, Any] = {
-            "robot": self.robot,
-            "batch": self.batch,
-            "configurations": int(self.q.shape[0]) if self.batch else 1,
-            "frames": list(self.chain.frame_names),
-            "joints": list(self.chain.joint_names),
-            "joint_types": [joint.value for joint in self.chain.moving_joint_types],
-        }
-        limits = self.chain.limits_by_joint()
-        if limits:
-            info["limits"] = limits
-        return info
+        return {"robot": self.robot, "batch": self.batch,
+                "configurations": int(self.q.shape[0]) if self.batch else 1,
+                **self.chain.memo("service labels", _labels)}
 
 
 def pose_matrix(pose: list[list[float]] | PoseSpec, *loc: str | int) -> np.ndarray:

@@ -59,8 +59,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.chain_cache = ChainCache(settings.chain_cache_size,
                                        lambda result: METRICS.chain_cache.labels(result).inc())
     errors.install(app)
-    app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes,
-                       timeout=settings.body_timeout)
+    app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes)
     app.add_middleware(Observability)
     app.include_router(health.router)
     app.include_router(kinematics.router)

@@ -10,14 +10,17 @@ worker is asked.
 
 from __future__ import annotations
 
-import json
+import atexit
+import itertools
 import logging
 import os
 import re
 import sys
+import threading
 import time
 from typing import Any
 
+import orjson
 from prometheus_client import (
     CONTENT_TYPE_LATEST,
     CollectorRegistry,
@@ -33,6 +36,10 @@ REQUEST_ID = re.compile(r"[A-Za-z0-9._:\-]{1,128}")
 """A client's X-Request-ID is kept when it looks like this; otherwise one is generated."""
 
 log = logging.getLogger("kinematics.access")
+_ID_PREFIX = os.urandom(8).hex()
+_ID_COUNTER = itertools.count()
+"""Generated request ids: 32 hex digits, this process's random prefix then a counter (unique
+without a system call a request)."""
 
 
 class Metrics:
@@ -52,9 +59,21 @@ class Metrics:
                                registry=self.registry, multiprocess_mode="livesum")
         self.refusals = Counter("kinematics_refusals", "Requests refused, by reason.",
                                 ["reason"], registry=self.registry)
+        self._children: dict[tuple[str, str, int], tuple[Any, Any]] = {}
         self.chain_cache = Counter("kinematics_chain_cache", "Inline chains looked up in the "
                                    "chain cache, by result.", ["result"], registry=self.registry)
 
+
+    def count(self, route: str, method: str, status: int, seconds: float) -> None:
+        """One request answered: its count and its latency (the labelled children are kept,
+        not looked up again: a third of a probe's cost was in ``labels()``)."""
+        key = (route, method, status)
+        children = self._children.get(key)
+        if children is None:
+            children = self._children[key] = (self.requests.labels(route, method, str(status)),
+                                              self.latency.labels(route, method))
+        children[0].inc()
+        children[1].observe(seconds)
 
     def exposition(self) -> tuple[bytes, str]:
         """The metrics in Prometheus's text format, and its media type: this process's, or
@@ -73,23 +92,103 @@ METRICS = Metrics()
 class JSONFormatter(logging.Formatter):
     """A log record as one JSON object: time, level, logger, message and its extra fields."""
 
+    _second = -1
+    _stamp = ""
+
     def format(self, record: logging.LogRecord) -> str:
+        second = int(record.created)
+        if second != self._second:  # strftime once a second, not once a line
+            self._second = second
+            self._stamp = time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(second))
         entry: dict[str, Any] = {
-            "time": time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(record.created))
-            + f".{int(record.msecs):03d}Z",
+            "time": f"{self._stamp}.{int(record.msecs):03d}Z",
             "level": record.levelname.lower(), "logger": record.name,
             "message": record.getMessage(),
         }
         entry.update(getattr(record, "fields", {}))
         if record.exc_info:
             entry["exception"] = self.formatException(record.exc_info)
-        return json.dumps(entry, ensure_ascii=False)
+        return orjson.dumps(entry, default=str).decode()
+
+
+class BufferedStderrHandler(logging.Handler):
+    """Log lines written to stderr in batches: a line waits at most ``delay`` seconds (or
+    until ``capacity`` lines wait, or a warning or worse comes), so that a busy server makes
+    one write a batch instead of one a request. Flushed at exit too."""
+
+    def __init__(self, delay: float = 0.1, capacity: int = 256) -> None:
+        super().__init__()
+        self.delay, self.capacity = delay, capacity
+        self._lines: list[str] = []
+        self._timer: threading.Timer | None = None
+        atexit.register(self.flush)
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            line = self.format(record)
+        except Exception:
+            self.handleError(record)
+            return
+        self.write(line, urgent=record.levelno >= logging.WARNING)
+
+    def write(self, line: str, *, urgent: bool = False) -> None:
+        """Queue one formatted line (written at once if ``urgent``)."""
+        with self.lock:  # type: ignore[union-attr]
+            self._lines.append(line)
+            urgent = urgent or len(self._lines) >= self.capacity
+            if not urgent and self._timer is None:
+                self._timer = threading.Timer(self.delay, self.flush)
+                self._timer.daemon = True
+                self._timer.start()
+        if urgent:
+            self.flush()
+
+    def flush(self) -> None:
+        with self.lock:  # type: ignore[union-attr]
+            lines, self._lines = self._lines, []
+            if self._timer is not None:
+                self._timer.cancel()
+                self._timer = None
+        if lines:
+            stream = sys.stderr
+            stream.write("\n".join(lines) + "\n")
+            stream.flush()
+
+    def close(self) -> None:
+        self.flush()
+        super().close()
+
+
+_ACCESS: list[BufferedStderrHandler] = []
+"""The handler that access lines go straight to (no LogRecord: its construction was a tenth
+of a probe's cost), once :func:`configure_logging` has set it up."""
+_FORMAT = JSONFormatter()
+_SERVICE_LOG = logging.getLogger("kinematics")
+
+
+def log_access(message: str, fields: dict[str, Any]) -> None:
+    """One access log line at info level, if the access log is on."""
+    if not log.isEnabledFor(logging.INFO):
+        return
+    if not _ACCESS or log.handlers or _SERVICE_LOG.handlers != _ACCESS:  # reconfigured
+        log.info(message, extra={"fields": fields})
+        return
+    now = time.time()
+    second = int(now)
+    if second != _FORMAT._second:
+        _FORMAT._second, _FORMAT._stamp = second, time.strftime("%Y-%m-%dT%H:%M:%S",
+                                                                 time.gmtime(second))
+    entry = {"time": f"{_FORMAT._stamp}.{int((now - second) * 1000):03d}Z", "level": "info",
+             "logger": log.name, "message": message, **fields}
+    _ACCESS[0].write(orjson.dumps(entry, default=str).decode())
 
 
 def configure_logging(level: str) -> None:
-    """JSON lines on stderr for the service's own loggers and uvicorn's."""
-    handler = logging.StreamHandler(sys.stderr)
+    """JSON lines on stderr for the service's own loggers and uvicorn's, written in batches
+    (:class:`BufferedStderrHandler`)."""
+    handler = BufferedStderrHandler()
     handler.setFormatter(JSONFormatter())
+    _ACCESS[:] = [handler]
     for name in ("kinematics", "uvicorn", "uvicorn.error"):
         logger = logging.getLogger(name)
         logger.handlers[:] = [handler]
@@ -111,7 +210,8 @@ class Observability:
         start = time.perf_counter()
         given = next((value for name, value in scope["headers"] if name == b"x-request-id"),
                      b"").decode("latin-1")
-        request_id = given if REQUEST_ID.fullmatch(given) else os.urandom(16).hex()
+        request_id = given if given and REQUEST_ID.fullmatch(given) else \
+            f"{_ID_PREFIX}{next(_ID_COUNTER):016x}"
         scope["kinematics.request_id"] = request_id
         status, sent, received = 500, 0, 0
 
@@ -131,25 +231,25 @@ class Observability:
                 sent += len(message.get("body", b""))
             await send(message)
 
-        METRICS.in_flight.inc()
+        in_flight = METRICS.in_flight
+        in_flight.inc()
         try:
             await self.app(scope, counting_receive, tagging_send)
         finally:
-            METRICS.in_flight.dec()
+            in_flight.dec()
             duration = time.perf_counter() - start
             route = scope.get("route")
             path = getattr(route, "path", "unmatched")
             method = scope["method"]
-            METRICS.requests.labels(path, method, str(status)).inc()
-            METRICS.latency.labels(path, method).observe(duration)
+            METRICS.count(path, method, status, duration)
             reason = scope.get("kinematics.refusal")
             if status >= 400:
                 METRICS.refusals.labels(reason or f"http_{status}").inc()
             if log.isEnabledFor(logging.INFO):
-                log.info("%s %s %d", method, scope["path"], status, extra={"fields": {
+                log_access(f"{method} {scope['path']} {status}", {
                     "request_id": request_id, "method": method, "path": scope["path"],
                     "route": path, "status": status, "duration_ms": round(duration * 1e3, 3),
                     "configurations": scope.get("kinematics.configurations", 0),
                     "work_bytes": scope.get("kinematics.work_bytes", 0),
                     "bytes_in": received, "bytes_out": sent,
-                    **({"refusal": reason} if reason and status >= 400 else {})}})
+                    **({"refusal": reason} if reason and status >= 400 else {})})

@@ -6,6 +6,10 @@ the headers, and how long a client may stall reading an answer.
   keep-alive connections are closed by uvicorn's own ``timeout_keep_alive``.)
 - Header size: the request line and headers may hold at most ``max_header_bytes``; beyond,
   431 and the connection is closed.
+- Body timeout: the body must arrive within ``body_timeout`` s of the headers, or the answer
+  is 408 ``body_timeout`` and the connection is closed (a timer per request here, not a
+  timeout around every read of the body in the application: that cost a twentieth of a
+  small request).
 - Write timeout: when the client stops reading and the send buffer stays full for
   ``write_timeout`` s, the connection is aborted, which frees the buffered answer.
 - Early answers: a request answered before its body has all arrived (415, 413, 404, …) closes
@@ -63,6 +67,8 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         self._too_deep = False
         self._header_timer: asyncio.TimerHandle | None = None
         self._write_timer: asyncio.TimerHandle | None = None
+        self._body_timeout = settings.body_timeout
+        self._body_timer: asyncio.TimerHandle | None = None
         self._per_client = settings.connections_per_client
         self._client: str | None = None  # the address this connection is counted against
 
@@ -106,13 +112,41 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
     def on_headers_complete(self) -> None:
         self._cancel_header_timer()
         super().on_headers_complete()
+        if self._body_timer is None:  # cancelled by on_message_complete (at once: no body)
+            self._body_timer = self.loop.call_later(self._body_timeout, self._body_late)
         if len(self.pipeline) > PIPELINE_LIMIT:
             self._too_deep = True
             raise _PipelineTooDeepError  # httptools stops parsing; send_400_response answers
 
+    # --- body timeout ----------------------------------------------------------------
+    def on_message_complete(self) -> None:
+        self._cancel_body_timer()
+        super().on_message_complete()
+
+    def _cancel_body_timer(self) -> None:
+        if self._body_timer is not None:
+            self._body_timer.cancel()
+            self._body_timer = None
+
+    def _body_late(self) -> None:
+        """The body did not arrive in time: 408 if nothing was answered yet, then close."""
+        self._body_timer = None
+        METRICS.refusals.labels("body_timeout").inc()
+        cycle = self.cycle
+        if self.transport.is_closing():
+            return
+        if cycle is not None and not cycle.response_started:
+            self._send_and_close(b"408 Request Timeout", (
+                b'{"detail":[{"loc":["body"],"msg":"the request body did not arrive within '
+                + f"{self._body_timeout:g}".encode() + b' s (setting KINEMATICS_BODY_TIMEOUT)"'
+                b',"type":"body_timeout"}]}'))
+        else:
+            self.transport.close()
+
     def connection_lost(self, exc: Exception | None) -> None:
         self._cancel_header_timer()
         self._cancel_write_timer()
+        self._cancel_body_timer()
         if self._client is not None:
             left = _CONNECTIONS.pop(self._client) - 1
             if left:

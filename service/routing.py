@@ -10,6 +10,7 @@ from typing import Any
 
 from fastapi import Request, Response
 from fastapi.routing import APIRoute
+from starlette.requests import ClientDisconnect
 
 from .budget import Offload
 from .errors import RequestError, error_body
@@ -65,11 +66,15 @@ async def _answer(request: Request, name: str) -> Answer:
         except RequestError as exc:
             return error_answer(exc)
         try:
-            body = await request.body()
+            body = await _body(request)
+            if body is None:
+                return _GONE
             return await _computed(state, name, body, admitted=True)
         finally:
             state.pool.release()
-    body = await request.body()
+    body = await _body(request)
+    if body is None:
+        return _GONE
     if len(body) <= INLINE_BODY_BYTES:
         context = Context(settings=state.settings, cache=state.chain_cache, inline=True)
         try:
@@ -80,6 +85,20 @@ async def _answer(request: Request, name: str) -> Answer:
             log.exception("internal error answering %s", name)
             return internal_error()
     return await _computed(state, name, body)
+
+
+_GONE = Answer(error_body(("body",), "the connection closed before the body arrived (or its "
+                          "time, KINEMATICS_BODY_TIMEOUT, ran out)", "client_disconnected"),
+               status=499, refusal="client_disconnected")
+"""The answer nobody reads: the client went away, or the protocol cut a slow body off."""
+
+
+async def _body(request: Request) -> bytes | None:
+    """The request's body, or None if the connection closed before it was all in."""
+    try:
+        return await request.body()
+    except ClientDisconnect:
+        return None
 
 
 async def _computed(state: Any, name: str, body: bytes, *, admitted: bool = False) -> Answer:

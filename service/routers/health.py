@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
+from pydantic import BaseModel
 
 from ..observability import METRICS
 
@@ -19,11 +20,21 @@ async def healthz_head() -> Response:
     return Response(status_code=200)
 
 
-@router.get("/healthz", summary="Liveness probe", operation_id="get_health")
-async def healthz() -> dict[str, str]:
+_OK = b'{"status":"ok"}'
+
+
+class Health(BaseModel):
+    """Liveness."""
+
+    status: Literal["ok"]
+
+
+@router.get("/healthz", summary="Liveness probe", operation_id="get_health",
+            response_class=Response, responses={200: {"model": Health}})
+async def healthz() -> Response:
     """Answers ``{"status": "ok"}`` while the process serves requests (its kernels are
     compiled before it starts serving)."""
-    return {"status": "ok"}
+    return Response(_OK, media_type="application/json")
 
 
 _STARTING: dict[int | str, dict[str, Any]] = {
