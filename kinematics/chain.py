@@ -205,6 +205,9 @@ class Chain:
         if self.name is not None and not isinstance(self.name, str):
             raise FrameNameError(f"chain name must be a string, got {shown(self.name)}")
         _check_name(self.base_name, "base frame")
+        if all(name is None for name in names) and not (
+                self.base_name.isdigit() and str(int(self.base_name)) == self.base_name):
+            return  # frames "1".."n" and a base name that is none of them: all distinct
         frames = self.frame_names
         if len(set(frames)) != len(frames):  # find the first repeated name, to say so
             seen: dict[str, int] = {}
