@@ -13,6 +13,7 @@ j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian r
 angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is asked for.
 """
 
+from . import _docs
 from .analysis import Analysis, analyze, reach
 from .answers import Answer, Diagnosis, Verdict, check_answer, check_answers
 from .chain import (
@@ -207,3 +208,5 @@ __all__ = [
     "with_tool",
     "ypr_from_rotation",
 ]
+
+_docs.fill(value for name, value in list(globals().items()) if name in __all__ and callable(value))

@@ -67,7 +67,17 @@ RANK_RTOL = 1e-9
 
 def reach(chain: Chain, q: ArrayLike) -> float:
     """An upper bound of the chain's extent at one configuration q (metres): the summed
-    absolute translations of its links plus the prismatic joints' travel."""
+    absolute translations of its links plus the prismatic joints' travel.
+
+    Parameters
+    ----------
+    {chain} {q1}
+
+    Returns
+    -------
+    float
+        Metres.
+    """
     q_arr = np.asarray(q, dtype=np.float64)
     return float(np.abs(chain.zero_transforms[:, :3, 3]).sum()) + float(
         np.abs(q_arr[list(chain.prismatic_columns)]).sum())
@@ -91,6 +101,18 @@ def analyze(
 
     ``rows`` picks the task-space rows analysed (default all six, e.g. ``["vx", "vy"]`` for
     a planar arm's position).
+
+    Parameters
+    ----------
+    {chain} {q} {frame} {point}
+    rows : sequence of str, optional
+        The task-space rows analysed, among ``wx wy wz vx vy vz`` (default: all six).
+    {deg}
+
+    Returns
+    -------
+    Analysis or list of Analysis
+        One per configuration (a list for a batch).
     """
     q_arr, _ = _checked(chain, q, None, degrees)
     if q_arr.ndim == 2:

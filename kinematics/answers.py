@@ -367,7 +367,19 @@ def _expected(p: _Problem) -> np.ndarray:
 
 
 def check_answer(chain: Chain, q: np.ndarray, answer: Answer) -> Verdict:
-    """The verdict on one answer at configuration ``q`` (see :class:`Verdict`)."""
+    """The verdict on one answer at configuration ``q`` (see :class:`Verdict`).
+
+    Parameters
+    ----------
+    {chain} {q1}
+    answer : Answer
+        What the student gave, and which matrix it claims to be.
+
+    Returns
+    -------
+    Verdict
+        Correct within its printed precision, or wrong with the differences and a diagnosis.
+    """
     q = check_chain_configuration(chain, q)
     if q.ndim != 1:
         raise AnswerError("answers are checked at one configuration, not a batch",
@@ -395,7 +407,19 @@ def check_answer(chain: Chain, q: np.ndarray, answer: Answer) -> Verdict:
 
 def check_answers(chain: Chain, q: np.ndarray, answers: list[Answer]) -> list[Verdict]:
     """The verdict on each answer; an :class:`AnswerError` is placed under its index
-    (``location`` ``("answers", i, …)``)."""
+    (``location`` ``("answers", i, …)``).
+
+    Parameters
+    ----------
+    {chain} {q1}
+    answers : list of Answer
+        The answers to check.
+
+    Returns
+    -------
+    list of Verdict
+        One per answer, in order.
+    """
     verdicts = []
     for i, answer in enumerate(answers):
         try:

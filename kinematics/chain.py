@@ -378,7 +378,25 @@ def with_tool(chain: Chain, eTt: ArrayLike | None = None, *, ypr: ArrayLike | No
               origin: ArrayLike | None = None, name: str = "t") -> Chain:
     """``chain`` with a tool frame rigidly attached to its last frame, given as ``eTt`` (4x4)
     or as a yaw-pitch-roll rotation ``Rz(ψ) Ry(θ) Rx(φ)`` (radians) and an origin (metres,
-    in the end-effector's axes). The tool becomes the last frame: every function's default."""
+    in the end-effector's axes). The tool becomes the last frame: every function's default.
+
+    Parameters
+    ----------
+    {chain}
+    eTt : array_like, shape (4, 4), optional
+        The tool's pose in the last frame, metres.
+    ypr : array_like, shape (3,), optional
+        Yaw, pitch, roll of the tool, radians.
+    origin : array_like, shape (3,), optional
+        The tool's origin, metres, on the last frame's axes.
+    name : str
+        The tool frame's name.
+
+    Returns
+    -------
+    Chain
+        The chain with the tool as its last frame.
+    """
     if eTt is None:
         angles = np.zeros(3) if ypr is None else np.asarray(ypr, dtype=np.float64)
         if angles.shape != (3,):
@@ -391,7 +409,17 @@ def with_tool(chain: Chain, eTt: ArrayLike | None = None, *, ypr: ArrayLike | No
 
 
 def joint_limits(chain: Chain) -> tuple[FloatArray, FloatArray]:
-    """(lower, upper) of every joint, in q order, from the chain's limits (±inf where none)."""
+    """(lower, upper) of every joint, in q order, from the chain's limits (±inf where none).
+
+    Parameters
+    ----------
+    {chain}
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        lower and upper, shape (dof,) each, rad or m (±inf where none).
+    """
     lower, upper = np.full(chain.dof, -np.inf), np.full(chain.dof, np.inf)
     for col, j in enumerate(chain.moving_links):
         limits = chain.links[j - 1].limits
@@ -403,7 +431,17 @@ def joint_limits(chain: Chain) -> tuple[FloatArray, FloatArray]:
 
 def joint_velocity_limits(chain: Chain) -> FloatArray | None:
     """Every joint's velocity limit in q order (rad/s or m/s; inf where none), or None when
-    the chain has none at all."""
+    the chain has none at all.
+
+    Parameters
+    ----------
+    {chain}
+
+    Returns
+    -------
+    ndarray, shape (dof,), or None
+        rad/s or m/s (inf where none); None when the chain has none.
+    """
     limits = [chain.links[j - 1].limits for j in chain.moving_links]
     speeds = [None if lim is None else lim.velocity for lim in limits]
     if all(v is None for v in speeds):

@@ -26,7 +26,20 @@ from .transforms import (
 
 def pose_error(T: ArrayLike, T_goal: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """``(ρ, e)`` from pose ``T`` to ``T_goal`` (both ``(..., 4, 4)`` in the base frame):
-    ρ the rotation vector of ``R_goal Rᵀ`` (rad, base axes), e = ``p_goal − p`` (m)."""
+    ρ the rotation vector of ``R_goal Rᵀ`` (rad, base axes), e = ``p_goal − p`` (m).
+
+    Parameters
+    ----------
+    T : array_like, shape (..., 4, 4)
+        The current pose(s), base frame.
+    T_goal : array_like, shape (..., 4, 4)
+        The goal pose(s), base frame.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        ρ (..., 3), rad, and e (..., 3), m, both on the base axes.
+    """
     A, G = np.asarray(T, dtype=np.float64), np.asarray(T_goal, dtype=np.float64)
     R_err = G[..., :3, :3] @ np.swapaxes(A[..., :3, :3], -1, -2)
     return rotation_vector(R_err), G[..., :3, 3] - A[..., :3, 3]
@@ -44,7 +57,30 @@ def reference_twist(angular: ArrayLike, linear: ArrayLike, *, k_a: float, k_l: f
                     feedforward: ArrayLike | None = None, max_angular: float | None = None,
                     max_linear: float | None = None) -> FloatArray:
     """The cartesian control law ``ν* = [k_a ρ; k_l e] + ν_goal`` (``(..., 6)``, rad/s and m/s,
-    angular first), each part's norm then saturated at ``max_angular`` / ``max_linear``."""
+    angular first), each part's norm then saturated at ``max_angular`` / ``max_linear``.
+
+    Parameters
+    ----------
+    angular : array_like, shape (..., 3)
+        ρ, rad.
+    linear : array_like, shape (..., 3)
+        e, m.
+    k_a : float
+        Angular gain, 1/s.
+    k_l : float
+        Linear gain, 1/s.
+    feedforward : array_like, shape (..., 6), optional
+        The goal's own twist, rad/s and m/s.
+    max_angular : float, optional
+        Saturation of the angular part, rad/s.
+    max_linear : float, optional
+        Saturation of the linear part, m/s.
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+        ν*, angular first: rad/s, m/s.
+    """
     twist = np.concatenate([k_a * np.asarray(angular, dtype=np.float64),
                             k_l * np.asarray(linear, dtype=np.float64)], axis=-1)
     if feedforward is not None:
@@ -56,7 +92,22 @@ def reference_twist(angular: ArrayLike, linear: ArrayLike, *, k_a: float, k_l: f
 def joint_velocities(J: Jacobian, twist: ArrayLike, *, damping: float = 0.0) -> FloatArray:
     """``q̇ = J⁺ ν``: the plain pseudo-inverse (``damping`` 0, as the course uses), or the
     damped least squares ``Jᵀ (J Jᵀ + λ² I)⁻¹ ν`` with ``λ = damping``, which stays bounded
-    near singularities at the price of a tracking error of order λ²."""
+    near singularities at the price of a tracking error of order λ².
+
+    Parameters
+    ----------
+    J : array_like, shape (..., 6, dof)
+        The Jacobian.
+    twist : array_like, shape (..., 6)
+        The twist wanted, angular first: rad/s, m/s.
+    damping : float
+        λ of the damped least squares (0: the plain pseudo-inverse).
+
+    Returns
+    -------
+    ndarray, shape (..., dof)
+        q̇: rad/s (revolute), m/s (prismatic).
+    """
     J_arr = np.asarray(J, dtype=np.float64)
     nu = np.asarray(twist, dtype=np.float64)
     if damping == 0.0:

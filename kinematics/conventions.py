@@ -37,7 +37,17 @@ _LABELS = {
 
 
 def row_labels(rows: RowOrder | str = RowOrder.ANGULAR_FIRST) -> tuple[str, ...]:
-    """Labels of the six rows: ``w`` angular (rad/s per unit q̇), ``v`` linear (m/s)."""
+    """Labels of the six rows: ``w`` angular (rad/s per unit q̇), ``v`` linear (m/s).
+
+    Parameters
+    ----------
+    {rows}
+
+    Returns
+    -------
+    tuple of str
+        Six labels.
+    """
     return _LABELS[RowOrder(rows)]
 
 
@@ -51,6 +61,19 @@ def express_jacobian(
 
     ``T_b_k`` (``(..., 4, 4)``) is the pose of the Jacobian's frame, needed for
     :attr:`Reference.FRAME`, where both blocks are rotated by ``R_b_kᵀ``.
+
+    Parameters
+    ----------
+    J_base : ndarray, shape (..., 6, dof)
+        Base axes, angular rows first.
+    T_b_k : ndarray, shape (..., 4, 4)
+        The pose of the Jacobian's frame in the base.
+    {ref} {rows}
+
+    Returns
+    -------
+    ndarray, shape (..., 6, dof)
+        The Jacobian in the layout asked for.
     """
     J = J_base
     if Reference(reference) is Reference.FRAME:

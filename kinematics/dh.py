@@ -101,7 +101,22 @@ def _translation(x: float = 0.0, z: float = 0.0) -> Transform:
 
 
 def dh_transform(row: DHRow, convention: DHConvention | str, q: float = 0.0) -> Transform:
-    """``(i-1)T(i)`` of one row at joint value q, straight from the textbook formula."""
+    """``(i-1)T(i)`` of one row at joint value q, straight from the textbook formula.
+
+    Parameters
+    ----------
+    row : DHRow
+        One row of the table.
+    convention : {'standard', 'modified'}
+        The convention of the table.
+    q : float
+        The joint value: radians (revolute) or metres (prismatic).
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        ``(i-1)T(i)``, metres.
+    """
     theta = row.theta + (q if row.joint is JointType.REVOLUTE else 0.0)
     d = row.d + (q if row.joint is JointType.PRISMATIC else 0.0)
     if DHConvention(convention) is DHConvention.STANDARD:
@@ -117,7 +132,24 @@ def chain_from_dh(
     tool: Transform | None = None,
 ) -> Chain:
     """The chain of a DH table (``tool``: an optional fixed transform after the last frame,
-    frame ``"t"``). Raises :class:`DHFormatError` for a malformed table."""
+    frame ``"t"``). Raises :class:`DHFormatError` for a malformed table.
+
+    Parameters
+    ----------
+    rows : iterable of DHRow or mapping
+        The table: ``a``, ``alpha``, ``d``, ``theta`` (metres, radians) and ``joint``.
+    convention : {'standard', 'modified'}
+        Standard (Denavit-Hartenberg) or modified (Craig) parameters.
+    name : str, optional
+        The robot's name.
+    tool : ndarray, shape (4, 4), optional
+        A fixed transform after the last frame (frame ``t``).
+
+    Returns
+    -------
+    Chain
+        The chain in course form.
+    """
     try:
         convention = DHConvention(convention)
     except ValueError:

@@ -17,7 +17,17 @@ __all__ = ["chain_from_dict", "chain_to_dict"]
 
 
 def chain_to_dict(chain: Chain) -> dict[str, Any]:
-    """The chain in course form, JSON-ready (plain lists and strings)."""
+    """The chain in course form, JSON-ready (plain lists and strings).
+
+    Parameters
+    ----------
+    {chain}
+
+    Returns
+    -------
+    dict
+        The course form, JSON-ready.
+    """
     links = []
     for link in chain.links:
         entry: dict[str, Any] = {"transform": link.transform.tolist(), "joint": link.joint.value}
@@ -43,7 +53,19 @@ def _limits(data: object, j: int) -> JointLimits | None:
 
 
 def chain_from_dict(data: Mapping[str, Any]) -> Chain:
-    """Build a chain from its course form; raises a :class:`ChainError` subclass."""
+    """Build a chain from its course form; raises a :class:`ChainError` subclass.
+
+    Parameters
+    ----------
+    data : mapping
+        The course form: ``links`` of ``transform`` (4x4, metres) and ``joint``, optional names
+        and limits.
+
+    Returns
+    -------
+    Chain
+        The validated chain.
+    """
     if not isinstance(data, Mapping):
         raise ChainError(f"a chain must be an object with 'links', got {type(data).__name__}")
     links_data = data.get("links")

@@ -197,7 +197,17 @@ def pose_and_jacobian(chain: Chain, q: FloatArray, frame: int) -> tuple[Transfor
 def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     """q checked for ``chain``: shape ``(dof,)`` or ``(N, dof)``, finite, and prismatic
     displacements within :data:`~kinematics.validation.MAX_LENGTH` (beyond it the results
-    would overflow float64). Returns float64, C-contiguous, read-only."""
+    would overflow float64). Returns float64, C-contiguous, read-only.
+
+    Parameters
+    ----------
+    {chain} {q}
+
+    Returns
+    -------
+    ndarray, shape (dof,) or (N, dof)
+        q as float64, C-contiguous, read-only.
+    """
     if type(q) is np.ndarray and q.dtype is _FLOAT64 and 0 < q.ndim < 3 \
             and q.shape[-1] == chain.dof and q.size:
         flags = q.flags  # the common case: one pass over q
@@ -221,18 +231,50 @@ _FLOAT64 = np.dtype(np.float64)
 
 
 def link_transforms(chain: Chain, q: ArrayLike) -> Transform:
-    """``iTj(q)`` of every link (updateDirectGeometry), shape ``(..., n, 4, 4)``."""
+    """``iTj(q)`` of every link (updateDirectGeometry), shape ``(..., n, 4, 4)``.
+
+    Parameters
+    ----------
+    {chain} {q}
+
+    Returns
+    -------
+    ndarray, shape (..., n, 4, 4)
+        ``iTj(q)`` of links 1..n, metres.
+    """
     return _compute(chain, check_chain_configuration(chain, q), links=True)[2]
 
 
 def base_transforms(chain: Chain, q: ArrayLike) -> Transform:
-    """``bTk(q)`` of frames k = 0..n, shape ``(..., n + 1, 4, 4)``; index 0 is the identity."""
+    """``bTk(q)`` of frames k = 0..n, shape ``(..., n + 1, 4, 4)``; index 0 is the identity.
+
+    Parameters
+    ----------
+    {chain} {q}
+
+    Returns
+    -------
+    ndarray, shape (..., n + 1, 4, 4)
+        ``bTk`` of frames 0..n, metres.
+    """
     return forward_kinematics(chain, q).base_transforms
 
 
 def frame_poses(chain: Chain, q: ArrayLike, frames: Sequence[Frame]) -> Transform:
     """``bTk(q)`` of the given frames only, shape ``(..., len(frames), 4, 4)``: the chain is
-    walked only up to the last of them."""
+    walked only up to the last of them.
+
+    Parameters
+    ----------
+    {chain} {q}
+    frames : sequence of str or int
+        The frames, by name or index 0..n.
+
+    Returns
+    -------
+    ndarray, shape (..., len(frames), 4, 4)
+        ``bTk`` of each frame asked, metres.
+    """
     q_arr = check_chain_configuration(chain, q)
     indices = [chain.frame_index(f) for f in frames]
     unique = tuple(dict.fromkeys(indices))
@@ -243,14 +285,36 @@ def frame_poses(chain: Chain, q: ArrayLike, frames: Sequence[Frame]) -> Transfor
 
 
 def transform_wrt_base(chain: Chain, q: ArrayLike, frame: Frame) -> Transform:
-    """``bTk(q)`` of one frame (getTransformWrtBase), shape ``(..., 4, 4)``."""
+    """``bTk(q)`` of one frame (getTransformWrtBase), shape ``(..., 4, 4)``.
+
+    Parameters
+    ----------
+    {chain} {q} {frame_req}
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        ``bTk``, metres.
+    """
     return frame_poses(chain, q, [frame])[..., 0, :, :]
 
 
 def transform(chain: Chain, q: ArrayLike, frame: Frame, *, wrt: Frame = 0) -> Transform:
     """``aTc(q)``: pose of ``frame`` (c) in frame ``wrt`` (a, default the base). ``5T3`` is
     ``transform(chain, q, "3", wrt="5")``. Only frames up to the later of the two are
-    computed."""
+    computed.
+
+    Parameters
+    ----------
+    {chain} {q} {frame_req}
+    wrt : str or int
+        The frame it is expressed in (default: the base).
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        ``aTc``, metres.
+    """
     poses = frame_poses(chain, q, [wrt, frame])
     return invert_transform(poses[..., 0, :, :]) @ poses[..., 1, :, :]
 
@@ -270,6 +334,16 @@ def jacobian(
     angular rows first ``[wx wy wz vx vy vz]``. Only frames up to ``frame`` are computed, and
     no pose is stored. ``out``: an array ``(..., 6, dof)`` (float64 or float32, C-contiguous)
     to write into and return, in the default layout only.
+
+    Parameters
+    ----------
+    {chain} {q} {frame} {ref} {rows}
+    out : ndarray, shape (..., 6, dof), optional
+        Where to write it: float64 or float32, C-contiguous (default layout only).
+
+    Returns
+    -------
+    {j_out}
     """
     q_arr = check_chain_configuration(chain, q)
     k = chain.n_links if frame is None else chain.frame_index(frame)

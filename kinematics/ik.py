@@ -119,6 +119,39 @@ def inverse_kinematics(
 
     ``solutions`` > 1 (one goal): up to that many distinct solutions, the nearest to q0
     first; every restart is then an independent attempt.
+
+    Parameters
+    ----------
+    {chain}
+    goal : array_like, shape (4, 4) or (N, 4, 4)
+        The goal pose(s) of ``frame`` in the base, metres.
+    {frame}
+    q0 : array_like, shape (dof,) or (N, dof), optional
+        Where the first attempt starts (default: the middle of the limits).
+    mask : array_like, shape (6,), optional
+        Weights on ``wx wy wz vx vy vz`` (zeros on the angular rows: a position-only goal).
+    position_tolerance : float
+        Metres.
+    angle_tolerance : float
+        Radians.
+    max_iterations : int
+        Iterations per attempt.
+    restarts : int
+        Random restarts after the first attempt.
+    seed : int
+        Seed of the random starts (results are reproducible).
+    limits : array_like, shape (2, dof), optional
+        [lower, upper] within the chain's own (default: the chain's).
+    solutions : int
+        Distinct solutions wanted, for one goal.
+    threads : int
+        Threads for a batch of goals.
+
+    Returns
+    -------
+    IKResult
+        q (dof,) or (N, dof), success, iterations, errors (m, rad), reachability, and the
+        solutions asked for.
     """
     T_goal = np.asarray(goal, dtype=np.float64)
     batch = T_goal.ndim == 3

@@ -74,7 +74,19 @@ SINGULAR_PITCH = 1e-6
 
 def radians(chain: Chain, q: ArrayLike) -> FloatArray:
     """q (or q̇) given in degrees for its revolute entries (and metres for its prismatic
-    ones), checked and converted to radians."""
+    ones), checked and converted to radians.
+
+    Parameters
+    ----------
+    {chain}
+    q : array_like, shape (dof,) or (N, dof)
+        Degrees (revolute) and metres (prismatic).
+
+    Returns
+    -------
+    ndarray, shape like q
+        Radians and metres.
+    """
     return _radians(chain, check_chain_configuration(chain, q), True)
 
 
@@ -123,7 +135,16 @@ def point_jacobian(
 ) -> Jacobian:
     """Geometric Jacobian ``(..., 6, dof)`` of the point ``point`` (metres, on the axes of
     ``frame``; default its origin) fixed to ``frame``: ``J_v,p = J_v − [r]× J_ω`` with ``r``
-    the offset on the base axes."""
+    the offset on the base axes.
+
+    Parameters
+    ----------
+    {chain} {q} {frame} {point} {ref} {rows} {deg}
+
+    Returns
+    -------
+    {j_out}
+    """
     q_arr, _ = _checked(chain, q, None, degrees)
     return _point_jacobian(chain, q_arr, frame, _offset(point), reference, rows)[0]
 
@@ -149,7 +170,17 @@ def twist(
     """Twist ``(..., 6)`` of ``frame`` (default the last) — of its origin, or of ``point``
     fixed to it — when the joints move at ``qdot`` (rad/s, m/s): ``ν = J q̇``, angular
     velocity in rad/s and linear velocity in m/s, on the base axes (``reference="frame"``:
-    on the frame's own axes)."""
+    on the frame's own axes).
+
+    Parameters
+    ----------
+    {chain} {q} {qdot} {frame} {point} {ref} {rows} {deg}
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+        ν: rad/s and m/s.
+    """
     q_arr, qd = _checked(chain, q, qdot, degrees)
     assert qd is not None
     J = _point_jacobian(chain, q_arr, frame, _offset(point), reference, rows)[0]
@@ -171,6 +202,15 @@ def jacobian_derivative(
     the frame (offset ``r`` on the base axes), ``J̇_v,p = J̇_v − [ṙ]× J_ω − [r]× J̇_ω`` with
     ``ṙ = ω_k × r``. With ``reference="frame"`` it is the derivative of the frame-projected
     Jacobian ``R_bkᵀ J``: ``R_bkᵀ (J̇ − [ω_k]× J)``.
+
+    Parameters
+    ----------
+    {chain} {q} {qdot} {frame} {point} {ref} {rows} {deg}
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        J̇ of shape (..., 6, dof) and the drift J̇ q̇ of shape (..., 6), rad/s² and m/s².
     """
     q_arr, qd = _checked(chain, q, qdot, degrees)
     assert qd is not None
@@ -211,6 +251,20 @@ def analytic_jacobian(
 
     Raises :class:`RepresentationSingularityError` where ZYX/RPY angles are singular
     (|cos pitch| < :data:`SINGULAR_PITCH`).
+
+    Parameters
+    ----------
+    {chain} {q} {frame}
+    representation : {'zyx', 'rpy', 'quaternion'}
+        The orientation's rates: ZYX yaw-pitch-roll (default), URDF roll-pitch-yaw, or a unit
+        quaternion.
+    {point} {deg}
+
+    Returns
+    -------
+    (ndarray, tuple of str)
+        ``J_a`` of shape (..., 6, dof) (ZYX, RPY) or (..., 7, dof) (quaternion), and its row
+        labels.
     """
     kind = AngleSet(representation)
     q_arr, _ = _checked(chain, q, None, degrees)

@@ -264,7 +264,19 @@ def chain_from_mjcf(
     """The serial chain of an MJCF model from body ``base`` (default: the world body) to body
     ``tip`` (default: the only leaf below the base). Raises :class:`MJCFError` (or
     :class:`UnsupportedJointError`) naming what is wrong and its line, and listing the choices
-    where a body is unknown or the tip ambiguous."""
+    where a body is unknown or the tip ambiguous.
+
+    Parameters
+    ----------
+    text : str or bytes
+        The MJCF model (XML).
+    {base} {tip} {maxb} {maxe} {maxl}
+
+    Returns
+    -------
+    Chain
+        The chain from body ``base`` to body ``tip``.
+    """
     root = parse_xml(text, root="mujoco", what="MJCF", error=MJCFError, max_bytes=max_bytes,
                      max_elements=max_elements)
     for include in root.iter("include"):
@@ -364,7 +376,19 @@ def _quaternion(R: Rotation) -> np.ndarray:
 def chain_to_mjcf(chain: Chain, *, model: str | None = None) -> str:
     """The chain as MJCF that MuJoCo loads: one body per frame, nested, each with its pose in
     its parent (``pos``, ``quat``) and its joint (``hinge`` or ``slide`` along z, ``range`` in
-    radians where the chain has limits). Angles are radians (``<compiler angle="radian">``)."""
+    radians where the chain has limits). Angles are radians (``<compiler angle="radian">``).
+
+    Parameters
+    ----------
+    {chain}
+    model : str, optional
+        The model's name (default: the chain's).
+
+    Returns
+    -------
+    str
+        The MJCF document.
+    """
     root = ET.Element("mujoco", model=model or chain.name or "chain")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     parent = ET.SubElement(root, "worldbody")

@@ -21,6 +21,17 @@ def numerical_jacobian(
     Base projection, angular rows first, like :func:`kinematics.jacobian`: linear rows are
     ``dp/dq``, angular rows the axial vector of ``dR/dq · Rᵀ``. All ``2·dof`` perturbed
     configurations go through the forward kinematics as one batch. Shape ``(6, dof)``.
+
+    Parameters
+    ----------
+    {chain} {q1} {frame}
+    step : float
+        The difference step, rad or m.
+
+    Returns
+    -------
+    ndarray, shape (6, dof)
+        Base axes, angular rows first.
     """
     q_arr = check_chain_configuration(chain, q)
     if q_arr.ndim != 1:

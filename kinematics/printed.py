@@ -73,7 +73,18 @@ def _resolution(decimals: Sequence[int | None], scale: float, *, floor: bool) ->
 
 
 def printed_matrix(rows: Sequence[Sequence[float]]) -> PrintedMatrix:
-    """A JSON matrix, its precision read from the shortest decimal form of each number."""
+    """A JSON matrix, its precision read from the shortest decimal form of each number.
+
+    Parameters
+    ----------
+    rows : sequence of sequence of float
+        A matrix as JSON numbers.
+
+    Returns
+    -------
+    PrintedMatrix
+        The values and each one's precision.
+    """
     try:
         values = np.array(rows, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -118,7 +129,18 @@ def _stack(blocks: list[list[list[float]]], line: int | None) -> np.ndarray:
 
 def parse_matrix_text(text: str) -> PrintedMatrix:
     """The matrix MATLAB or Octave printed in ``text`` (see the module's docstring). Raises
-    :class:`MatrixTextError` naming the first line that is not part of a printed matrix."""
+    :class:`MatrixTextError` naming the first line that is not part of a printed matrix.
+
+    Parameters
+    ----------
+    text : str
+        What MATLAB or Octave printed.
+
+    Returns
+    -------
+    PrintedMatrix
+        The values and the precision each was printed with.
+    """
     if "[" in text:
         return _literal(text)
     blocks: list[list[list[float]]] = []
@@ -159,7 +181,18 @@ _ASSIGNED = re.compile(r"^\s*(?:>>\s*)?([A-Za-z_]\w*)\s*=\s*$")
 def parse_named_matrices(text: str) -> list[tuple[str, int, PrintedMatrix]]:
     """Every matrix of a MATLAB/Octave session's text, as ``(name, line, matrix)``: each
     display ``name =`` starts one (``line`` is that line, 1-based). Errors name the line in
-    the whole text."""
+    the whole text.
+
+    Parameters
+    ----------
+    text : str
+        A session's text.
+
+    Returns
+    -------
+    list of (str, int, PrintedMatrix)
+        Each matrix's name, first line (1-based) and values.
+    """
     lines = text.splitlines()
     starts = [(number, match.group(1)) for number, line in enumerate(lines, start=1)
               if (match := _ASSIGNED.match(line))]

@@ -48,6 +48,11 @@ def assignment_arm() -> Robot:
 
     Zero-configuration transforms of its section 2.1.2; q of section 2.2.2 (the text once
     writes 0.015 for the prismatic joint, the printed matrices use 0.15).
+
+    Returns
+    -------
+    Robot
+        Its chain (7 links) and the assignment's q, shape (7,).
     """
     transforms: list[list[list[float]]] = [
         [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.105], [0, 0, 0, 1]],
@@ -185,7 +190,18 @@ ROBOTS: dict[str, Callable[[], Robot]] = {
 
 def get_robot(name: str) -> Robot:
     """The built-in robot called ``name`` (built once, then shared: it is immutable);
-    raises :class:`UnknownRobotError`."""
+    raises :class:`UnknownRobotError`.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`ROBOTS`.
+
+    Returns
+    -------
+    Robot
+        Its chain (with its published limits) and a default q.
+    """
     if name not in ROBOTS:
         raise UnknownRobotError(name, sorted(ROBOTS))
     return _built(name)

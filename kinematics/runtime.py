@@ -13,14 +13,34 @@ def warm_up(parallel: bool = False) -> None:
     """Compile, or load from the cache, every compiled variant a call can reach (forward
     kinematics, Jacobians, J-dot, IK), so that no later call pays for it: about 0.5 s from
     the cache, 10-20 s the first time after an install. ``parallel`` also loads the
-    multi-threaded batch variant."""
+    multi-threaded batch variant.
+
+    Parameters
+    ----------
+    parallel : bool
+        Also the multi-threaded batch variant.
+
+    Returns
+    -------
+    None
+    """
     robot = assignment_arm()
     _kernel.warm_up(robot.chain, robot.q, parallel=parallel)
 
 
 def set_threads(count: int) -> None:
     """Use ``count`` threads for batches larger than one chunk of 256 configurations (1:
-    serial, the default). Results are identical however many threads."""
+    serial, the default). Results are identical however many threads.
+
+    Parameters
+    ----------
+    count : int
+        At least 1.
+
+    Returns
+    -------
+    None
+    """
     _kernel.set_threads(count)
 
 

@@ -60,6 +60,41 @@ def simulate(
     Position limits (``limits`` = [lower, upper], default the chain's) clamp q and are
     reported; ``velocity_limits`` (dof,; default the chain's, where it has them) scale q̇*
     down uniformly so that no joint exceeds its limit (the direction of motion is kept).
+
+    Parameters
+    ----------
+    {chain}
+    q0 : array_like, shape (dof,) or (N, dof)
+        The start: rad, m.
+    goal : array_like, shape (4, 4) or (N, 4, 4)
+        The goal pose(s) of ``frame``, base frame, metres.
+    {frame}
+    dt : float
+        The Euler step, s.
+    duration : float
+        The longest run, s.
+    k_a : float
+        Angular gain, 1/s.
+    k_l : float
+        Linear gain, 1/s.
+    damping : float
+        λ of the damped least squares (0: the pseudo-inverse).
+    tolerance : (float, float)
+        Arrival: metres, radians.
+    limits : array_like, shape (2, dof), optional
+        [lower, upper] (default: the chain's).
+    velocity_limits : array_like, shape (dof,), optional
+        rad/s, m/s (default: the chain's).
+    max_angular : float, optional
+        Saturation, rad/s.
+    max_linear : float, optional
+        Saturation, m/s.
+
+    Returns
+    -------
+    Simulation
+        The time series: t (T,), q (T, ..., dof), q̇ (T - 1, ..., dof), poses (T, ..., 4, 4),
+        the error norms, arrival.
     """
     q = np.array(check_chain_configuration(chain, q0))
     T_goal = np.asarray(goal, dtype=np.float64)

@@ -35,7 +35,18 @@ __all__ = [
 
 
 def invert_transform(T_a_b: ArrayLike) -> Transform:
-    """Rigid inverse ``T_b_a`` of ``T_a_b`` (shape ``(..., 4, 4)``), using ``Rᵀ``, not ``inv``."""
+    """Rigid inverse ``T_b_a`` of ``T_a_b`` (shape ``(..., 4, 4)``), using ``Rᵀ``, not ``inv``.
+
+    Parameters
+    ----------
+    T_a_b : array_like, shape (..., 4, 4)
+        Rigid transform(s).
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        ``T_b_a``.
+    """
     T = np.asarray(T_a_b, dtype=np.float64)
     R_t = np.swapaxes(T[..., :3, :3], -1, -2)
     out = np.zeros_like(T)
@@ -46,7 +57,20 @@ def invert_transform(T_a_b: ArrayLike) -> Transform:
 
 
 def transform_from(R: ArrayLike, p: ArrayLike) -> Transform:
-    """Homogeneous transform from a rotation ``R`` (3x3) and a translation ``p`` (3,), metres."""
+    """Homogeneous transform from a rotation ``R`` (3x3) and a translation ``p`` (3,), metres.
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+        Rotation.
+    p : array_like, shape (3,)
+        Translation, metres.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        The homogeneous transform.
+    """
     T = np.eye(4)
     T[:3, :3] = np.asarray(R, dtype=np.float64)
     T[:3, 3] = np.asarray(p, dtype=np.float64)
@@ -61,28 +85,61 @@ def _axis_rotation(angle: float, i: int, j: int) -> Rotation:
 
 
 def rotation_x(angle: float) -> Rotation:
-    """Rotation by ``angle`` radians about x."""
+    """Rotation by ``angle`` radians about x.
+
+    {angle_to_rotation}
+    """
     return _axis_rotation(angle, 1, 2)
 
 
 def rotation_y(angle: float) -> Rotation:
-    """Rotation by ``angle`` radians about y."""
+    """Rotation by ``angle`` radians about y.
+
+    {angle_to_rotation}
+    """
     return _axis_rotation(angle, 2, 0)
 
 
 def rotation_z(angle: float) -> Rotation:
-    """Rotation by ``angle`` radians about z."""
+    """Rotation by ``angle`` radians about z.
+
+    {angle_to_rotation}
+    """
     return _axis_rotation(angle, 0, 1)
 
 
 def rotation_from_ypr(yaw: float, pitch: float, roll: float) -> Rotation:
-    """Yaw-pitch-roll rotation ``Rz(yaw) · Ry(pitch) · Rx(roll)``, radians."""
+    """Yaw-pitch-roll rotation ``Rz(yaw) · Ry(pitch) · Rx(roll)``, radians.
+
+    Parameters
+    ----------
+    yaw : float
+        Radians.
+    pitch : float
+        Radians.
+    roll : float
+        Radians.
+
+    Returns
+    -------
+    {r_out}
+    """
     return rotation_z(yaw) @ rotation_y(pitch) @ rotation_x(roll)
 
 
 def rotation_from_quaternion(quaternion: ArrayLike) -> Rotation:
     """The rotation of a unit quaternion ``(w, x, y, z)``; raises InvalidTransformError unless
-    its norm is 1 to 1e-6."""
+    its norm is 1 to 1e-6.
+
+    Parameters
+    ----------
+    quaternion : array_like, shape (4,)
+        ``(w, x, y, z)``, unit.
+
+    Returns
+    -------
+    {r_out}
+    """
     w, x, y, z = np.asarray(quaternion, dtype=np.float64)
     norm = float(np.sqrt(w * w + x * x + y * y + z * z))
     if abs(norm - 1.0) > 1e-6:
@@ -116,6 +173,16 @@ def ypr_from_rotation(R: ArrayLike) -> tuple[Any, Any, Any]:
     Yaw comes first from the first column; pitch and roll are then read from R turned back
     by that yaw, so that the three always rebuild R to rounding, also at and near
     pitch = ±π/2 (where only yaw ∓ roll is defined; yaw is 0 exactly there).
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3) or (..., 3, 3)
+        Rotation matrices.
+
+    Returns
+    -------
+    (yaw, pitch, roll)
+        Radians: floats for one rotation, arrays (...) for a batch.
     """
     M = np.asarray(R, dtype=np.float64)
     yaw = np.arctan2(M[..., 1, 0], M[..., 0, 0])
@@ -128,7 +195,18 @@ def ypr_from_rotation(R: ArrayLike) -> tuple[Any, Any, Any]:
 
 
 def skew(v: ArrayLike) -> FloatArray:
-    """``[v]×`` ``(..., 3, 3)`` of vectors ``(..., 3)``: ``skew(a) @ b == a × b``."""
+    """``[v]×`` ``(..., 3, 3)`` of vectors ``(..., 3)``: ``skew(a) @ b == a × b``.
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        Vectors.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        Skew-symmetric matrices.
+    """
     a = np.asarray(v, dtype=np.float64)
     out = np.zeros((*a.shape[:-1], 3, 3))
     out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -a[..., 2], a[..., 1], -a[..., 0]
@@ -138,7 +216,18 @@ def skew(v: ArrayLike) -> FloatArray:
 
 def vee(M: ArrayLike) -> FloatArray:
     """The vector ``(M[2,1], M[0,2], M[1,0])`` ``(..., 3)`` of 3x3 matrices: the inverse of
-    :func:`skew` on skew-symmetric ones (of their lower triangle otherwise)."""
+    :func:`skew` on skew-symmetric ones (of their lower triangle otherwise).
+
+    Parameters
+    ----------
+    M : array_like, shape (..., 3, 3)
+        Matrices.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Vectors.
+    """
     A = np.asarray(M, dtype=np.float64)
     return np.stack([A[..., 2, 1], A[..., 0, 2], A[..., 1, 0]], axis=-1)
 
@@ -146,7 +235,18 @@ def vee(M: ArrayLike) -> FloatArray:
 def rotation_from_rotation_vector(v: ArrayLike) -> Rotation:
     """``exp([θh]×)`` ``(..., 3, 3)`` of rotation vectors ``θh`` ``(..., 3)`` (radians), by
     Rodrigues' formula ``I + sin θ [h]× + (1 − cos θ) [h]×²``, with the series of
-    ``sin θ / θ`` and ``(1 − cos θ) / θ²`` near θ = 0."""
+    ``sin θ / θ`` and ``(1 − cos θ) / θ²`` near θ = 0.
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        θh, radians.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        Rotation matrices.
+    """
     w = np.asarray(v, dtype=np.float64)
     theta = np.linalg.norm(w, axis=-1)[..., None, None]
     small = theta < 1e-6
@@ -160,7 +260,17 @@ def rotation_from_rotation_vector(v: ArrayLike) -> Rotation:
 
 def quaternion_from_rotation(R: ArrayLike) -> FloatArray:
     """Unit quaternion ``(..., 4)`` = ``(w, x, y, z)`` of rotation matrices ``(..., 3, 3)``,
-    w ≥ 0 (Shepperd's method: from the largest of the four squared components)."""
+    w ≥ 0 (Shepperd's method: from the largest of the four squared components).
+
+    Parameters
+    ----------
+    {rotations}
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        ``(w, x, y, z)``, unit, w ≥ 0.
+    """
     M = np.asarray(R, dtype=np.float64)
     trace = M[..., 0, 0] + M[..., 1, 1] + M[..., 2, 2]
     candidates = np.stack([trace, M[..., 0, 0], M[..., 1, 1], M[..., 2, 2]], axis=-1)
@@ -187,7 +297,17 @@ def rotation_vector(R: ArrayLike) -> FloatArray:
     """``θ h`` of rotation matrices ``(..., 3, 3)`` (θ in [0, π]): accurate near θ = 0 (series
     of θ / sin θ) and near θ = π, where the skew part vanishes and the axis comes from the
     symmetric part instead, ``h hᵀ = ((R + Rᵀ)/2 − cos θ I) / (1 − cos θ)``, signed by the
-    skew part."""
+    skew part.
+
+    Parameters
+    ----------
+    {rotations}
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        θh, radians, θ in [0, π].
+    """
     M = np.asarray(R, dtype=np.float64)
     axial = vee(M - np.swapaxes(M, -1, -2)) / 2  # sin θ · h
     s = np.linalg.norm(axial, axis=-1)

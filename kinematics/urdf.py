@@ -142,7 +142,19 @@ def chain_from_urdf(
     the only leaf below the base). Raises :class:`URDFError` with a message that says what is
     wrong, and on which line (and lists the choices where a link is unknown or the tip
     ambiguous). The document may have at most ``max_bytes`` bytes and ``max_elements``
-    elements, and the chain ``max_links`` links (counted before any is built)."""
+    elements, and the chain ``max_links`` links (counted before any is built).
+
+    Parameters
+    ----------
+    text : str or bytes
+        The URDF document (XML).
+    {base} {tip} {maxb} {maxe} {maxl}
+
+    Returns
+    -------
+    Chain
+        The chain from link ``base`` to link ``tip``.
+    """
     robot = _parse_xml(text, max_bytes, max_elements)
     link_elements = robot.findall("link")
     links = [link.get("name", "") for link in link_elements]
@@ -224,7 +236,19 @@ def _numbers(values: np.ndarray) -> str:
 
 def chain_to_urdf(chain: Chain, *, robot_name: str | None = None) -> str:
     """The chain as URDF: one link per frame, one joint per link (axis z). Revolute joints
-    without limits are written as ``continuous``."""
+    without limits are written as ``continuous``.
+
+    Parameters
+    ----------
+    {chain}
+    robot_name : str, optional
+        The robot's name (default: the chain's).
+
+    Returns
+    -------
+    str
+        The URDF document.
+    """
     robot = ET.Element("robot", name=robot_name or chain.name or "chain")
     for name in chain.frame_names:
         ET.SubElement(robot, "link", name=name)

@@ -32,6 +32,18 @@ def check_transform(T: ArrayLike, *, link: int | None = None) -> Transform:
     A rigid transform has finite entries, last row ``[0 0 0 1]`` and a proper rotation
     block (``R Rᵀ = I`` and ``det R = +1`` to :data:`ROTATION_TOLERANCE`). ``link`` only
     names the link in error messages.
+
+    Parameters
+    ----------
+    T : array_like, shape (4, 4)
+        The transform (metres).
+    link : int, optional
+        The link it belongs to, named in errors.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        A float64 copy, its last row exactly [0 0 0 1].
     """
     where = f"link {link}" if link is not None else "transform"
     try:
@@ -132,6 +144,17 @@ def check_configuration(q: ArrayLike, dof: int) -> FloatArray:
 
     Raises :class:`JointCountError` for any other shape and
     :class:`NonFiniteConfigurationError` for NaN or infinity.
+
+    Parameters
+    ----------
+    {q}
+    dof : int
+        The number of joint values a configuration has.
+
+    Returns
+    -------
+    ndarray, shape (dof,) or (N, dof)
+        q as float64.
     """
     try:
         arr = np.asarray(q, dtype=np.float64)

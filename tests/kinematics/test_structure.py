@@ -166,3 +166,20 @@ def test_a_wrong_out_array_is_an_argument_error_at_out(bad):
     assert info.value.location == ("out",)
     with pytest.raises(K.ArgumentError, match="default layout only"):
         K.jacobian(chain, Q, "e", rows="linear_first", out=np.empty((300, 6, 7)))
+
+
+def test_every_public_function_has_numpydoc_sections_naming_each_parameter():
+    """Parameters (each of the signature's, with its type or shape) and Returns."""
+    import inspect
+    functions = [getattr(K, name) for name in K.__all__
+                 if inspect.isfunction(getattr(K, name))]
+    assert len(functions) >= 50
+    for function in functions:
+        doc = inspect.getdoc(function) or ""
+        assert "\nReturns\n-------\n" in doc, function.__name__
+        names = list(inspect.signature(function).parameters)
+        if names:
+            assert "\nParameters\n----------\n" in doc, function.__name__
+            section = doc.split("\nParameters\n----------\n", 1)[1].split("\nReturns\n")[0]
+            for name in names:
+                assert f"\n{name} : " in f"\n{section}", (function.__name__, name)
