@@ -27,7 +27,7 @@ RUN python3 -m venv /opt/venv \
 # Compile the kernels now: numba's cache lands beside the package, and the service starts warm.
 # Python's own bytecode too, so that a read-only root filesystem costs nothing at start.
 # (-P: import the installed package, not the sources in the working directory.)
-RUN /opt/venv/bin/python -P -c "from kinematics import _kernel; _kernel.warm_up(parallel=False)" \
+RUN /opt/venv/bin/python -P -c "import kinematics as K; K.warm_up()" \
     && /opt/venv/bin/python -m compileall -q /opt/venv/lib
 
 FROM ${PYTHON_IMAGE}

@@ -101,6 +101,7 @@ from .transforms import (
 )
 from .urdf import UnsupportedJointError, URDFError, chain_from_urdf, chain_to_urdf
 from .validation import ROTATION_TOLERANCE, check_configuration, check_transform
+from .workspace import Workspace, workspace
 
 __all__ = [
     "END_EFFECTOR_ALIAS",
@@ -149,6 +150,7 @@ __all__ = [
     "UnknownRobotError",
     "UnsupportedJointError",
     "Verdict",
+    "Workspace",
     "analytic_jacobian",
     "analyze",
     "assignment_arm",
@@ -206,6 +208,7 @@ __all__ = [
     "vee",
     "warm_up",
     "with_tool",
+    "workspace",
     "ypr_from_rotation",
 ]
 

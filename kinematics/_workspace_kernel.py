@@ -1,0 +1,176 @@
+"""The compiled loop of workspace maps: sample q, place the frame, measure its Jacobian, and
+reduce into a voxel grid, one sample at a time, with no per-sample array kept.
+
+Sample i's joint values depend only on (seed, i) (SplitMix64, as IK's random starts), so the
+samples, and so the counts, are the same however the work is split into chunks and wherever
+the chunks run.
+
+Measures of the Jacobian J (6 × dof, base axes, angular rows first), from the eigenvalues λ of
+its Gram matrix (JᵀJ when dof ≤ rows, J Jᵀ otherwise; at most 6 × 6, by Jacobi rotations):
+
+- Yoshikawa's manipulability ``w = √∏λ = √det G`` (the product of the singular values: the
+  volume of the manipulability ellipsoid, defined for any number of joints; by Cholesky), of
+  all six rows and of the three translational rows;
+- the inverse condition number ``σ_min / σ_max = √(λ_min / λ_max)`` of all six rows (0 at a
+  singularity).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._compiled import compiled
+from ._ik_kernel import _uniform
+from ._kernel import _configuration
+from ._types import FloatArray
+
+ORIENTATION_BANDS = 8
+"""The frame's z axis is binned on the sphere in bands of equal cos(polar angle) times
+sectors of equal azimuth: 8 × 8 = 64 bins of equal area, one bit each per voxel."""
+ORIENTATION_BINS = ORIENTATION_BANDS * ORIENTATION_BANDS
+
+
+@compiled(inline=True)
+def _eigenvalues(G: FloatArray, n: int, out: FloatArray) -> None:  # pragma: no cover
+    """Eigenvalues of the symmetric ``G[:n, :n]`` (overwritten) into ``out[:n]``, by cyclic
+    Jacobi rotations (at most 30 sweeps; 6 × 6 converges in 5 to 8)."""
+    for _ in range(30):
+        off = 0.0
+        scale = 0.0
+        for i in range(n):
+            scale += G[i, i] * G[i, i]
+            for j in range(i + 1, n):
+                off += G[i, j] * G[i, j]
+        if off <= 1e-26 * (scale + 1e-300):  # eigenvalues to ~1e-13 of the largest
+            break
+        for p in range(n - 1):
+            for r in range(p + 1, n):
+                g = G[p, r]
+                if g == 0.0:
+                    continue
+                theta = (G[r, r] - G[p, p]) / (2.0 * g)
+                t = math.copysign(1.0, theta) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(n):  # G ← Jᵀ G J for the rotation J in the (p, r) plane
+                    gkp, gkr = G[k, p], G[k, r]
+                    G[k, p], G[k, r] = c * gkp - s * gkr, s * gkp + c * gkr
+                for k in range(n):
+                    gpk, grk = G[p, k], G[r, k]
+                    G[p, k], G[r, k] = c * gpk - s * grk, s * gpk + c * grk
+    for i in range(n):
+        out[i] = max(G[i, i], 0.0)
+
+
+@compiled(inline=True)
+def _volume(G: FloatArray, n: int) -> float:  # pragma: no cover (compiled)
+    """``√det G[:n, :n]`` for a symmetric positive semi-definite G, by Cholesky: the product
+    of the factor's diagonal (0 as soon as a pivot vanishes). G is left as it was."""
+    L = np.empty((6, 6))
+    product = 1.0
+    for j in range(n):
+        d = G[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if d <= 1e-300:
+            return 0.0
+        L[j, j] = math.sqrt(d)
+        product *= L[j, j]
+        for i in range(j + 1, n):
+            v = G[i, j]
+            for k in range(j):
+                v -= L[i, k] * L[j, k]
+            L[i, j] = v / L[j, j]
+    return product
+
+
+@compiled(inline=True)
+def _gram(J: FloatArray, first: int, rows: int, dof: int, G: FloatArray) -> int:
+    """The Gram matrix of rows ``first .. first + rows`` of J into G: JᵀJ (dof × dof) when
+    dof ≤ rows, else J Jᵀ (rows × rows). Returns its size."""  # pragma: no cover
+    if dof <= rows:
+        for a in range(dof):
+            for b in range(a, dof):
+                total = 0.0
+                for k in range(first, first + rows):
+                    total += J[k, a] * J[k, b]
+                G[a, b] = G[b, a] = total
+        return dof
+    for a in range(rows):
+        for b in range(a, rows):
+            total = 0.0
+            for k in range(dof):
+                total += J[first + a, k] * J[first + b, k]
+            G[a, b] = G[b, a] = total
+    return rows
+
+
+@compiled()
+def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
+               low: FloatArray, high: FloatArray, seed: int, start: int, count: int,
+               origin: FloatArray, voxel: float, shape: np.ndarray, counts: np.ndarray,
+               sums: FloatArray, maxima: FloatArray, bins: np.ndarray) -> None:
+    """Samples ``start .. start + count`` reduced into the grid (flat arrays of nx·ny·nz
+    voxels, x slowest): ``counts`` (int64), ``sums`` and ``maxima`` (3, voxels: manipulability
+    of all rows, of the translational rows, inverse condition number) and ``bins`` (uint64
+    masks of the orientation bins reached). Samples whose frame falls outside the grid are
+    not counted."""  # pragma: no cover (compiled)
+    dof = low.shape[0]
+    n = zero.shape[0]
+    q = np.empty(dof)
+    slot = np.full(n + 1, -1, dtype=np.int64)
+    slot[frame] = 0
+    poses = np.empty((1, 4, 4))
+    J = np.empty((6, dof))
+    axes, origins = np.empty((dof, 3)), np.empty((dof, 3))
+    G = np.empty((6, 6))
+    values = np.empty(6)
+    nx, ny, nz = shape[0], shape[1], shape[2]
+    for i in range(start, start + count):
+        for j in range(dof):
+            q[j] = low[j] + (high[j] - low[j]) * _uniform(seed, i, 0, j)
+        _configuration(zero, kind, column, q, frame, slot, poses, frame, J, poses, False,
+                       axes, origins)
+        T = poses[0]
+        ix = math.floor((T[0, 3] - origin[0]) / voxel)
+        iy = math.floor((T[1, 3] - origin[1]) / voxel)
+        iz = math.floor((T[2, 3] - origin[2]) / voxel)
+        if ix < 0 or iy < 0 or iz < 0 or ix >= nx or iy >= ny or iz >= nz:
+            continue
+        cell = (ix * ny + iy) * nz + iz
+        size = _gram(J, 3, 3, dof, G)
+        w_trans = _volume(G, size)
+        size = _gram(J, 0, 6, dof, G)
+        w_all = _volume(G, size)
+        inverse_condition = 0.0
+        if w_all > 0.0:  # else singular: σ_min = 0
+            _eigenvalues(G, size, values)
+            smallest, largest = values[0], values[0]
+            for k in range(size):
+                smallest = min(smallest, values[k])
+                largest = max(largest, values[k])
+            inverse_condition = math.sqrt(smallest / largest)
+        counts[cell] += 1
+        for m, value in ((0, w_all), (1, w_trans), (2, inverse_condition)):
+            sums[m, cell] += value
+            if value > maxima[m, cell]:
+                maxima[m, cell] = value
+        band = min(int((T[2, 2] + 1.0) * 0.5 * ORIENTATION_BANDS), ORIENTATION_BANDS - 1)
+        sector = min(int((math.atan2(T[1, 2], T[0, 2]) + math.pi) / (2.0 * math.pi)
+                         * ORIENTATION_BANDS), ORIENTATION_BANDS - 1)
+        bins[cell] |= np.uint64(1) << np.uint64(band * ORIENTATION_BANDS + sector)
+
+
+@compiled()
+def samples(low: FloatArray, high: FloatArray, seed: int, start: int,
+            count: int) -> FloatArray:  # pragma: no cover (compiled)
+    """The joint values of samples ``start .. start + count`` ``(count, dof)``: exactly those
+    :func:`accumulate` draws (for tests, and for callers that want the configurations)."""
+    dof = low.shape[0]
+    q = np.empty((count, dof))
+    for i in range(count):
+        for j in range(dof):
+            q[i, j] = low[j] + (high[j] - low[j]) * _uniform(seed, start + i, 0, j)
+    return q

@@ -1,0 +1,223 @@
+"""Workspace and manipulability maps: where a frame can be, and how well it moves there.
+
+:func:`workspace` samples q uniformly within the joint limits (the chain's, else ±π rad and
+±1 m), places the frame, measures its Jacobian (Yoshikawa manipulability of all rows and of
+the translational rows, inverse condition number; :mod:`kinematics._workspace_kernel`) and
+reduces all of it into a voxel grid in compiled code, chunk by chunk: memory holds the grid,
+whatever the number of samples. With a ``dask.distributed`` client the chunks run as Dask
+tasks, reduced as a tree. Sample i depends only on (seed, i): the counts are the same however
+the work is chunked and wherever it runs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _workspace_kernel
+from ._kernel import plan
+from ._types import FloatArray
+from .chain import Chain, JointType, position_bounds
+from .exceptions import ArgumentError
+from .forward import Frame
+
+__all__ = ["MAX_VOXELS", "Workspace", "workspace"]
+
+MAX_VOXELS = 50_000_000
+"""The most voxels a grid may have (64 bytes each: 3.2 GB)."""
+DEFAULT_CHUNK = 200_000
+"""Samples per chunk (a task on a cluster) unless ``chunk`` says otherwise."""
+_UNLIMITED_ANGLE, _UNLIMITED_TRAVEL = math.pi, 1.0
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """A voxel map of one frame's positions (base frame, metres).
+
+    Voxel ``(i, j, k)`` spans ``origin + voxel · [i, i+1) × [j, j+1) × [k, k+1)``. Arrays are
+    ``(nx, ny, nz)``: ``counts`` of samples, the largest and mean Yoshikawa manipulability of
+    all rows (``manipulability_*``) and of the translational rows (``translational_*``, m^k for
+    k the rank), the largest and mean inverse condition number, and ``reachability``: the
+    share of the 64 equal-area bins of the frame's z axis reached (a capability map's grade).
+    Means are 0 where a voxel has no sample."""
+
+    origin: FloatArray
+    voxel: float
+    counts: np.ndarray
+    manipulability_max: FloatArray
+    manipulability_mean: FloatArray
+    translational_max: FloatArray
+    translational_mean: FloatArray
+    inverse_condition_max: FloatArray
+    inverse_condition_mean: FloatArray
+    reachability: FloatArray
+    samples: int
+    seed: int
+    frame: str
+    chain: Chain
+
+    @property
+    def centers(self) -> FloatArray:
+        """``(V, 3)`` centres of the voxels reached, metres, in the order of
+        ``np.nonzero(counts)``."""
+        cells = np.argwhere(self.counts > 0)
+        return self.origin + (cells + 0.5) * self.voxel
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """What a chunk needs: the chain's kernel arrays, the sampling box, the grid."""
+
+    zero: FloatArray
+    kind: np.ndarray
+    column: np.ndarray
+    frame: int
+    low: FloatArray
+    high: FloatArray
+    seed: int
+    origin: FloatArray
+    voxel: float
+    shape: np.ndarray
+
+
+def _empty(grid: _Grid) -> tuple[np.ndarray, ...]:
+    """An empty grid: counts, sums (3, V), maxima (3, V), orientation bins (V voxels)."""
+    voxels = int(np.prod(grid.shape))
+    return (np.zeros(voxels, dtype=np.int64), np.zeros((3, voxels)), np.zeros((3, voxels)),
+            np.zeros(voxels, dtype=np.uint64))
+
+
+def _add(grid: _Grid, start: int, count: int,
+         into: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """Samples ``start .. start + count`` reduced into the grid ``into``."""
+    counts, sums, maxima, bins = into
+    _workspace_kernel.accumulate(grid.zero, grid.kind, grid.column, grid.frame, grid.low,
+                                 grid.high, grid.seed, start, count, grid.origin, grid.voxel,
+                                 grid.shape, counts, sums, maxima, bins)
+    return into
+
+
+def _partial(grid: _Grid, start: int, count: int) -> tuple[np.ndarray, ...]:
+    """One chunk's own grid (a Dask task's)."""
+    return _add(grid, start, count, _empty(grid))
+
+
+def _merged(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """Two grids as a new one (a Dask task must not change its inputs)."""
+    return a[0] + b[0], a[1] + b[1], np.maximum(a[2], b[2]), a[3] | b[3]
+
+
+def _sampling_box(chain: Chain) -> tuple[FloatArray, FloatArray]:
+    """The joint limits, with ±π rad and ±1 m where a joint has none."""
+    lower, upper = position_bounds(chain)
+    prismatic = ~chain.revolute_mask
+    default = np.where(prismatic, _UNLIMITED_TRAVEL, _UNLIMITED_ANGLE)
+    lower = np.where(np.isfinite(lower), lower, -default)
+    upper = np.where(np.isfinite(upper), upper, default)
+    return np.ascontiguousarray(lower), np.ascontiguousarray(upper)
+
+
+def _grid(chain: Chain, frame: int, voxel: float, low: FloatArray,
+          high: FloatArray) -> tuple[FloatArray, np.ndarray]:
+    """A cube about the base that holds every position the frame can take: its half side is
+    the links' translations up to the frame plus the prismatic joints' largest travel."""
+    translations = np.linalg.norm(chain.zero_transforms[:frame, :3, 3], axis=-1).sum()
+    travel = sum(max(abs(low[c]), abs(high[c])) for c, j in enumerate(chain.moving_links)
+                 if j <= frame and chain.joint_types[j - 1] is JointType.PRISMATIC)
+    reach = float(translations + travel) + voxel
+    cells = max(1, math.ceil(2 * reach / voxel))
+    if cells ** 3 > MAX_VOXELS:
+        raise ArgumentError(f"voxel: {voxel:g} m makes {cells ** 3:,} voxels for this chain's "
+                            f"reach of {reach:.3g} m, more than {MAX_VOXELS:,}; take a larger "
+                            "voxel", location=("voxel",))
+    origin = np.full(3, -cells * voxel / 2)
+    return origin, np.array([cells, cells, cells], dtype=np.int64)
+
+
+def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed: int = 0,
+              client: Any = None, chunk: int | None = None) -> Workspace:
+    """The voxel map of ``frame``'s positions over ``samples`` uniform samples of q.
+
+    Parameters
+    ----------
+    chain : Chain
+        The serial chain.
+    samples : int
+        Configurations sampled, uniformly within the joint limits (the chain's, else ±π rad
+        and ±1 m).
+    voxel : float
+        The voxel's side, metres.
+    frame : str or int
+        The frame mapped (default: the last frame).
+    seed : int
+        The samples' seed: sample i depends only on (seed, i).
+    client : dask.distributed.Client, optional
+        Run the chunks as Dask tasks on its cluster, reduced as a tree.
+    chunk : int, optional
+        Samples per chunk (default 200,000).
+
+    Returns
+    -------
+    Workspace
+        The grid, ``(nx, ny, nz)`` arrays, and what it was made of.
+    """
+    if not isinstance(samples, int | np.integer) or samples <= 0:
+        raise ArgumentError(f"samples: a positive integer, got {samples!r}",
+                            location=("samples",))
+    if not math.isfinite(voxel) or voxel <= 0:
+        raise ArgumentError(f"voxel: a positive length in metres, got {voxel!r}",
+                            location=("voxel",))
+    size = DEFAULT_CHUNK if chunk is None else int(chunk)
+    if size <= 0:
+        raise ArgumentError(f"chunk: a positive integer, got {chunk!r}", location=("chunk",))
+    index = chain.frame_index(frame)
+    if index == 0 or not any(j <= index for j in chain.moving_links):
+        raise ArgumentError(f"frame: no joint moves frame {chain.frame_names[index]!r}",
+                            location=("frame",))
+    low, high = _sampling_box(chain)
+    origin, shape = _grid(chain, index, float(voxel), low, high)
+    p = plan(chain)
+    grid = _Grid(p.zero, p.kind, p.column, index, low, high, int(seed), origin, float(voxel),
+                 shape)
+    starts = list(range(0, int(samples), size))
+    counts_of = [min(size, int(samples) - start) for start in starts]
+    if client is None:  # one grid, every chunk reduced into it
+        total = _empty(grid)
+        for start, count in zip(starts, counts_of, strict=True):
+            _add(grid, start, count, total)
+    else:
+        total = _on_cluster(client, grid, starts, counts_of)
+    return _result(chain, index, grid, total, int(samples))
+
+
+def _on_cluster(client: Any, grid: _Grid, starts: list[int],
+                counts: list[int]) -> tuple[np.ndarray, ...]:
+    """The chunks as Dask tasks, their grids merged pairwise (a tree)."""
+    shared = client.scatter(grid, broadcast=True)
+    level = client.map(_partial, [shared] * len(starts), starts, counts, pure=False)
+    while len(level) > 1:
+        paired = [client.submit(_merged, level[i], level[i + 1], pure=False)
+                  for i in range(0, len(level) - 1, 2)]
+        level = paired + ([level[-1]] if len(level) % 2 else [])
+    result: tuple[np.ndarray, ...] = level[0].result()
+    return result
+
+
+def _result(chain: Chain, index: int, grid: _Grid, total: tuple[np.ndarray, ...],
+            samples: int) -> Workspace:
+    counts, sums, maxima, bins = total
+    shape = tuple(int(n) for n in grid.shape)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        means = np.where(counts > 0, sums / np.maximum(counts, 1), 0.0)
+    reached = np.unpackbits(bins.view(np.uint8).reshape(-1, 8), axis=1).sum(axis=1)
+    return Workspace(
+        origin=grid.origin, voxel=grid.voxel, counts=counts.reshape(shape),
+        manipulability_max=maxima[0].reshape(shape), manipulability_mean=means[0].reshape(shape),
+        translational_max=maxima[1].reshape(shape), translational_mean=means[1].reshape(shape),
+        inverse_condition_max=maxima[2].reshape(shape),
+        inverse_condition_mean=means[2].reshape(shape),
+        reachability=(reached / _workspace_kernel.ORIENTATION_BINS).reshape(shape),
+        samples=samples, seed=grid.seed, frame=chain.frame_names[index], chain=chain)

@@ -1,0 +1,138 @@
+"""Workspace maps: a planar 2R by hand (its annulus, its best manipulability), every voxel
+against a plain numpy reduction of the same samples (numpy's SVD, not the kernel's Jacobi),
+counts that do not depend on the chunking, and a real Dask LocalCluster of 2 workers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import kinematics as K
+from kinematics import _workspace_kernel
+from kinematics.workspace import Workspace, _sampling_box, workspace
+
+L1, L2 = 1.0, 0.5
+
+
+def planar_2r() -> K.Chain:
+    second, tip = np.eye(4), np.eye(4)
+    second[0, 3], tip[0, 3] = L1, L2
+    return K.Chain.from_transforms([np.eye(4), second, tip], ["revolute", "revolute", "fixed"])
+
+
+@pytest.fixture(scope="module")
+def annulus() -> Workspace:
+    return workspace(planar_2r(), 200_000, 0.05)
+
+
+def test_the_planar_2r_fills_its_annulus_and_nothing_else(annulus):
+    """Reached voxels touch the annulus |l1 - l2| ≤ r ≤ l1 + l2 (their centres within half a
+    voxel's diagonal of it), and every voxel of the plane wholly inside it is reached."""
+    v = annulus.voxel
+    centres = annulus.centers
+    r = np.hypot(centres[:, 0], centres[:, 1])
+    half_diagonal = v * math.sqrt(2) / 2
+    assert r.min() >= abs(L1 - L2) - half_diagonal and r.max() <= L1 + L2 + half_diagonal
+    assert np.allclose(centres[:, 2], annulus.origin[2] + (np.floor(-annulus.origin[2] / v)
+                                                          + 0.5) * v)  # the z = 0 layer
+    layer = int(np.floor(-annulus.origin[2] / v))
+    i, j = np.meshgrid(np.arange(annulus.counts.shape[0]), np.arange(annulus.counts.shape[1]),
+                       indexing="ij")
+    cx, cy = annulus.origin[0] + (i + 0.5) * v, annulus.origin[1] + (j + 0.5) * v
+    inside = (np.hypot(cx, cy) - half_diagonal >= abs(L1 - L2)) & \
+        (np.hypot(cx, cy) + half_diagonal <= L1 + L2)
+    assert inside.sum() > 1500
+    assert (annulus.counts[:, :, layer][inside] > 0).all()
+    assert annulus.counts.sum() == 200_000
+
+
+def test_the_planar_2r_moves_best_where_its_elbow_is_square(annulus):
+    """Translational manipulability |l1 l2 sin q2| is largest, l1·l2, at q2 = ±π/2, i.e. at
+    r = √(l1² + l2²); at the annulus's rims (q2 = 0, π) it vanishes."""
+    cells = np.argwhere(annulus.counts > 0)
+    best = annulus.translational_max[tuple(cells.T)]
+    r = np.hypot(*annulus.centers[:, :2].T)
+    assert best.max() == pytest.approx(L1 * L2, rel=1e-6)
+    assert abs(r[np.argmax(best)] - math.hypot(L1, L2)) <= annulus.voxel
+    # each voxel's best is at most l1 l2 sin q2 over the radii its square spans (hand bound)
+    half = annulus.voxel * math.sqrt(2) / 2
+    square = math.hypot(L1, L2)
+    nearest = np.clip(square, np.maximum(r - half, abs(L1 - L2)), np.minimum(r + half, L1 + L2))
+    cos_q2 = np.clip((nearest ** 2 - L1 ** 2 - L2 ** 2) / (2 * L1 * L2), -1, 1)
+    assert (best <= L1 * L2 * np.sqrt(1 - cos_q2 ** 2) + 1e-9).all()
+    rim = r > L1 + L2 - annulus.voxel / 2
+    assert best[rim].max() < 0.6 * L1 * L2
+    assert annulus.reachability.max() == 1 / 64  # the tool's z axis is always +z: one bin
+
+
+def _reference(chain: K.Chain, samples: int, voxel: float, seed: int,
+               result: Workspace) -> dict[str, np.ndarray]:
+    """The grid of the same samples by numpy: poses and Jacobians from the library's batch
+    (tested against Pinocchio), measures from numpy's singular values, reduction by
+    np.add.at / np.maximum.at."""
+    low, high = _sampling_box(chain)
+    Q = _workspace_kernel.samples(low, high, seed, 0, samples)
+    kin = K.forward_kinematics(chain, Q, jacobian_of="e")
+    T, J = kin.pose("e"), kin.jacobian()
+    sigma = np.linalg.svd(J, compute_uv=False)
+    sigma_t = np.linalg.svd(J[:, 3:, :], compute_uv=False)
+    measures = np.stack([np.prod(sigma, axis=-1), np.prod(sigma_t, axis=-1),
+                         sigma[:, -1] / sigma[:, 0]])
+    cells = np.floor((T[:, :3, 3] - result.origin) / voxel).astype(int)
+    shape = result.counts.shape
+    flat = np.ravel_multi_index(cells.T, shape)
+    counts = np.bincount(flat, minlength=int(np.prod(shape)))
+    maxima = np.zeros((3, counts.size))
+    for m in range(3):
+        np.maximum.at(maxima[m], flat, measures[m])
+    return {"counts": counts.reshape(shape), "maxima": maxima.reshape(3, *shape)}
+
+
+def test_every_voxel_matches_a_numpy_reduction_of_the_same_samples():
+    chain = K.get_robot("panda").chain
+    result = workspace(chain, 20_000, 0.1, seed=7, chunk=6_000)
+    expected = _reference(chain, 20_000, 0.1, 7, result)
+    assert np.array_equal(result.counts, expected["counts"])
+    for m, name in enumerate(("manipulability_max", "translational_max",
+                              "inverse_condition_max")):
+        np.testing.assert_allclose(getattr(result, name), expected["maxima"][m],
+                                   rtol=1e-7, atol=1e-12, err_msg=name)
+
+
+@pytest.mark.parametrize("chunk", [1, 999, 5_000, 50_000])
+def test_counts_do_not_depend_on_the_chunking(chunk):
+    chain = K.get_robot("ur5").chain
+    whole = workspace(chain, 5_000, 0.1, seed=3)
+    split = workspace(chain, 5_000, 0.1, seed=3, chunk=chunk)
+    assert np.array_equal(whole.counts, split.counts)
+    assert np.array_equal(whole.manipulability_max, split.manipulability_max)
+    assert np.array_equal(whole.reachability, split.reachability)
+
+
+def test_a_local_dask_cluster_of_two_workers_gives_the_same_counts():
+    distributed = pytest.importorskip("distributed")
+    chain = K.get_robot("panda").chain
+    local = workspace(chain, 30_000, 0.1, seed=11, chunk=7_000)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        for chunk in (4_000, 30_000):
+            remote = workspace(chain, 30_000, 0.1, seed=11, client=client, chunk=chunk)
+            assert np.array_equal(remote.counts, local.counts)
+            assert np.array_equal(remote.translational_max, local.translational_max)
+            np.testing.assert_allclose(remote.manipulability_mean, local.manipulability_mean,
+                                       rtol=1e-12)
+
+
+@pytest.mark.parametrize(("kwargs", "where"), [
+    ({"samples": 0, "voxel": 0.1}, "samples"), ({"samples": 10, "voxel": 0.0}, "voxel"),
+    ({"samples": 10, "voxel": -1.0}, "voxel"), ({"samples": 10, "voxel": 1e-4}, "voxel"),
+    ({"samples": 10, "voxel": 0.1, "chunk": 0}, "chunk"),
+    ({"samples": 10, "voxel": 0.1, "frame": 0}, "frame"),
+])
+def test_bad_arguments_are_argument_errors_at_their_name(kwargs, where):
+    with pytest.raises(K.ArgumentError) as info:
+        workspace(K.get_robot("panda").chain, **kwargs)
+    assert info.value.location == (where,)
