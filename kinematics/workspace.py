@@ -12,6 +12,7 @@ the work is chunked and wherever it runs.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -138,7 +139,8 @@ def _grid(chain: Chain, frame: int, voxel: float, low: FloatArray,
 
 
 def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed: int = 0,
-              client: Any = None, chunk: int | None = None) -> Workspace:
+              client: Any = None, chunk: int | None = None,
+              progress: Callable[[int, int], None] | None = None) -> Workspace:
     """The voxel map of ``frame``'s positions over ``samples`` uniform samples of q.
 
     Parameters
@@ -158,6 +160,9 @@ def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed
         Run the chunks as Dask tasks on its cluster, reduced as a tree.
     chunk : int, optional
         Samples per chunk (default 200,000).
+    progress : callable, optional
+        Called as ``progress(done, samples)`` after each chunk run here (on a cluster, Dask's
+        own progress reports serve).
 
     Returns
     -------
@@ -188,6 +193,8 @@ def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed
         total = _empty(grid)
         for start, count in zip(starts, counts_of, strict=True):
             _add(grid, start, count, total)
+            if progress is not None:
+                progress(start + count, int(samples))
     else:
         total = _on_cluster(client, grid, starts, counts_of)
     return _result(chain, index, grid, total, int(samples))

@@ -5,6 +5,10 @@ counts that do not depend on the chunking, and a real Dask LocalCluster of 2 wor
 from __future__ import annotations
 
 import math
+import socket
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -136,3 +140,52 @@ def test_bad_arguments_are_argument_errors_at_their_name(kwargs, where):
     with pytest.raises(K.ArgumentError) as info:
         workspace(K.get_robot("panda").chain, **kwargs)
     assert info.value.location == (where,)
+
+
+def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "kinematics.workspace_cli", *args],
+                          capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def test_the_hdf5_file_reads_back_with_its_metadata(tmp_path):
+    from kinematics.workspace_files import GRIDS, read_hdf5, write_hdf5, write_ply
+    result = workspace(planar_2r(), 20_000, 0.1, seed=5)
+    write_hdf5(result, tmp_path / "map.h5")
+    again = read_hdf5(tmp_path / "map.h5")
+    for name in GRIDS:
+        assert np.array_equal(getattr(again, name), getattr(result, name)), name
+    assert (again.voxel, again.samples, again.seed, again.frame) == (0.1, 20_000, 5, "3")
+    assert np.array_equal(again.origin, result.origin)
+    assert again.chain.frame_names == result.chain.frame_names
+    assert np.array_equal(again.chain.zero_transforms, result.chain.zero_transforms)
+    points = write_ply(result, tmp_path / "map.ply")
+    text = (tmp_path / "map.ply").read_text().splitlines()
+    assert text[0] == "ply" and f"element vertex {points}" in text
+    assert points == int((result.counts > 0).sum())
+    assert len(text) == text.index("end_header") + 1 + points
+    with pytest.raises(K.ArgumentError, match="exists"):
+        write_hdf5(result, tmp_path / "map.h5")
+    write_hdf5(result, tmp_path / "map.h5", force=True)
+
+
+def test_the_cli_writes_its_files_and_keeps_existing_ones_without_force(tmp_path):
+    out = tmp_path / "map.h5"
+    run = _cli("--in-process", "--samples", "2e4", "--voxel", "0.1", "--output", str(out))
+    assert run.returncode == 0, run.stderr
+    assert "20,000 samples of frame 7" in run.stdout and out.exists()
+    again = _cli("--in-process", "--samples", "2e4", "--voxel", "0.1", "--output", str(out))
+    assert again.returncode == 2 and "--force" in again.stderr
+
+
+def test_an_unreachable_scheduler_is_a_clear_error_within_10_s_and_nothing_is_written(
+        tmp_path):
+    with socket.socket() as probe:  # a loopback port with nobody behind it
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    out = tmp_path / "map.h5"
+    start = time.monotonic()
+    run = _cli("--scheduler", f"tcp://127.0.0.1:{port}", "--samples", "1e4", "--voxel",
+               "0.1", "--output", str(out), timeout=60)
+    assert time.monotonic() - start < 20  # 10 s to give up, plus the interpreter's start
+    assert run.returncode != 0 and "cannot reach the scheduler" in run.stderr
+    assert list(tmp_path.iterdir()) == []
