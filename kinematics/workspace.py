@@ -203,8 +203,9 @@ def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed
 def _on_cluster(client: Any, grid: _Grid, starts: list[int],
                 counts: list[int]) -> tuple[np.ndarray, ...]:
     """The chunks as Dask tasks, their grids merged pairwise (a tree)."""
-    shared = client.scatter(grid, broadcast=True)
-    level = client.map(_partial, [shared] * len(starts), starts, counts, pure=False)
+    # the grid's description is a few kilobytes: it travels with each task (a scattered
+    # copy can be released while a later call with the same description scatters it again)
+    level = client.map(_partial, [grid] * len(starts), starts, counts, pure=False)
     while len(level) > 1:
         paired = [client.submit(_merged, level[i], level[i + 1], pure=False)
                   for i in range(0, len(level) - 1, 2)]
