@@ -45,12 +45,14 @@ def test_hadolint_can_fail(tmp_path):
 
 def manifests() -> list[dict[str, Any]]:
     kustomization = yaml.safe_load((KUBERNETES / "kustomization.yaml").read_text())
-    return [yaml.safe_load((KUBERNETES / name).read_text())
-            for name in kustomization["resources"]]
+    return [document for name in kustomization["resources"]
+            for document in yaml.safe_load_all((KUBERNETES / name).read_text()) if document]
 
 
-def by_kind(kind: str) -> dict[str, Any]:
-    [resource] = [m for m in manifests() if m["kind"] == kind]
+def by_kind(kind: str, name: str = "kinematics-service") -> dict[str, Any]:
+    [resource] = [m for m in manifests()
+                  if m["kind"] == kind and (m["metadata"]["name"] == name or kind not in
+                                            ("Deployment", "Service"))]
     return resource
 
 
@@ -107,3 +109,31 @@ def test_compose_file_runs_replicas_behind_the_proxy():
     assert proxy["depends_on"]["api"]["condition"] == "service_healthy"
     conf = (ROOT / "deploy" / "proxy" / "nginx.conf").read_text()
     assert "server api:8000" in conf and "non_idempotent" in conf
+
+
+def test_the_dask_cluster_runs_from_the_image_behind_its_scheduler_service():
+    scheduler = by_kind("Deployment", "kinematics-dask-scheduler")["spec"]
+    worker = by_kind("Deployment", "kinematics-dask-worker")["spec"]
+    service = by_kind("Service", "kinematics-dask-scheduler")["spec"]
+    api_image = by_kind("Deployment")["spec"]["template"]["spec"]["containers"][0]["image"]
+    for spec in (scheduler, worker):
+        [container] = spec["template"]["spec"]["containers"]
+        assert container["image"] == api_image and container["command"][0] == "dask"
+        assert container["securityContext"]["readOnlyRootFilesystem"] is True
+        assert spec["selector"]["matchLabels"].items() <= \
+            spec["template"]["metadata"]["labels"].items()
+    assert service["selector"].items() <= scheduler["template"]["metadata"]["labels"].items()
+    assert not service["selector"].items() <= worker["template"]["metadata"]["labels"].items()
+    [port] = [p for p in service["ports"] if p["name"] == "scheduler"]
+    [command] = [c["command"] for c in worker["template"]["spec"]["containers"]]
+    assert f"tcp://kinematics-dask-scheduler:{port['port']}" in command
+    assert command[command.index("--nthreads") + 1] == "1"
+
+
+def test_compose_has_a_dask_cluster_under_the_maps_profile():
+    compose = yaml.safe_load((ROOT / "deploy" / "compose.yaml").read_text())
+    scheduler, worker = compose["services"]["scheduler"], compose["services"]["worker"]
+    assert scheduler["profiles"] == worker["profiles"] == ["maps"]
+    assert scheduler["image"] == worker["image"] == compose["services"]["api"]["image"]
+    assert "tcp://scheduler:8786" in worker["command"]
+    assert worker["depends_on"]["scheduler"]["condition"] == "service_healthy"
