@@ -101,7 +101,7 @@ from .transforms import (
 )
 from .urdf import UnsupportedJointError, URDFError, chain_from_urdf, chain_to_urdf
 from .validation import ROTATION_TOLERANCE, check_configuration, check_transform
-from .workspace import Workspace, workspace
+from .workspace import Workspace, workspace, workspace_grid
 
 __all__ = [
     "END_EFFECTOR_ALIAS",
@@ -209,6 +209,7 @@ __all__ = [
     "warm_up",
     "with_tool",
     "workspace",
+    "workspace_grid",
     "ypr_from_rotation",
 ]
 

@@ -25,7 +25,7 @@ from .chain import Chain, JointType, position_bounds
 from .exceptions import ArgumentError
 from .forward import Frame
 
-__all__ = ["MAX_VOXELS", "Workspace", "workspace"]
+__all__ = ["MAX_VOXELS", "Workspace", "workspace", "workspace_grid"]
 
 MAX_VOXELS = 50_000_000
 """The most voxels a grid may have (64 bytes each: 3.2 GB)."""
@@ -136,6 +136,32 @@ def _grid(chain: Chain, frame: int, voxel: float, low: FloatArray,
                             "voxel", location=("voxel",))
     origin = np.full(3, -cells * voxel / 2)
     return origin, np.array([cells, cells, cells], dtype=np.int64)
+
+
+def workspace_grid(chain: Chain, voxel: float, frame: Frame = "e") -> tuple[FloatArray,
+                                                                          np.ndarray]:
+    """The grid a map of ``frame`` takes, before any sample: a cube about the base that holds
+    every position the frame can reach within the sampled limits.
+
+    Parameters
+    ----------
+    {chain}
+    voxel : float
+        The voxel's side, metres.
+    frame : str or int
+        The frame mapped (default: the last frame).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        The grid's corner (3,), metres, and its shape (3,) in voxels.
+    """
+    if not math.isfinite(voxel) or voxel <= 0:
+        raise ArgumentError(f"voxel: a positive length in metres, got {voxel!r}",
+                            location=("voxel",))
+    index = chain.frame_index(frame)
+    low, high = _sampling_box(chain)
+    return _grid(chain, index, float(voxel), low, high)
 
 
 def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed: int = 0,

@@ -51,6 +51,11 @@ def check_sizes(data: object, limits: dict[tuple[str, ...], int]) -> None:
                                + f" (setting {setting})", kind)
 
 
+# Numbers whose upper bound is a setting: the message names it.
+_VALUE_LIMITS: dict[tuple[str | int, ...], str] = {
+    ("samples",): "KINEMATICS_MAX_WORKSPACE_SAMPLES"}
+
+
 class RequestError(Exception):
     """A problem with one field of the request: answered as ``status`` with its location."""
 
@@ -97,6 +102,8 @@ def validation_details(exc: ValidationError | RequestValidationError,
                 text, setting, kind = known
                 msg = text.format(max=context.get("max_length"),
                                   got=context.get("actual_length")) + f" (setting {setting})"
+        if kind == "less_than_equal" and tuple(error["loc"]) in _VALUE_LIMITS:
+            msg += f" (setting {_VALUE_LIMITS[tuple(error['loc'])]})"
         details.append({"loc": list(loc), "msg": msg, "type": kind})
     return details
 

@@ -58,6 +58,7 @@ from .schemas import (
     SimulateRequest,
     TransformRequest,
     VelocityRequest,
+    WorkspaceRequest,
 )
 from .settings import Settings
 
@@ -369,6 +370,44 @@ def check(request: CheckRequest, context: ContextDep) -> Answer:
         for verdict, spec in zip(verdicts, request.answers, strict=True)]}), configurations=1)
 
 
+WORKSPACE_STEP_SHARE = 15
+"""A workspace sample costs its frame's pose and J (about 1 link step a link) and two Gram
+matrices with their Cholesky and Jacobi eigenvalues: about 15 link steps a link (measured
+2.9 µs a sample for the 7-joint arm)."""
+GRID_FLOATS = 18
+"""Floats a voxel holds while a map is made: the grid (8: counts, sums, maxima, bins) and the
+result's arrays (10)."""
+
+
+def workspace(request: WorkspaceRequest, context: ContextDep) -> Answer:
+    """A workspace and manipulability map of `frame`: the voxels it reaches, with their
+    counts, largest manipulability (all rows, translational rows), inverse condition number
+    and orientation reachability; larger maps: `kinematics-workspace` on a Dask cluster."""
+    chain, name, _ = resolve_chain(request, context.settings, context.cache,
+                                   context.chain_key)
+    frame = frame_name(chain, request.frame, "body", "frame")
+    with at("body"):
+        _, shape = K.workspace_grid(chain, request.voxel, frame)
+    voxels = int(np.prod(shape))
+    reached = min(request.samples, voxels)
+    check_budget(context, Cost(reached * 8, request.samples * chain.n_links
+                               * WORKSPACE_STEP_SHARE, floats=voxels * GRID_FLOATS))
+    with at("body"):
+        result = K.workspace(chain, request.samples, request.voxel, frame=frame,
+                             seed=request.seed)
+    cells = tuple(np.argwhere(result.counts > 0).T)
+    body = {"robot": name, "frames": list(chain.frame_names), "frame": result.frame,
+            "samples": result.samples, "seed": result.seed, "voxel": result.voxel,
+            "origin": result.origin, "shape": list(result.counts.shape),
+            "reached": len(cells[0]), "voxels": {
+                "centers": result.centers, "counts": result.counts[cells],
+                "manipulability_max": result.manipulability_max[cells],
+                "translational_max": result.translational_max[cells],
+                "inverse_condition_max": result.inverse_condition_max[cells],
+                "reachability": result.reachability[cells]}}
+    return Answer(dumps(body), configurations=result.samples)
+
+
 def _goal_problem(request: Any, context: Context) -> tuple[K.Chain, str | None, Any]:
     """The chain of an IK or simulation request (with its tool), its name, its default q."""
     chain, name, default_q = resolve_chain(request, context.settings, context.cache,
@@ -534,6 +573,7 @@ OPERATIONS: dict[str, Operation] = {
     "ik": Operation(ik, IKRequest),
     "simulate": Operation(simulate, SimulateRequest),
     "check": Operation(check, CheckRequest),
+    "workspace": Operation(workspace, WorkspaceRequest),
 }
 
 

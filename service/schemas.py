@@ -329,6 +329,23 @@ class ChainQuery(Model):
     ]})
 
 
+class WorkspaceRequest(ChainQuery):
+    """A workspace and manipulability map of `frame`: q sampled uniformly within the joint
+    limits (the chain's, else ±π rad and ±1 m), reduced into voxels."""
+
+    frame: FrameRef | None = Field(None, description="The frame mapped (default: the last).")
+    samples: Annotated[int, Field(ge=1, le=LIMITS.max_workspace_samples)] = Field(
+        100_000, description="Configurations sampled (at most the server's "
+        "KINEMATICS_MAX_WORKSPACE_SAMPLES).")
+    voxel: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = Field(
+        0.05, description="The voxel's side, metres.")
+    seed: Annotated[int, Field(ge=0, le=2**63 - 1)] = Field(
+        0, description="Sample i depends only on (seed, i).")
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"robot": "panda", "samples": 100000, "voxel": 0.05}]})
+
+
 class GeometryRequest(ChainRequest):
     """Direct geometry: link transforms iTj(q) and base transforms bTk(q)."""
 
@@ -737,6 +754,34 @@ class SimulateResponse(_MotionInfo):
     converged: bool | list[bool]
     steps: int | list[int] = Field(description="Step of arrival (or the number taken).")
     clamped: list[str] | list[list[str]] = Field(description="Joints held at a limit.")
+
+
+class WorkspaceVoxels(BaseModel):
+    """The voxels reached, one entry each (same order in every list)."""
+
+    centers: list[list[float]] = Field(description="Centres, metres, base frame.")
+    counts: list[int] = Field(description="Samples that fell in each voxel.")
+    manipulability_max: list[float] = Field(description="Largest Yoshikawa manipulability of "
+                                            "all six rows.")
+    translational_max: list[float] = Field(description="Largest manipulability of vx vy vz.")
+    inverse_condition_max: list[float] = Field(description="Largest σ_min / σ_max.")
+    reachability: list[float] = Field(description="Share of the 64 equal-area bins of the "
+                                      "frame's z axis reached.")
+
+
+class WorkspaceResponse(BaseModel):
+    """A voxel map: its grid and the voxels reached."""
+
+    robot: str | None
+    frames: list[str]
+    frame: str
+    samples: int
+    seed: int
+    voxel: float = Field(description="Metres.")
+    origin: list[float] = Field(description="The grid's corner, metres, base frame.")
+    shape: list[int] = Field(description="Voxels along x, y, z.")
+    reached: int = Field(description="Voxels reached.")
+    voxels: WorkspaceVoxels
 
 
 class AnalysisResponse(ChainInfo):

@@ -20,6 +20,7 @@ from ..schemas import (
     SimulateResponse,
     TransformResponse,
     VelocityResponse,
+    WorkspaceResponse,
 )
 
 ERRORS: dict[int | str, dict[str, Any]] = {
@@ -51,6 +52,9 @@ router.post("/analysis", response_model=AnalysisResponse,
     operations.analysis)
 router.post("/ik", response_model=IKResponse, summary="Inverse kinematics",
             operation_id="solve_ik")(operations.ik)
+router.post("/workspace", response_model=WorkspaceResponse,
+            summary="Workspace and manipulability map", operation_id="map_workspace")(
+    operations.workspace)
 router.post("/simulate", response_model=SimulateResponse,
             summary="Kinematic simulation of cartesian control",
             operation_id="simulate_motion")(operations.simulate)

@@ -158,6 +158,9 @@ def calls_through(client) -> set[str]:
         {"robot": "assignment2", "answers": [{"name": "bTe", "kind": "transform",
                                               "value": PRINTED_bTe}]}))
     assert checked.answers[0].verdict == "correct"
+    mapped = op("kinematics", "map_workspace").sync(client=client, body=models.WorkspaceRequest(
+        robot="assignment2", samples=2000, voxel=0.1))
+    assert sum(mapped.voxels.counts) == 2000 and mapped.reached == len(mapped.voxels.centers)
 
     # an error the client parses into its error model
     error = jacobian.sync(client=client, body=models.JacobianRequest(robot="assignment2",
