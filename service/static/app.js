@@ -110,6 +110,8 @@ async function useSource(source) {
   const info = await post("/v1/chain", source);
   state.source = source;
   state.info = info;
+  scene.clearWorkspace(); // a map belongs to the chain it was made of
+  $("workspace-status").textContent = "";
   state.q = info.q.slice();
   buildJointControls();
   buildFrameMenus();
@@ -249,6 +251,42 @@ class Scene {
     m.decompose(this.target.position, this.target.quaternion, new THREE.Vector3());
     this.target.scale.setScalar(this.extent);
     this.target.userData.reached = reached;
+    this.render();
+  }
+
+  // The voxels of a workspace map as points, coloured by their largest manipulability.
+  showWorkspace(centers, values, voxel) {
+    this.clearWorkspace();
+    const top = Math.max(...values, 1e-12);
+    const positions = new Float32Array(centers.flat());
+    const colours = new Float32Array(centers.length * 3);
+    const colour = new THREE.Color();
+    values.forEach((value, i) => {
+      colour.setHSL((1 - value / top) * 0.66, 1, 0.5); // blue (low) to red (high)
+      colours.set([colour.r, colour.g, colour.b], 3 * i);
+    });
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute("position", new THREE.BufferAttribute(positions, 3));
+    geometry.setAttribute("color", new THREE.BufferAttribute(colours, 3));
+    const material = new THREE.PointsMaterial({ size: voxel, vertexColors: true,
+      transparent: true, opacity: 0.35, depthWrite: false });
+    this.cloud = new THREE.Points(geometry, material);
+    this.scene.add(this.cloud);
+    this.render();
+  }
+
+  clearWorkspace() {
+    if (this.cloud) {
+      this.scene.remove(this.cloud);
+      this.cloud.geometry.dispose();
+      this.cloud.material.dispose();
+      this.cloud = null;
+    }
+    this.render();
+  }
+
+  showWorkspaceCloud(shown) {
+    if (this.cloud) this.cloud.visible = shown;
     this.render();
   }
 
@@ -586,6 +624,33 @@ async function solveIK() {
   }
 }
 
+// ---- workspace -------------------------------------------------------------------------
+
+let mapping = false;
+
+async function mapWorkspace() {
+  if (mapping) return;
+  mapping = true;
+  $("workspace-error").hidden = true;
+  $("workspace-error").textContent = "";
+  $("workspace-status").textContent = "Mapping…";
+  const { robot, chain } = state.source;
+  const body = { ...(robot ? { robot } : { chain }),
+    samples: Number($("workspace-samples").value), voxel: Number($("workspace-voxel").value) };
+  try {
+    const map = await post("/v1/workspace", body);
+    scene.showWorkspace(map.voxels.centers, map.voxels.manipulability_max, map.voxel);
+    scene.showWorkspaceCloud($("workspace-shown").checked);
+    const best = Math.max(...map.voxels.manipulability_max);
+    $("workspace-status").textContent = `${map.reached.toLocaleString("en")} voxels of ${map.voxel} m reached by ${map.samples.toLocaleString("en")} samples; largest manipulability ${best.toPrecision(3)}.`;
+  } catch (error) {
+    $("workspace-status").textContent = "";
+    showError(error, "workspace-error");
+  } finally {
+    mapping = false;
+  }
+}
+
 // ---- check my answers ------------------------------------------------------------------
 
 function checkFieldsShown() {
@@ -723,6 +788,8 @@ $("download-report").addEventListener("click", download);
 $("check-kind").addEventListener("change", checkFieldsShown);
 $("ik-here").addEventListener("click", targetHere);
 $("ik-solve").addEventListener("click", solveIK);
+$("workspace-map").addEventListener("click", mapWorkspace);
+$("workspace-shown").addEventListener("change", () => scene.showWorkspaceCloud($("workspace-shown").checked));
 $("ik-drag").addEventListener("change", () => {
   if ($("ik-drag").checked && !scene.target.visible) targetHere();
   scene.setDraggable($("ik-drag").checked);

@@ -316,6 +316,28 @@ BTE_AS_MATLAB_PRINTS = """bTe =
 """
 
 
+def test_the_workspace_map_is_drawn_as_a_point_cloud(page):
+    page.fill("#workspace-samples", "20000")
+    page.fill("#workspace-voxel", "0.1")
+    page.click("#workspace-map")
+    page.wait_for_function("document.querySelector('#workspace-status').textContent"
+                           ".includes('voxels of')", timeout=60_000)
+    reached = int(page.text_content("#workspace-status").split(" voxels")[0].replace(",", ""))
+    drawn = page.evaluate("window.kinematicsScene.cloud.geometry.attributes.position.count")
+    assert reached == drawn and reached > 100
+    reach = page.evaluate("""() => {
+      const p = window.kinematicsScene.cloud.geometry.attributes.position.array;
+      let r = 0;
+      for (let i = 0; i < p.length; i += 3) r = Math.max(r, Math.hypot(p[i], p[i + 1], p[i + 2]));
+      return r;
+    }""")
+    chain = K.assignment_arm().chain  # no point beyond the links' lengths (and a voxel)
+    bound = np.linalg.norm(chain.zero_transforms[:, :3, 3], axis=-1).sum() + 0.3 + 0.1 * 1.8
+    assert reach <= bound
+    page.uncheck("#workspace-shown")
+    assert page.evaluate("window.kinematicsScene.cloud.visible") is False
+
+
 def test_check_my_answers_with_pasted_matlab_output(page):
     set_q(page, Q_DEGREES)
     page.select_option("#check-kind", "transform")
