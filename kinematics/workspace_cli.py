@@ -95,6 +95,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--in-process", action="store_true", help="no Dask: this process")
     parser.add_argument("--output", help="HDF5 file of the grid and its metadata")
     parser.add_argument("--ply", help="PLY point cloud of the reached voxels")
+    parser.add_argument("--pictures", help="a folder for the slices and the isometric view "
+                        "(SVG and PNG)")
     parser.add_argument("--force", action="store_true", help="replace existing files")
     args = parser.parse_args(argv)
     for path in (args.output, args.ply):
@@ -124,6 +126,10 @@ def _save(result: Workspace, args: argparse.Namespace) -> None:
         write_hdf5(result, args.output, force=args.force)
     if args.ply:
         write_ply(result, args.ply, force=args.force)
+    if args.pictures:
+        from .workspace_pictures import write_pictures
+        for path in write_pictures(result, args.pictures):
+            print(f"wrote {path}", file=sys.stderr)
 
 
 def _summary(result: Workspace, seconds: float) -> str:

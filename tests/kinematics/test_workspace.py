@@ -189,3 +189,44 @@ def test_an_unreachable_scheduler_is_a_clear_error_within_10_s_and_nothing_is_wr
     assert time.monotonic() - start < 20  # 10 s to give up, plus the interpreter's start
     assert run.returncode != 0 and "cannot reach the scheduler" in run.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def _png_pixels(data: bytes) -> np.ndarray:
+    """Decode the PNGs written here (8-bit RGB, filter 0): the reference is the format."""
+    import struct
+    import zlib
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = struct.unpack(">II", data[16:24])
+    chunks, at = b"", 8
+    while at < len(data):
+        length = struct.unpack(">I", data[at:at + 4])[0]
+        if data[at + 4:at + 8] == b"IDAT":
+            chunks += data[at + 8:at + 8 + length]
+        at += 12 + length
+    raw = np.frombuffer(zlib.decompress(chunks), dtype=np.uint8).reshape(height, 1 + 3 * width)
+    assert (raw[:, 0] == 0).all()
+    return raw[:, 1:].reshape(height, width, 3)
+
+
+def test_the_pictures_show_the_annulus_with_its_hole(annulus, tmp_path):
+    import xml.etree.ElementTree as ET
+
+    from kinematics.workspace_pictures import SCALE, write_pictures
+    paths = write_pictures(annulus, tmp_path)
+    assert sorted(p.name for p in paths) == sorted(
+        f"workspace-{view}.{kind}" for view in ("xy", "xz", "yz", "isometric")
+        for kind in ("svg", "png"))
+    svg = ET.parse(tmp_path / "workspace-xy.svg").getroot()
+    rects = svg.findall("{http://www.w3.org/2000/svg}rect")
+    assert len(rects) == int((annulus.counts > 0).sum())  # the 2R lies in the slice z = 0
+    pixels = _png_pixels((tmp_path / "workspace-xy.png").read_bytes())
+    cells = annulus.counts.shape[0]
+    assert pixels.shape == (cells * SCALE, cells * SCALE, 3)
+    middle = pixels[pixels.shape[0] // 2, pixels.shape[1] // 2]
+    assert tuple(middle) == (255, 255, 255)  # the base: r = 0, inside the hole (r < 0.5)
+    ring_x = int((0.0 - annulus.origin[0] + 1.0) / annulus.voxel)  # r = 1 on the x axis
+    ring_y = cells - 1 - int(-annulus.origin[1] / annulus.voxel)
+    assert tuple(pixels[ring_y * SCALE + 1, ring_x * SCALE + 1]) != (255, 255, 255)
+    scatter = ET.parse(tmp_path / "workspace-isometric.svg").getroot()
+    assert len(scatter.findall("{http://www.w3.org/2000/svg}circle")) == len(rects)
+    assert _png_pixels((tmp_path / "workspace-isometric.png").read_bytes()).shape[2] == 3
