@@ -38,6 +38,7 @@ def main() -> None:
     n = args.samples
     K.workspace(chain, 1_000, args.voxel)  # compiled once
     t_map = best(lambda: K.workspace(chain, n, args.voxel))
+    t_fast = best(lambda: K.workspace(chain, n, args.voxel, condition=False))
     size = 200_000
     Q = np.random.default_rng(0).uniform(-np.pi, np.pi, (size, chain.dof))
     out = (np.empty((size, chain.n_links + 1, 4, 4)), np.empty((size, 6, chain.dof)))
@@ -46,6 +47,9 @@ def main() -> None:
     print(f"assignment arm, {n:,} samples, voxel {args.voxel:g} m, in process")
     print(f"  map: {per_sample:.3f} us a sample; batch poses + J (out=): {per_config:.3f} us a "
           f"configuration; ratio {per_sample / per_config:.2f} (target <= 1.5)")
+    fast = t_fast / n * 1e6
+    print(f"  map without the inverse condition number (condition=False): {fast:.3f} us a "
+          f"sample; ratio {fast / per_config:.2f}")
     timings = {}
     for workers in (1, 2):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,

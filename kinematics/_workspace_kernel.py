@@ -111,12 +111,14 @@ def _gram(J: FloatArray, first: int, rows: int, dof: int, G: FloatArray) -> int:
 def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
                low: FloatArray, high: FloatArray, seed: int, start: int, count: int,
                origin: FloatArray, voxel: float, shape: np.ndarray, counts: np.ndarray,
-               sums: FloatArray, maxima: FloatArray, bins: np.ndarray) -> None:
+               sums: FloatArray, maxima: FloatArray, bins: np.ndarray,
+               condition: bool) -> None:
     """Samples ``start .. start + count`` reduced into the grid (flat arrays of nx·ny·nz
     voxels, x slowest): ``counts`` (int64), ``sums`` and ``maxima`` (3, voxels: manipulability
     of all rows, of the translational rows, inverse condition number) and ``bins`` (uint64
     masks of the orientation bins reached). Samples whose frame falls outside the grid are
-    not counted."""  # pragma: no cover (compiled)
+    not counted. Without ``condition`` the inverse condition number (its eigenvalues: three
+    quarters of the time) is left at 0."""  # pragma: no cover (compiled)
     dof = low.shape[0]
     n = zero.shape[0]
     q = np.empty(dof)
@@ -145,7 +147,7 @@ def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
         size = _gram(J, 0, 6, dof, G)
         w_all = _volume(G, size)
         inverse_condition = 0.0
-        if w_all > 0.0:  # else singular: σ_min = 0
+        if condition and w_all > 0.0:  # else singular: σ_min = 0
             _eigenvalues(G, size, values)
             smallest, largest = values[0], values[0]
             for k in range(size):

@@ -82,6 +82,7 @@ class _Grid:
     origin: FloatArray
     voxel: float
     shape: np.ndarray
+    condition: bool
 
 
 def _empty(grid: _Grid) -> tuple[np.ndarray, ...]:
@@ -97,7 +98,7 @@ def _add(grid: _Grid, start: int, count: int,
     counts, sums, maxima, bins = into
     _workspace_kernel.accumulate(grid.zero, grid.kind, grid.column, grid.frame, grid.low,
                                  grid.high, grid.seed, start, count, grid.origin, grid.voxel,
-                                 grid.shape, counts, sums, maxima, bins)
+                                 grid.shape, counts, sums, maxima, bins, grid.condition)
     return into
 
 
@@ -166,7 +167,8 @@ def workspace_grid(chain: Chain, voxel: float, frame: Frame = "e") -> tuple[Floa
 
 def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed: int = 0,
               client: Any = None, chunk: int | None = None,
-              progress: Callable[[int, int], None] | None = None) -> Workspace:
+              progress: Callable[[int, int], None] | None = None,
+              condition: bool = True) -> Workspace:
     """The voxel map of ``frame``'s positions over ``samples`` uniform samples of q.
 
     Parameters
@@ -187,8 +189,10 @@ def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed
     chunk : int, optional
         Samples per chunk (default 200,000).
     progress : callable, optional
-        Called as ``progress(done, samples)`` after each chunk run here (on a cluster, Dask's
-        own progress reports serve).
+        Called as ``progress(done, samples)`` as chunks finish, here or on the cluster.
+    condition : bool
+        Compute the inverse condition number (its eigenvalues are three quarters of the
+        time; without it the map costs about 2 × the batch of poses and Jacobians).
 
     Returns
     -------
@@ -212,7 +216,7 @@ def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed
     origin, shape = _grid(chain, index, float(voxel), low, high)
     p = plan(chain)
     grid = _Grid(p.zero, p.kind, p.column, index, low, high, int(seed), origin, float(voxel),
-                 shape)
+                 shape, bool(condition))
     starts = list(range(0, int(samples), size))
     counts_of = [min(size, int(samples) - start) for start in starts]
     if client is None:  # one grid, every chunk reduced into it
@@ -222,16 +226,24 @@ def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed
             if progress is not None:
                 progress(start + count, int(samples))
     else:
-        total = _on_cluster(client, grid, starts, counts_of)
+        total = _on_cluster(client, grid, starts, counts_of, progress, int(samples))
     return _result(chain, index, grid, total, int(samples))
 
 
-def _on_cluster(client: Any, grid: _Grid, starts: list[int],
-                counts: list[int]) -> tuple[np.ndarray, ...]:
+def _on_cluster(client: Any, grid: _Grid, starts: list[int], counts: list[int],
+                progress: Callable[[int, int], None] | None,
+                samples: int) -> tuple[np.ndarray, ...]:
     """The chunks as Dask tasks, their grids merged pairwise (a tree)."""
     # the grid's description is a few kilobytes: it travels with each task (a scattered
     # copy can be released while a later call with the same description scatters it again)
     level = client.map(_partial, [grid] * len(starts), starts, counts, pure=False)
+    if progress is not None:
+        from distributed import as_completed
+
+        done, size_of = 0, dict(zip((f.key for f in level), counts, strict=True))
+        for future in as_completed(level):  # type: ignore[no-untyped-call]
+            done += size_of[future.key]
+            progress(done, samples)
     while len(level) > 1:
         paired = [client.submit(_merged, level[i], level[i + 1], pure=False)
                   for i in range(0, len(level) - 1, 2)]

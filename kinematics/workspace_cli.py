@@ -93,6 +93,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, default=0,
                         help="local cluster workers (default: one per core)")
     parser.add_argument("--in-process", action="store_true", help="no Dask: this process")
+    parser.add_argument("--no-condition", action="store_true",
+                        help="skip the inverse condition number (a quarter of the time)")
     parser.add_argument("--output", help="HDF5 file of the grid and its metadata")
     parser.add_argument("--ply", help="PLY point cloud of the reached voxels")
     parser.add_argument("--pictures", help="a folder for the slices and the isometric view "
@@ -111,7 +113,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                       file=sys.stderr)
             result = workspace(chain, args.samples, args.voxel, frame=args.frame,
                                seed=args.seed, client=client, chunk=args.chunk,
-                               progress=_progress)
+                               progress=_progress, condition=not args.no_condition)
         seconds = time.perf_counter() - start
         _save(result, args)
     except (KinematicsError, OSError) as exc:

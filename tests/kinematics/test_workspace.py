@@ -123,7 +123,11 @@ def test_a_local_dask_cluster_of_two_workers_gives_the_same_counts():
                                   host="127.0.0.1", dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
         for chunk in (4_000, 30_000):
-            remote = workspace(chain, 30_000, 0.1, seed=11, client=client, chunk=chunk)
+            reports: list[tuple[int, int]] = []
+            remote = workspace(chain, 30_000, 0.1, seed=11, client=client, chunk=chunk,
+                               progress=lambda done, total, seen=reports:
+                               seen.append((done, total)))
+            assert reports[-1] == (30_000, 30_000) and len(reports) == -(-30_000 // chunk)
             assert np.array_equal(remote.counts, local.counts)
             assert np.array_equal(remote.translational_max, local.translational_max)
             np.testing.assert_allclose(remote.manipulability_mean, local.manipulability_mean,
@@ -230,3 +234,12 @@ def test_the_pictures_show_the_annulus_with_its_hole(annulus, tmp_path):
     scatter = ET.parse(tmp_path / "workspace-isometric.svg").getroot()
     assert len(scatter.findall("{http://www.w3.org/2000/svg}circle")) == len(rects)
     assert _png_pixels((tmp_path / "workspace-isometric.png").read_bytes()).shape[2] == 3
+
+
+def test_without_the_condition_number_the_rest_of_the_map_is_the_same():
+    chain = K.get_robot("panda").chain
+    full = workspace(chain, 5_000, 0.1, seed=4)
+    fast = workspace(chain, 5_000, 0.1, seed=4, condition=False)
+    assert np.array_equal(full.counts, fast.counts)
+    assert np.array_equal(full.manipulability_max, fast.manipulability_max)
+    assert fast.inverse_condition_max.max() == 0 < full.inverse_condition_max.max()
