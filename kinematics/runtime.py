@@ -11,9 +11,9 @@ __all__ = ["set_threads", "threads", "warm_up"]
 
 def warm_up(parallel: bool = False) -> None:
     """Compile, or load from the cache, every compiled variant a call can reach (forward
-    kinematics, Jacobians, J-dot, IK), so that no later call pays for it: about 0.5 s from
-    the cache, 10-20 s the first time after an install. ``parallel`` also loads the
-    multi-threaded batch variant.
+    kinematics, Jacobians, J-dot, IK, workspace maps), so that no later call pays for it:
+    about 0.5 s from the cache, 10-20 s the first time after an install. ``parallel`` also
+    loads the multi-threaded batch variant.
 
     Parameters
     ----------
@@ -26,6 +26,10 @@ def warm_up(parallel: bool = False) -> None:
     """
     robot = assignment_arm()
     _kernel.warm_up(robot.chain, robot.q, parallel=parallel)
+    from .workspace import workspace  # its kernel too (both variants of the condition)
+
+    for condition in (True, False):
+        workspace(robot.chain, 8, 0.5, condition=condition)
 
 
 def set_threads(count: int) -> None:
