@@ -33,12 +33,8 @@ ENTRIES: dict[str, tuple[str, str]] = {
         'Joint velocities: rad/s (revolute), m/s (prismatic).'),
     "j_out": ('ndarray, shape (..., 6, dof)',
         'Angular rows in rad/s and linear rows in m/s per unit q̇.'),
-    "t_out": ('ndarray, shape (..., 4, 4)',
-        'Homogeneous transform(s), metres.'),
     "r_out": ('ndarray, shape (3, 3)',
         'Rotation matrix.'),
-    "text": ('str or bytes',
-        'The document.'),
     "base": ('str, optional',
         'The first body or link of the chain (default: the root).'),
     "tip": ('str, optional',
@@ -51,8 +47,6 @@ ENTRIES: dict[str, tuple[str, str]] = {
         'Most links the chain may have.'),
     "rotations": ('array_like, shape (..., 3, 3)',
         'Rotation matrices.'),
-    "angle": ('float',
-        'Radians.'),
 }
 """Each entry: (type and shape, description). Parameter entries are named after the
 parameter (``q1``, ``frame_req``: one configuration; a frame that must be given); the ``*_out``

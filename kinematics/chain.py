@@ -449,6 +449,15 @@ def joint_velocity_limits(chain: Chain) -> FloatArray | None:
     return np.array([np.inf if v is None else v for v in speeds])
 
 
+def finite_bounds(chain: Chain, lower: FloatArray, upper: FloatArray, *, angle: float,
+                  travel: float) -> tuple[FloatArray, FloatArray]:
+    """``lower`` and ``upper`` ``(dof,)`` with ``±angle`` (rad, revolute) and ``±travel`` (m,
+    prismatic) where a joint has no limit: a box to sample q in. C-contiguous."""
+    default = np.where(chain.revolute_mask, angle, travel)
+    return (np.ascontiguousarray(np.where(np.isfinite(lower), lower, -default)),
+            np.ascontiguousarray(np.where(np.isfinite(upper), upper, default)))
+
+
 def position_bounds(chain: Chain, limits: ArrayLike | None = None
                     ) -> tuple[FloatArray, FloatArray]:
     """(lower, upper) ``(dof,)`` each: ``limits`` ``[lower, upper]`` checked for the chain, else

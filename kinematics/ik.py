@@ -12,7 +12,7 @@ import numpy as np
 from . import _ik_kernel
 from ._kernel import plan as _plan
 from ._types import ArrayLike, FloatArray
-from .chain import Chain, JointType, position_bounds
+from .chain import Chain, JointType, finite_bounds, position_bounds
 from .exceptions import ArgumentError
 from .forward import (
     Frame,
@@ -89,9 +89,7 @@ def _sampling_box(chain: Chain, lower: FloatArray, upper: FloatArray
                   ) -> tuple[FloatArray, FloatArray]:
     """Where random starts are drawn: within the limits; joints without a limit in [−π, π]
     (revolute) or [−0.5, 0.5] m (prismatic)."""
-    span = chain.memo("random span", lambda c: np.where(
-        np.isin(np.arange(c.dof), c.prismatic_columns), 0.5, np.pi))
-    return np.where(np.isfinite(lower), lower, -span), np.where(np.isfinite(upper), upper, span)
+    return finite_bounds(chain, lower, upper, angle=np.pi, travel=0.5)
 
 
 def inverse_kinematics(

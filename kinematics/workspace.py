@@ -21,7 +21,7 @@ import numpy as np
 from . import _workspace_kernel
 from ._kernel import plan
 from ._types import FloatArray
-from .chain import Chain, JointType, position_bounds
+from .chain import Chain, JointType, finite_bounds, position_bounds
 from .exceptions import ArgumentError
 from .forward import Frame
 
@@ -115,11 +115,7 @@ def _merged(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.nd
 def _sampling_box(chain: Chain) -> tuple[FloatArray, FloatArray]:
     """The joint limits, with ±π rad and ±1 m where a joint has none."""
     lower, upper = position_bounds(chain)
-    prismatic = ~chain.revolute_mask
-    default = np.where(prismatic, _UNLIMITED_TRAVEL, _UNLIMITED_ANGLE)
-    lower = np.where(np.isfinite(lower), lower, -default)
-    upper = np.where(np.isfinite(upper), upper, default)
-    return np.ascontiguousarray(lower), np.ascontiguousarray(upper)
+    return finite_bounds(chain, lower, upper, angle=_UNLIMITED_ANGLE, travel=_UNLIMITED_TRAVEL)
 
 
 def _grid(chain: Chain, frame: int, voxel: float, low: FloatArray,

@@ -95,13 +95,18 @@ class JSONFormatter(logging.Formatter):
     _second = -1
     _stamp = ""
 
-    def format(self, record: logging.LogRecord) -> str:
-        second = int(record.created)
-        if second != self._second:  # strftime once a second, not once a line
+    def stamp(self, created: float) -> str:
+        """``created`` (s since the epoch) as ISO 8601 UTC with milliseconds (strftime once a
+        second, not once a line)."""
+        second = int(created)
+        if second != self._second:
             self._second = second
             self._stamp = time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(second))
+        return f"{self._stamp}.{int((created - second) * 1000):03d}Z"
+
+    def format(self, record: logging.LogRecord) -> str:
         entry: dict[str, Any] = {
-            "time": f"{self._stamp}.{int(record.msecs):03d}Z",
+            "time": self.stamp(record.created),
             "level": record.levelname.lower(), "logger": record.name,
             "message": record.getMessage(),
         }
@@ -173,12 +178,7 @@ def log_access(message: str, fields: dict[str, Any]) -> None:
     if not _ACCESS or log.handlers or _SERVICE_LOG.handlers != _ACCESS:  # reconfigured
         log.info(message, extra={"fields": fields})
         return
-    now = time.time()
-    second = int(now)
-    if second != _FORMAT._second:
-        _FORMAT._second, _FORMAT._stamp = second, time.strftime("%Y-%m-%dT%H:%M:%S",
-                                                                 time.gmtime(second))
-    entry = {"time": f"{_FORMAT._stamp}.{int((now - second) * 1000):03d}Z", "level": "info",
+    entry = {"time": _FORMAT.stamp(time.time()), "level": "info",
              "logger": log.name, "message": message, **fields}
     _ACCESS[0].write(orjson.dumps(entry, default=str).decode())
 

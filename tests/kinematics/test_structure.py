@@ -103,13 +103,15 @@ def test_the_chain_carries_no_cache_and_its_precomputed_data_goes_with_it():
     assert key not in _memo._CACHE
 
 
-def test_chain_with_tool_is_the_function():
-    chain = K.assignment_arm().chain
-    by_method = chain.with_tool(ypr=[0.1, 0.2, 0.3], origin=[0, 0, 0.1])
-    by_function = K.with_tool(chain, ypr=[0.1, 0.2, 0.3], origin=[0, 0, 0.1])
-    assert by_method.frame_names == by_function.frame_names
-    assert np.array_equal(by_method.zero_transforms, by_function.zero_transforms)
-    assert by_method.frame_names[-1] == "t"
+def test_chain_with_tool_places_the_tool_by_hand():
+    """ypr (π/2, 0, 0) and origin (0, 0, 0.1): eTt = Rz(90°) with z 0.1, written out."""
+    arm = K.assignment_arm()
+    tooled = arm.chain.with_tool(ypr=[np.pi / 2, 0, 0], origin=[0, 0, 0.1])
+    eTt = np.array([[0.0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0.1], [0, 0, 0, 1]])
+    assert tooled.frame_names[-1] == "t" and tooled.dof == arm.chain.dof
+    np.testing.assert_allclose(K.transform_wrt_base(tooled, arm.q, "t"),
+                               K.transform_wrt_base(arm.chain, arm.q, "e") @ eTt, atol=1e-12)
+    assert np.array_equal(K.with_tool(arm.chain, eTt).zero_transforms[-1], eTt)
 
 
 def test_a_bad_argument_that_is_not_q_is_an_argument_error():
