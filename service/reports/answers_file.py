@@ -60,9 +60,9 @@ def answer_from_name(name: str, value: K.PrintedMatrix, chain: K.Chain, line: in
 def _json_answers(data: Any, path: str) -> list[K.Answer]:
     from pydantic import TypeAdapter, ValidationError
 
-    from ..check import answer_from
-    from ..errors import RequestError
-    from ..schemas import AnswerSpec
+    from service.api.check import answer_from
+    from service.api.errors import RequestError
+    from service.api.schemas import AnswerSpec
 
     items = data.get("answers") if isinstance(data, dict) else data
     try:

@@ -21,13 +21,17 @@ from typing import Any
 import numpy as np
 
 import kinematics as K
-
-from .answers_file import AnswersFileError, load_answers
-from .context import ReportInput, UnprintableCharacterError, build_context, user_text
-from .engines import DEFAULT_ENGINE, ENGINES, PdfError
-from .motion import COURSE_TOOL_ORIGIN, COURSE_TOOL_YPR, MotionInput, build_motion_context
-from .pdf import motion_pdf, report_pdf
-from .render import FIGURES, figure_svgs, render, render_motion, templates_dir
+from service.reports.answers_file import AnswersFileError, load_answers
+from service.reports.context import ReportInput, UnprintableCharacterError, build_context, user_text
+from service.reports.engines import DEFAULT_ENGINE, ENGINES, PdfError
+from service.reports.motion import (
+    COURSE_TOOL_ORIGIN,
+    COURSE_TOOL_YPR,
+    MotionInput,
+    build_motion_context,
+)
+from service.reports.pdf import motion_pdf, report_pdf
+from service.reports.render import FIGURES, figure_svgs, render, render_motion, templates_dir
 
 
 class UsageError(Exception):
@@ -82,10 +86,10 @@ def _chain_from_file(path: str, spec: dict[str, Any]) -> K.Chain:
     assignment's report starts without them."""
     from pydantic import ValidationError
 
-    from ..convert import chain_from_spec
-    from ..errors import RequestError
-    from ..schemas import ChainSpec
-    from ..settings import get_settings
+    from service.api.convert import chain_from_spec
+    from service.api.errors import RequestError
+    from service.api.schemas import ChainSpec
+    from service.settings import get_settings
     try:
         return chain_from_spec(ChainSpec.model_validate(spec), get_settings())
     except ValidationError as exc:

@@ -13,9 +13,8 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 import kinematics as K
-
-from .filters import length, number, wrap_angle
-from .prose import math
+from service.reports.filters import length, number, wrap_angle
+from service.reports.prose import math
 
 AXES = ("x", "y", "z")
 ROW_SYMBOLS = {"wx": r"\omega_x", "wy": r"\omega_y", "wz": r"\omega_z",

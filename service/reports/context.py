@@ -11,13 +11,12 @@ from typing import Any, Literal
 import numpy as np
 
 import kinematics as K
-
-from . import comments
-from .comments import angle, metres, scientific
-from .figure import Panel, build_figure
-from .filters import length, number
-from .prose import math
-from .tex_characters import math_characters, needs_lualatex
+from service.reports import comments
+from service.reports.comments import angle, metres, scientific
+from service.reports.figure import Panel, build_figure
+from service.reports.filters import length, number
+from service.reports.prose import math
+from service.reports.tex_characters import math_characters, needs_lualatex
 
 Paper = Literal["a4", "letter"]
 SAMPLE_RATE = 0.1  # rad/s or m/s of every joint in the sample twist

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import re
 
-from . import prose
+from service.reports import prose
 
 _LATEX = str.maketrans({
     "\\": r"\textbackslash{}",

@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from .engines import EngineMissingError, MissingCharacterError, PdfError, field_of
+from service.reports.engines import EngineMissingError, MissingCharacterError, PdfError, field_of
 
 ENGINE = "lualatex"
 INSTALL_HINT = ("install TeX Live with LuaLaTeX and the DejaVu fonts, e.g. on Debian or Ubuntu: "

@@ -13,9 +13,8 @@ from typing import Any
 import numpy as np
 
 import kinematics as K
-
-from .comments import scientific
-from .filters import number
+from service.reports.comments import scientific
+from service.reports.filters import number
 
 COURSE_TOOL_YPR = (0.0, 0.0, np.pi / 10)
 COURSE_TOOL_ORIGIN = (0.2, 0.0, 0.0)

@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from . import lualatex, typeset
-from .engines import DEFAULT_ENGINE, PdfEngine
-from .render import figure_inputs, plot_inputs, render, render_motion
+from service.reports import lualatex, typeset
+from service.reports.engines import DEFAULT_ENGINE, PdfEngine
+from service.reports.render import figure_inputs, plot_inputs, render, render_motion
 
 
 def report_pdf(context: dict[str, Any], *, fields: Mapping[str, str] | None = None,

@@ -10,8 +10,8 @@ from typing import Any, Literal
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 from markupsafe import escape
 
-from .figure import COLOURS, Panel
-from .filters import (
+from service.reports.figure import COLOURS, Panel
+from service.reports.filters import (
     breakable_latex,
     escape_latex,
     escape_markdown,
@@ -22,7 +22,7 @@ from .filters import (
     typst_label,
     typst_string,
 )
-from .typeset import TEXT_RULE
+from service.reports.typeset import TEXT_RULE
 
 Format = Literal["markdown", "latex", "typst"]
 

@@ -13,7 +13,7 @@ from collections.abc import Iterable, Mapping
 from functools import cache
 from types import ModuleType
 
-from .engines import EngineMissingError, MissingCharacterError, PdfError, field_of
+from service.reports.engines import EngineMissingError, MissingCharacterError, PdfError, field_of
 
 FONTS = "New Computer Modern, Libertinus Serif, DejaVu Sans Mono"
 """The fonts the wheel embeds, in the order the report's text falls back on them."""

@@ -11,8 +11,8 @@ import sys
 from pathlib import Path
 
 import kinematics as K
-from service.convert import ChainCache
-from service.operations import Context, answer
+from service.api.convert import ChainCache
+from service.api.operations import Context, answer
 from service.settings import Settings
 
 

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 import kinematics as K
+from service.api.schemas import CheckRequest
 from service.reports import lualatex, pdf
 from service.reports.context import ReportInput, build_context
 from service.reports.render import render
-from service.schemas import CheckRequest
 
 from ..reference import PRINTED_5T3, PRINTED_UPDATED, PRINTED_bTe
 from .test_reports import pdf_bytes_text

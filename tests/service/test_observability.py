@@ -109,8 +109,8 @@ def test_readiness_before_and_after_warm_up_and_head_probes():
 
 
 def test_the_cache_stays_within_its_bound():
-    from service.convert import ChainCache
-    from service.schemas import ChainSpec
+    from service.api.convert import ChainCache
+    from service.api.schemas import ChainSpec
 
     built = []
     cache = ChainCache(3)

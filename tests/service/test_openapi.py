@@ -9,8 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from openapi_spec_validator import validate
 from schemathesis.config import SchemathesisConfig
 
-from service.convert import chain_from_spec
-from service.schemas import ChainSpec
+from service.api.convert import chain_from_spec
+from service.api.schemas import ChainSpec
 from service.settings import get_settings
 from tests.reference import PRINTED_5T3, PRINTED_UPDATED, TOL, PRINTED_bTe
 
@@ -100,7 +100,7 @@ def test_response_examples_are_what_the_server_answers(client):
     """The documented responses are the assignment's numbers (printed bTe and 5T3; the
     textbook Jacobian of the printed link transforms; numpy's SVD of it), and the server
     answers them, to the printed precision."""
-    from service import examples, schemas
+    from service.api import examples, schemas
     assert examples.PRINTED_bTe == PRINTED_bTe and examples.PRINTED_5T3 == PRINTED_5T3
     J = textbook_jacobian(PRINTED_UPDATED, "RRRRRPR")
     np.testing.assert_allclose(examples.TEXTBOOK_J, J, atol=5e-5)

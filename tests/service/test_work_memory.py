@@ -21,8 +21,8 @@ import numpy as np
 import orjson
 import pytest
 
-from service.convert import ChainCache
-from service.operations import Context, answer
+from service.api.convert import ChainCache
+from service.api.operations import Context, answer
 from service.settings import GIB, MIB, PROCESS_FLOOR_BYTES, Settings, container_memory
 
 from .server import Server, running_server

@@ -1,6 +1,7 @@
 """The route class of the computing endpoints: the request body goes to
-:func:`service.operations.answer`, on the event loop when it is small, else in a compute
-process (:mod:`service.pool`). FastAPI still reads each operation's signature to document it."""
+:func:`service.api.operations.answer`, on the event loop when it is small, else in a
+compute process (:mod:`service.server.pool`). FastAPI still reads each operation's
+signature to document it."""
 
 from __future__ import annotations
 
@@ -12,9 +13,9 @@ from fastapi import Request, Response
 from fastapi.routing import APIRoute
 from starlette.requests import ClientDisconnect
 
-from .budget import Offload
-from .errors import RequestError, error_body
-from .operations import OPERATIONS, Answer, Context, answer, error_answer, internal_error
+from service.api.budget import Offload
+from service.api.errors import RequestError, error_body
+from service.api.operations import OPERATIONS, Answer, Context, answer, error_answer, internal_error
 
 log = logging.getLogger("kinematics.service")
 

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import RequestError
-from .settings import Settings
+from service.api.errors import RequestError
+from service.settings import Settings
 
 BYTES_PER_NUMBER = 25
 """Upper bound of one float64 in the answer's JSON: '-1.2345678901234567e-123,'."""

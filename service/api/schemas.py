@@ -28,8 +28,7 @@ from kinematics.exceptions import shown
 from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
 from kinematics.mjcf import MAX_MJCF_BYTES
 from kinematics.urdf import MAX_URDF_BYTES
-
-from .examples import (
+from service.api.examples import (
     ANALYSIS_EXAMPLE,
     ASSIGNMENT_CHAIN,
     ASSIGNMENT_Q,
@@ -38,8 +37,8 @@ from .examples import (
     JACOBIAN_RESULT_EXAMPLE,
     TRANSFORM_EXAMPLE,
 )
-from .reports.engines import DEFAULT_ENGINE, PdfEngine
-from .settings import get_settings
+from service.reports.engines import DEFAULT_ENGINE, PdfEngine
+from service.settings import get_settings
 
 LIMITS = get_settings()
 """The size limits the schema states (``maxItems``, ``maxLength``) are this process's settings,

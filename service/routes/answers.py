@@ -1,14 +1,14 @@
-"""Check a student's answers (the operation lives in ``service.operations``)."""
+"""Check a student's answers (the operation lives in ``service.api.operations``)."""
 
 from __future__ import annotations
 
 from fastapi import APIRouter
 
-from .. import operations
-from ..responses import ArrayJSONResponse
-from ..routing import WorkRoute
-from ..schemas import CheckResponse
-from .kinematics import ERRORS
+from service.api import operations
+from service.api.responses import ArrayJSONResponse
+from service.api.schemas import CheckResponse
+from service.routes.kinematics import ERRORS
+from service.server.dispatch import WorkRoute
 
 router = APIRouter(prefix="/v1", tags=["answers"], responses=ERRORS,
                    default_response_class=ArrayJSONResponse, route_class=WorkRoute)

@@ -1,5 +1,5 @@
 """Direct geometry, frame-to-frame transforms and Jacobians (the operations live in
-``service.operations``; this module only places them on paths)."""
+``service.api.operations``; this module only places them on paths)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,9 @@ from typing import Any
 
 from fastapi import APIRouter
 
-from .. import operations
-from ..responses import ArrayJSONResponse
-from ..routing import WorkRoute
-from ..schemas import (
+from service.api import operations
+from service.api.responses import ArrayJSONResponse
+from service.api.schemas import (
     AnalysisResponse,
     ChainDescription,
     ErrorResponse,
@@ -22,6 +21,7 @@ from ..schemas import (
     VelocityResponse,
     WorkspaceResponse,
 )
+from service.server.dispatch import WorkRoute
 
 ERRORS: dict[int | str, dict[str, Any]] = {
     413: {"model": ErrorResponse, "description": "Request body over the size limit."},

@@ -5,9 +5,9 @@ from __future__ import annotations
 from fastapi import APIRouter
 from fastapi.responses import Response
 
-from .. import operations
-from ..routing import WorkRoute
-from .kinematics import ERRORS
+from service.api import operations
+from service.routes.kinematics import ERRORS
+from service.server.dispatch import WorkRoute
 
 router = APIRouter(prefix="/v1", tags=["reports"], route_class=WorkRoute)
 

@@ -20,11 +20,10 @@ from fastapi import Depends, Request
 from pydantic import BaseModel, ValidationError
 
 import kinematics as K
-
-from . import budget
-from .budget import Cost, Offload
-from .check import answer_from, verdict_json
-from .convert import (
+from service.api import budget
+from service.api.budget import Cost, Offload
+from service.api.check import answer_from, verdict_json
+from service.api.convert import (
     ChainCache,
     Problem,
     chain_key,
@@ -34,7 +33,7 @@ from .convert import (
     problem_from,
     resolve_chain,
 )
-from .errors import (
+from service.api.errors import (
     RequestError,
     at,
     check_sizes,
@@ -42,12 +41,8 @@ from .errors import (
     json_error,
     validation_details,
 )
-from .reports.context import ReportInput, UnprintableCharacterError, build_context, user_text
-from .reports.engines import EngineMissingError, MissingCharacterError, PdfEngine, PdfError
-from .reports.pdf import report_pdf
-from .reports.render import render
-from .responses import dumps
-from .schemas import (
+from service.api.responses import dumps
+from service.api.schemas import (
     AnalysisRequest,
     ChainQuery,
     CheckRequest,
@@ -60,7 +55,11 @@ from .schemas import (
     VelocityRequest,
     WorkspaceRequest,
 )
-from .settings import Settings
+from service.reports.context import ReportInput, UnprintableCharacterError, build_context, user_text
+from service.reports.engines import EngineMissingError, MissingCharacterError, PdfEngine, PdfError
+from service.reports.pdf import report_pdf
+from service.reports.render import render
+from service.settings import Settings
 
 log = logging.getLogger("kinematics.service")
 

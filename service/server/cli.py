@@ -12,8 +12,8 @@ from collections.abc import Sequence
 import uvicorn
 from pydantic import ValidationError
 
-from .protocol import GuardedHttpToolsProtocol
-from .settings import Settings
+from service.server.protocol import GuardedHttpToolsProtocol
+from service.settings import Settings
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -50,7 +50,7 @@ def main(argv: Sequence[str] | None = None) -> None:
 def _run(settings: Settings) -> None:
     """uvicorn with the service's protocol and bounds."""
     uvicorn.run(
-        "service.main:create_app",
+        "service.app:create_app",
         factory=True,
         host=settings.host,
         port=settings.port,

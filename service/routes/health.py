@@ -8,7 +8,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel
 
-from ..observability import METRICS
+from service.server.observability import METRICS
 
 router = APIRouter(tags=["health"])
 

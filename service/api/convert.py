@@ -11,10 +11,9 @@ import numpy as np
 import orjson
 
 import kinematics as K
-
-from .errors import RequestError, at
-from .schemas import ChainQuery, ChainRequest, ChainSpec, PoseSpec
-from .settings import Settings
+from service.api.errors import RequestError, at
+from service.api.schemas import ChainQuery, ChainRequest, ChainSpec, PoseSpec
+from service.settings import Settings
 
 
 def _labels(chain: K.Chain) -> dict[str, Any]:

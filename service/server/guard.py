@@ -1,12 +1,12 @@
 """Request bodies bounded in size, as pure ASGI middleware (their time is bounded by the
-protocol, :mod:`service.protocol`)."""
+protocol, :mod:`service.server.protocol`)."""
 
 from __future__ import annotations
 
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from .errors import body_too_large_response
+from service.api.errors import body_too_large_response
 
 
 class BodyGuard:

@@ -10,14 +10,13 @@ from fastapi import FastAPI
 from prometheus_client import multiprocess
 
 import kinematics as K
-
-from . import errors
-from .convert import ChainCache
-from .limits import BodyGuard
-from .observability import METRICS, Observability, configure_logging
-from .pool import ComputePool
-from .routers import answers, health, kinematics, reports, robots, web
-from .settings import Settings, get_settings
+from service.api import errors
+from service.api.convert import ChainCache
+from service.routes import answers, health, kinematics, reports, robots, web
+from service.server.guard import BodyGuard
+from service.server.observability import METRICS, Observability, configure_logging
+from service.server.pool import ComputePool
+from service.settings import Settings, get_settings
 
 DESCRIPTION = """
 Geometry and direct kinematics of serial manipulators.

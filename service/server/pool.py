@@ -29,9 +29,9 @@ from multiprocessing.process import BaseProcess
 
 import orjson
 
-from .errors import RequestError
-from .operations import Answer
-from .settings import Settings
+from service.api.errors import RequestError
+from service.api.operations import Answer
+from service.settings import Settings
 
 log = logging.getLogger("kinematics.service")
 
@@ -224,10 +224,9 @@ def serve(conn: Connection, settings: dict[str, object], scratch: str
     for key, value in settings.items():  # the schema's limits are read from the environment
         os.environ[f"KINEMATICS_{key.upper()}"] = str(value)
     import kinematics as K
-
-    from .convert import ChainCache
-    from .operations import Context, answer, internal_error
-    from .settings import get_settings
+    from service.api.convert import ChainCache
+    from service.api.operations import Context, answer, internal_error
+    from service.settings import get_settings
 
     get_settings.cache_clear()
     current = get_settings()

@@ -6,9 +6,8 @@ from __future__ import annotations
 from typing import Any
 
 import kinematics as K
-
-from .errors import at
-from .schemas import AnswerSpec
+from service.api.errors import at
+from service.api.schemas import AnswerSpec
 
 
 def answer_from(spec: AnswerSpec, index: int) -> K.Answer:

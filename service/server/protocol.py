@@ -34,8 +34,8 @@ from typing import Any
 
 from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
-from .observability import METRICS
-from .settings import get_settings
+from service.server.observability import METRICS
+from service.settings import get_settings
 
 PIPELINE_LIMIT = 16
 """Requests that may wait, pipelined, behind the one being answered on one connection."""

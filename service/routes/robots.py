@@ -9,9 +9,8 @@ from fastapi import APIRouter, Request
 from fastapi.responses import Response
 
 import kinematics as K
-
-from ..errors import RequestError
-from ..schemas import ErrorResponse, RobotDetail, RobotSummary
+from service.api.errors import RequestError
+from service.api.schemas import ErrorResponse, RobotDetail, RobotSummary
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
 

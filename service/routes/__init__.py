@@ -1,0 +1,1 @@
+"""The paths of the API: each module places operations or pages on paths."""
