@@ -5,13 +5,14 @@ from __future__ import annotations
 import os
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from typing import Any
 
 from fastapi import FastAPI
 from prometheus_client import multiprocess
 
 import kinematics as K
-from service.api import errors
-from service.api.convert import ChainCache
+from service.api import errors, limits
+from service.api.chains import ChainCache, ChainResolver
 from service.routes import answers, health, kinematics, reports, robots, web
 from service.server.guard import BodyGuard
 from service.server.observability import METRICS, Observability, configure_logging
@@ -55,8 +56,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                   lifespan=lifespan, docs_url=None, redoc_url=None)  # web.py serves both
     app.state.settings = settings
     app.state.pool = None
-    app.state.chain_cache = ChainCache(settings.chain_cache_size,
-                                       lambda result: METRICS.chain_cache.labels(result).inc())
+    app.state.resolver = ChainResolver(settings, ChainCache(
+        settings.chain_cache_size, lambda result: METRICS.chain_cache.labels(result).inc()))
     errors.install(app)
     app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes)
     app.add_middleware(Observability)
@@ -67,4 +68,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(answers.router)
     app.include_router(web.router)
     app.mount("/static", web.static_files(), name="static")
+
+    def openapi() -> dict[str, Any]:
+        """The OpenAPI document, its limits those of ``settings`` (built once)."""
+        if app.openapi_schema is None:
+            with limits.using(settings):
+                app.openapi_schema = FastAPI.openapi(app)
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
     return app

@@ -6,7 +6,7 @@ Three measures, each with its bound:
   ``max_response_bytes`` (422 ``response_too_large``);
 - **compute time**: link steps (one link's transform and Jacobian column for one
   configuration, about 20 ns) decide whether it may run on the event loop or goes to a compute
-  process (:class:`Offload`);
+  process (:func:`fits_loop`);
 - **working memory**: the parsed body, the arrays the operation allocates and the encoded
   answer, against the worker's working-memory budget (422 ``work_too_large``). The body's share
   is bounded from its commas before it is parsed.
@@ -36,10 +36,6 @@ INLINE_RESPONSE_BYTES = 256 * 1024
 the event loop: well under a millisecond of work."""
 INLINE_LINK_STEPS = 50_000
 """…and whose configurations × links stay below this."""
-
-
-class Offload(Exception):  # noqa: N818 (a signal, not an error)
-    """Raised on the event loop when a request is too large to answer there."""
 
 
 @dataclass(frozen=True)
@@ -89,10 +85,9 @@ def check_links(settings: Settings, body: bytes) -> None:
                            "too_many_links")
 
 
-def check(settings: Settings, cost: Cost, body_bytes: int, *, inline: bool) -> int:
+def check(settings: Settings, cost: Cost, body_bytes: int) -> int:
     """Refuse a request whose answer or working memory would pass its budget, before any
-    work; on the event loop (``inline``), hand large work to a compute process. Returns the
-    working-memory estimate (bytes)."""
+    work. Returns the working-memory estimate (bytes)."""
     limit = settings.max_response_bytes
     estimate = cost.numbers * BYTES_PER_NUMBER
     if estimate > limit:
@@ -105,9 +100,14 @@ def check(settings: Settings, cost: Cost, body_bytes: int, *, inline: bool) -> i
     if work > settings.work_budget:
         raise RequestError(("body",), _too_much(settings, work, "this request"),
                            "work_too_large")
-    if inline and (estimate > INLINE_RESPONSE_BYTES or cost.link_steps > INLINE_LINK_STEPS):
-        raise Offload
     return work
+
+
+def fits_loop(cost: Cost) -> bool:
+    """Whether a request this costly may be answered on the event loop (well under a
+    millisecond), rather than in a compute process."""
+    return (cost.numbers * BYTES_PER_NUMBER <= INLINE_RESPONSE_BYTES
+            and cost.link_steps <= INLINE_LINK_STEPS)
 
 
 def _too_much(settings: Settings, estimate: int, what: str) -> str:

@@ -37,13 +37,13 @@ from service.api.examples import (
     JACOBIAN_RESULT_EXAMPLE,
     TRANSFORM_EXAMPLE,
 )
+from service.api.limits import Limit
 from service.reports.engines import DEFAULT_ENGINE, PdfEngine
-from service.settings import get_settings
 
-LIMITS = get_settings()
-"""The size limits the schema states (``maxItems``, ``maxLength``) are this process's settings,
-so that a request too large is refused by size, before anything is built."""
-MAX_LINKS, MAX_NAME = LIMITS.max_links, LIMITS.max_name_length
+MAX_LINKS, MAX_NAME = Limit("max_links", "value"), Limit("max_name_length", "length")
+"""The size limits the schema states (``maxItems``, ``maxLength``, ``maximum``) are the
+running app's settings (:mod:`service.api.limits`), so that a request too large is refused
+by size, before anything is built, and the OpenAPI document says where the limits are."""
 MAX_TEXT = 200
 """Longest free text: a chain's name, a report's title."""
 
@@ -55,7 +55,7 @@ Matrix4 = Annotated[
     Field(min_length=4, max_length=4, description="4x4 homogeneous transform, row-major, metres"),
 ]
 Matrix = list[list[float]]
-Name = Annotated[str, Field(min_length=1, max_length=MAX_NAME)]
+Name = Annotated[str, Field(min_length=1), MAX_NAME]
 
 
 def _not_boolean(value: object) -> object:
@@ -70,15 +70,17 @@ def _unique(values: list[Any]) -> list[Any]:
     return values
 
 
-def one_error(kind: str, message: str) -> WrapValidator:
+def one_error(kind: str, message: str | Callable[[], str]) -> WrapValidator:
     """Report a union's failure as one error of ``kind`` at the field itself (pydantic would
-    give one error per member, each located under the member's name). ``message`` may name
-    the value given as ``{given}``."""
+    give one error per member, each located under the member's name). ``message`` (or what
+    it returns, when the message names a limit of the settings) may name the value given as
+    ``{given}``."""
     def validate(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
         try:
             return handler(value)
         except ValidationError:
-            raise PydanticCustomError(kind, message, {"given": shown(value)}) from None
+            text = message if isinstance(message, str) else message()
+            raise PydanticCustomError(kind, text, {"given": shown(value)}) from None
     return WrapValidator(validate)
 
 
@@ -89,9 +91,9 @@ ReferenceName = Literal["base", "frame"]
 _JOINT_MESSAGE = "unknown joint type {given}; expected 'revolute' (0), 'prismatic' (1)"
 
 FrameRef = Annotated[
-    Name | Annotated[int, Field(ge=0, le=MAX_LINKS)],
-    one_error("frame_ref", f"a frame is a name of 1 to {MAX_NAME} characters or an index "
-              f"from 0 to {MAX_LINKS}, got {{given}}"),
+    Name | Annotated[int, Field(ge=0), MAX_LINKS],
+    one_error("frame_ref", lambda: f"a frame is a name of 1 to {MAX_NAME.bound()} characters "
+              f"or an index from 0 to {MAX_LINKS.bound()}, got {{given}}"),
     Field(description="A frame name (e.g. 'b', '3', 'e') or index (0 = base … n)."),
 ]
 
@@ -104,18 +106,19 @@ def _q_kind(value: Any) -> str | None:
     return None
 
 
-MAX_DOF = max(MAX_LINKS, *(get_robot(name).chain.dof for name in ROBOTS))
+MAX_DOF = Limit("max_links", floor=max(get_robot(name).chain.dof for name in ROBOTS))
 """Longest q: a chain's links bound it, and so does the largest built-in robot."""
 
 Configuration = Annotated[
     list[FiniteFloat],
-    Field(max_length=MAX_DOF, description="One configuration: one value per moving joint, "
-          "in chain order; radians (revolute) and metres (prismatic)."),
+    MAX_DOF,
+    Field(description="One configuration: one value per moving joint, in chain order; radians "
+          "(revolute) and metres (prismatic)."),
 ]
 Batch = Annotated[
     list[Configuration],
-    Field(min_length=1, max_length=LIMITS.max_configurations,
-          description="A batch: a list of configurations, answered in order."),
+    Field(min_length=1, description="A batch: a list of configurations, answered in order."),
+    Limit("max_configurations"),
 ]
 Q = Annotated[
     Annotated[Configuration, Tag("one")] | Annotated[Batch, Tag("batch")],
@@ -191,7 +194,7 @@ class DHTable(Model):
     convention: Literal["standard", "modified"] = Field(
         "standard", description="standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified (Craig): "
         "Rx(α) Tx(a) Rz(θ) Tz(d), a and α of the previous axis.")
-    rows: list[DHRowSpec] = Field(min_length=1, max_length=MAX_LINKS,
+    rows: Annotated[list[DHRowSpec], Field(min_length=1), Limit("max_links")] = Field(
                                   description="One row per joint, base first.")
 
 
@@ -220,8 +223,8 @@ class ChainSpec(Model):
 
     name: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
         None, description="The robot's name.")
-    links: list[LinkSpec] | None = Field(
-        None, min_length=1, max_length=MAX_LINKS, description="Course form: links 1..n, base "
+    links: Annotated[list[LinkSpec], Field(min_length=1), Limit("max_links")] | None = Field(
+        None, description="Course form: links 1..n, base "
         "first.")
     base_name: Name = Field("b", description="Course form: name of frame 0.")
     dh: DHTable | None = Field(None, description="A DH table instead of `links`.")
@@ -333,7 +336,7 @@ class WorkspaceRequest(ChainQuery):
     limits (the chain's, else ±π rad and ±1 m), reduced into voxels."""
 
     frame: FrameRef | None = Field(None, description="The frame mapped (default: the last).")
-    samples: Annotated[int, Field(ge=1, le=LIMITS.max_workspace_samples)] = Field(
+    samples: Annotated[int, Field(ge=1), Limit("max_workspace_samples", "value")] = Field(
         100_000, description="Configurations sampled (at most the server's "
         "KINEMATICS_MAX_WORKSPACE_SAMPLES).")
     voxel: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = Field(
@@ -352,7 +355,7 @@ class GeometryRequest(ChainRequest):
                        AfterValidator(_unique)] = Field(
         ["link_transforms", "base_transforms"], max_length=2, description="What to return.",
         json_schema_extra={"uniqueItems": True})
-    frames: Annotated[list[FrameRef], Field(min_length=1, max_length=MAX_LINKS + 1),
+    frames: Annotated[list[FrameRef], Field(min_length=1), Limit("max_links", extra=1),
                       AfterValidator(_unique)] | None = Field(
         None, json_schema_extra={"uniqueItems": True},
         description="Frames whose base transforms to return (default: every frame), each once.",
@@ -446,7 +449,7 @@ class _GoalRequest(Model):
     frame: FrameRef | None = Field(None, description="Frame to place (default: the last, or "
                                    "the tool).")
     goal: Goal = Field(None, description="One goal pose.")  # type: ignore[assignment]
-    goals: Annotated[list[Goal], Field(min_length=1, max_length=LIMITS.max_configurations)] = \
+    goals: Annotated[list[Goal], Field(min_length=1), Limit("max_configurations")] = \
         Field(None, description="A batch of goal poses.")  # type: ignore[arg-type]
     limits: Annotated[list[Configuration], Field(min_length=2, max_length=2)] | None = Field(
         None, description="[lower, upper] joint positions (default: the chain's limits).")
@@ -553,14 +556,14 @@ class AnswerSpec(Model):
     kind: AnswerKindName = Field(description="transform: aTc (frame, wrt); link_transform: "
                                  "iTj of one link (link, at); jacobian: of frame, base axes, "
                                  "angular rows first.")
-    value: Annotated[list[Annotated[list[FiniteFloat], Field(max_length=MAX_DOF)]],
+    value: Annotated[list[Annotated[list[FiniteFloat], MAX_DOF]],
                      Field(min_length=1, max_length=6)] \
         | Annotated[str, Field(min_length=1, max_length=MAX_PASTED)] = Field(
         description="The matrix: rows of numbers, or MATLAB/Octave text.")
     frame: FrameRef | None = Field(None, description="transform: frame c (default: the last "
                                    "frame); jacobian: its frame (default: the last).")
     wrt: FrameRef | None = Field(None, description="transform: frame a (default: the base).")
-    link: Annotated[int, Field(ge=1, le=MAX_LINKS)] | None = Field(
+    link: Annotated[int, Field(ge=1), MAX_LINKS] | None = Field(
         None, description="link_transform: the link j of iTj (1 to n).")
     at: Literal["zero", "q"] = Field("q", description="link_transform: iTj_0 (zero) or "
                                      "iTj(q) (q).")

@@ -86,7 +86,7 @@ def _chain_from_file(path: str, spec: dict[str, Any]) -> K.Chain:
     assignment's report starts without them."""
     from pydantic import ValidationError
 
-    from service.api.convert import chain_from_spec
+    from service.api.chains import chain_from_spec
     from service.api.errors import RequestError
     from service.api.schemas import ChainSpec
     from service.settings import get_settings

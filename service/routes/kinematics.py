@@ -7,7 +7,6 @@ from typing import Any
 
 from fastapi import APIRouter
 
-from service.api import operations
 from service.api.responses import ArrayJSONResponse
 from service.api.schemas import (
     AnalysisResponse,
@@ -21,7 +20,7 @@ from service.api.schemas import (
     VelocityResponse,
     WorkspaceResponse,
 )
-from service.server.dispatch import WorkRoute
+from service.server.dispatch import WorkRoute, endpoint
 
 ERRORS: dict[int | str, dict[str, Any]] = {
     413: {"model": ErrorResponse, "description": "Request body over the size limit."},
@@ -38,23 +37,23 @@ router = APIRouter(prefix="/v1", tags=["kinematics"], responses=ERRORS,
                    default_response_class=ArrayJSONResponse, route_class=WorkRoute)
 
 router.post("/chain", response_model=ChainDescription, summary="Describe a chain",
-            operation_id="describe_chain")(operations.describe)
+            operation_id="describe_chain")(endpoint("describe"))
 router.post("/geometry", response_model=GeometryResponse, summary="Direct geometry",
-            operation_id="get_geometry")(operations.geometry)
+            operation_id="get_geometry")(endpoint("geometry"))
 router.post("/transform", response_model=TransformResponse, summary="Frame-to-frame transform",
-            operation_id="get_transform")(operations.transform)
+            operation_id="get_transform")(endpoint("transform"))
 router.post("/jacobian", response_model=JacobianResponse, summary="Geometric Jacobian",
-            operation_id="get_jacobian")(operations.jacobian)
+            operation_id="get_jacobian")(endpoint("jacobian"))
 router.post("/velocity", response_model=VelocityResponse, summary="Twist for joint velocities",
-            operation_id="get_velocity")(operations.velocity)
+            operation_id="get_velocity")(endpoint("velocity"))
 router.post("/analysis", response_model=AnalysisResponse,
-            summary="Singularities and manipulability", operation_id="get_analysis")(
-    operations.analysis)
+            summary="Singularities and manipulability",
+            operation_id="get_analysis")(endpoint("analysis"))
 router.post("/ik", response_model=IKResponse, summary="Inverse kinematics",
-            operation_id="solve_ik")(operations.ik)
+            operation_id="solve_ik")(endpoint("ik"))
 router.post("/workspace", response_model=WorkspaceResponse,
-            summary="Workspace and manipulability map", operation_id="map_workspace")(
-    operations.workspace)
+            summary="Workspace and manipulability map",
+            operation_id="map_workspace")(endpoint("workspace"))
 router.post("/simulate", response_model=SimulateResponse,
             summary="Kinematic simulation of cartesian control",
-            operation_id="simulate_motion")(operations.simulate)
+            operation_id="simulate_motion")(endpoint("simulate"))

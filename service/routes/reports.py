@@ -5,9 +5,8 @@ from __future__ import annotations
 from fastapi import APIRouter
 from fastapi.responses import Response
 
-from service.api import operations
 from service.routes.kinematics import ERRORS
-from service.server.dispatch import WorkRoute
+from service.server.dispatch import WorkRoute, endpoint
 
 router = APIRouter(prefix="/v1", tags=["reports"], route_class=WorkRoute)
 
@@ -28,4 +27,4 @@ router.post(
     }, 501: {"description": "pdf_engine lualatex asked of a server without LuaLaTeX.",
              "content": {"application/json": {"schema": {
                  "$ref": "#/components/schemas/ErrorResponse"}}}}},
-)(operations.report)
+)(endpoint("report"))

@@ -1,26 +1,47 @@
-"""The route class of the computing endpoints: the request body goes to
-:func:`service.api.operations.answer`, on the event loop when it is small, else in a
-compute process (:mod:`service.server.pool`). FastAPI still reads each operation's
-signature to document it."""
+"""Where each computing request runs, decided once: a body that is small is parsed, validated
+and costed on the event loop, then answered there when its plan is small too, else its plan
+(the validated request) goes to a compute process as it is; a large body goes to a compute
+process unparsed. Nothing is parsed twice (:mod:`service.api.pipeline` has the steps).
+
+:class:`WorkRoute` is the route class of these endpoints: it reads the body itself (with the
+limits above) instead of FastAPI's body handling, which would parse it with the standard
+library and validate it without the running settings. FastAPI reads the signature that
+:func:`endpoint` gives each path only to document it.
+"""
 
 from __future__ import annotations
 
-import logging
+import inspect
 from collections.abc import Callable, Coroutine
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import Request, Response
+from fastapi import Body, Request, Response
 from fastapi.routing import APIRoute
 from starlette.requests import ClientDisconnect
 
-from service.api.budget import Offload
+from service.api import pipeline
+from service.api.answer import Answer, error_answer
 from service.api.errors import RequestError, error_body
-from service.api.operations import OPERATIONS, Answer, Context, answer, error_answer, internal_error
-
-log = logging.getLogger("kinematics.service")
+from service.api.operations import OPERATIONS
 
 INLINE_BODY_BYTES = 64 * 1024
 """Bodies up to this size are parsed on the event loop (well under a millisecond)."""
+
+
+def endpoint(name: str) -> Callable[..., Any]:
+    """A stand-in for operation ``name`` whose signature FastAPI documents: the body, of the
+    operation's model (:class:`WorkRoute` answers the requests)."""
+    operation = OPERATIONS[name]
+
+    def document(request: Any) -> Any:  # pragma: no cover (never called)
+        raise AssertionError("WorkRoute answers this path")
+
+    document.__name__ = name
+    document.__doc__ = operation.function.__doc__
+    document.__signature__ = inspect.Signature([inspect.Parameter(  # type: ignore[attr-defined]
+        "request", inspect.Parameter.POSITIONAL_OR_KEYWORD,
+        annotation=Annotated[operation.model, Body()])])
+    return document
 
 
 def _is_json(content_type: str) -> bool:
@@ -30,7 +51,7 @@ def _is_json(content_type: str) -> bool:
 
 
 class WorkRoute(APIRoute):
-    """A POST route whose endpoint is an operation of :data:`OPERATIONS` (by its name)."""
+    """A POST route whose endpoint is :func:`endpoint` of an operation (by its name)."""
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
         name = self.endpoint.__name__
@@ -48,17 +69,17 @@ class WorkRoute(APIRoute):
 
 
 async def _answer(request: Request, name: str) -> Answer:
-    content_type = next((value for key, value in request.scope["headers"]
-                         if key == b"content-type"), b"").decode("latin-1")
+    headers = request.scope["headers"]
+    content_type = next((value for key, value in headers if key == b"content-type"),
+                        b"").decode("latin-1")
     if not _is_json(content_type):
         said = f"'{content_type[:64]}'" if content_type else "none"
         return Answer(error_body(("header", "content-type"), "the body must be JSON: send "
-                                 f"'Content-Type: application/json' (got {said})",
-                                 "unsupported_media_type"), status=415,
+                                 "'Content-Type: application/json' (got "
+                                 f"{said})", "unsupported_media_type"), status=415,
                       refusal="unsupported_media_type")
     state = request.app.state
-    length = next((value for key, value in request.scope["headers"]
-                   if key == b"content-length"), None)
+    length = next((value for key, value in headers if key == b"content-length"), None)
     if length is None or int(length) > INLINE_BODY_BYTES:
         # a large body (or a chunked one, of unknown size) holds an in-flight place while it
         # is read, not only while it computes: beyond the bound, 503 before reading it
@@ -76,16 +97,14 @@ async def _answer(request: Request, name: str) -> Answer:
     body = await _body(request)
     if body is None:
         return _GONE
-    if len(body) <= INLINE_BODY_BYTES:
-        context = Context(settings=state.settings, cache=state.chain_cache, inline=True)
-        try:
-            return answer(name, body, context)
-        except Offload:
-            pass
-        except Exception:
-            log.exception("internal error answering %s", name)
-            return internal_error()
-    return await _computed(state, name, body)
+    if len(body) > INLINE_BODY_BYTES:  # its header said otherwise
+        return await _computed(state, name, body)
+    prepared = pipeline.prepare(name, body, state.resolver)
+    if isinstance(prepared, Answer):
+        return prepared  # refused
+    if prepared.loop:
+        return pipeline.finish(prepared, state.resolver)
+    return await _computed(state, name, prepared)
 
 
 _GONE = Answer(error_body(("body",), "the connection closed before the body arrived (or its "
@@ -102,10 +121,11 @@ async def _body(request: Request) -> bytes | None:
         return None
 
 
-async def _computed(state: Any, name: str, body: bytes, *, admitted: bool = False) -> Answer:
+async def _computed(state: Any, name: str, job: bytes | pipeline.Plan, *,
+                    admitted: bool = False) -> Answer:
     """The answer computed in a compute process (503 at once beyond the in-flight bound)."""
     try:
-        result: Answer = await state.pool.run(name, body, admitted=admitted)
+        result: Answer = await state.pool.run(name, job, admitted=admitted)
     except RequestError as exc:
         return error_answer(exc)
     return result

@@ -1,8 +1,10 @@
-"""Compute processes: where the requests too large for the event loop are parsed, computed
-and encoded, so that the loop stays free for every other client.
+"""Compute processes: where the requests too large for the event loop are computed and
+encoded (and parsed, when their body was too large to parse on the loop), so that the loop
+stays free for every other client.
 
-Each process is spawned fresh, limits its own address space, warms the kernels, then
-answers ``(operation, body)`` messages with the answer's bytes. A request waits at most
+Each process is spawned fresh with the app's settings, limits its own address space, warms
+the kernels, then answers ``(operation, body)`` or ``(operation, plan)`` messages (a plan is
+a request the loop parsed and costed already) with the answer's bytes. A request waits at most
 ``request_timeout`` seconds in all; past it, its process is killed and replaced and the
 client gets 504. At most ``max_in_flight`` requests may wait or run; beyond that, 503 at
 once with ``Retry-After``.
@@ -20,6 +22,7 @@ import logging
 import mmap
 import multiprocessing
 import os
+import pickle
 import resource
 import shutil
 import signal
@@ -29,8 +32,9 @@ from multiprocessing.process import BaseProcess
 
 import orjson
 
+from service.api.answer import Answer
 from service.api.errors import RequestError
-from service.api.operations import Answer
+from service.api.pipeline import Plan
 from service.settings import Settings
 
 log = logging.getLogger("kinematics.service")
@@ -58,13 +62,16 @@ class _Worker:
         if self.conn.recv_bytes() != b"ready":
             raise EOFError("compute process did not start")
 
-    def call(self, name: str, body: bytes) -> Answer:
-        """Send one request and wait for its answer (blocking: run it in a thread).
+    def call(self, name: str, job: bytes | Plan) -> Answer:
+        """Send one request, its body or its plan, and wait for its answer (blocking: run it
+        in a thread).
 
         The answer's bytes are read straight from the pipe into fresh anonymous memory, with
         the GIL released: no copy of a large answer holds up the event loop."""
-        self.conn.send_bytes(name.encode())
-        self.conn.send_bytes(body)
+        planned = isinstance(job, Plan)
+        self.conn.send_bytes(orjson.dumps({"name": name, "plan": planned}))
+        self.conn.send_bytes(pickle.dumps(job, protocol=pickle.HIGHEST_PROTOCOL)
+                             if isinstance(job, Plan) else job)
         meta = orjson.loads(self.conn.recv_bytes())
         size = meta.pop("size")
         memory = mmap.mmap(-1, max(size, 1))
@@ -160,18 +167,19 @@ class ComputePool:
     def release(self) -> None:
         self._in_flight -= 1
 
-    async def run(self, name: str, body: bytes, *, admitted: bool = False) -> Answer:
-        """The answer of operation ``name`` for ``body``, computed in a compute process; with
-        ``admitted``, the caller already holds its place (:meth:`admit`)."""
+    async def run(self, name: str, job: bytes | Plan, *, admitted: bool = False) -> Answer:
+        """The answer of operation ``name`` for ``job`` (a body, or the plan the loop made of
+        one), computed in a compute process; with ``admitted``, the caller already holds its
+        place (:meth:`admit`)."""
         if not admitted:
             self.admit()
         try:
-            return await self._run(name, body)
+            return await self._run(name, job)
         finally:
             if not admitted:
                 self.release()
 
-    async def _run(self, name: str, body: bytes) -> Answer:
+    async def _run(self, name: str, job: bytes | Plan) -> Answer:
         loop = asyncio.get_running_loop()
         deadline = loop.time() + self.settings.request_timeout
         try:
@@ -179,7 +187,7 @@ class ComputePool:
         except TimeoutError:
             raise self._timeout() from None
         try:
-            answer = await asyncio.wait_for(asyncio.to_thread(worker.call, name, body),
+            answer = await asyncio.wait_for(asyncio.to_thread(worker.call, name, job),
                                             max(deadline - loop.time(), 0.001))
         except TimeoutError:
             self._discard(worker)
@@ -221,29 +229,29 @@ def serve(conn: Connection, settings: dict[str, object], scratch: str
     limit = int(settings["compute_memory_bytes"])  # type: ignore[call-overload]
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     os.nice(COMPUTE_NICENESS)
-    for key, value in settings.items():  # the schema's limits are read from the environment
-        os.environ[f"KINEMATICS_{key.upper()}"] = str(value)
     import kinematics as K
-    from service.api.convert import ChainCache
-    from service.api.operations import Context, answer, internal_error
-    from service.settings import get_settings
+    from service.api import pipeline
+    from service.api.answer import internal_error
+    from service.api.chains import ChainCache, ChainResolver
+    from service.settings import Settings
 
-    get_settings.cache_clear()
-    current = get_settings()
+    current = Settings.model_validate(settings)  # every field given: the app's own
     K.set_threads(current.threads)
     K.warm_up(parallel=current.threads > 1)
-    context = Context(settings=current, cache=ChainCache(current.chain_cache_size))
-    answer("jacobian", b'{"robot": "assignment2"}', context)  # warm pydantic and orjson too
+    resolver = ChainResolver(current, ChainCache(current.chain_cache_size))
+    pipeline.answer("jacobian", b'{"robot": "assignment2"}', resolver)  # warm pydantic, orjson
     conn.send_bytes(b"ready")
     while True:
         try:
-            name = conn.recv_bytes().decode()
-            body = conn.recv_bytes()
+            message = orjson.loads(conn.recv_bytes())
+            payload = conn.recv_bytes()
         except (EOFError, OSError):
             return
+        name = message["name"]
         try:
-            result = answer(name, body, context)
-        except Exception:  # a defect: say so, keep serving
+            result = (pipeline.finish(pickle.loads(payload), resolver) if message["plan"]
+                      else pipeline.answer(name, payload, resolver))
+        except Exception:  # a defect (the plan did not load, say): say so, keep serving
             log.exception("internal error answering %s", name)
             result = internal_error()
         meta = {"status": result.status, "media_type": result.media_type,

@@ -11,8 +11,8 @@ import sys
 from pathlib import Path
 
 import kinematics as K
-from service.api.convert import ChainCache
-from service.api.operations import Context, answer
+from service.api.chains import ChainCache, ChainResolver
+from service.api.pipeline import answer
 from service.settings import Settings
 
 
@@ -29,12 +29,12 @@ def main() -> None:
     K.warm_up()
     settings = Settings(max_response_bytes=2**40, max_work_bytes=2**40,
                         max_configurations=10**7, max_body_bytes=2**31)
-    context = Context(settings=settings, cache=ChainCache(0))
-    answer(name, b'{"robot": "assignment2", "q": [[0, 0, 0, 0, 0, 0, 0]]}', context)  # warm
+    resolver = ChainResolver(settings, ChainCache(0))
+    answer(name, b'{"robot": "assignment2", "q": [[0, 0, 0, 0, 0, 0, 0]]}', resolver)  # warm
     gc.collect()
     Path("/proc/self/clear_refs").write_text("5")  # resets VmHWM to the current VmRSS
     before = _status("VmRSS:")
-    result = answer(name, body, context)
+    result = answer(name, body, resolver)
     print(json.dumps({"status": result.status, "peak": _status("VmHWM:") - before,
                       "estimate": result.work_bytes}))
 

@@ -109,7 +109,7 @@ def test_readiness_before_and_after_warm_up_and_head_probes():
 
 
 def test_the_cache_stays_within_its_bound():
-    from service.api.convert import ChainCache
+    from service.api.chains import ChainCache
     from service.api.schemas import ChainSpec
 
     built = []

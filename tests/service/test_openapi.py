@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from openapi_spec_validator import validate
 from schemathesis.config import SchemathesisConfig
 
-from service.api.convert import chain_from_spec
+from service.api.chains import chain_from_spec
 from service.api.schemas import ChainSpec
 from service.settings import get_settings
 from tests.reference import PRINTED_5T3, PRINTED_UPDATED, TOL, PRINTED_bTe

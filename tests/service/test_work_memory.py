@@ -21,8 +21,8 @@ import numpy as np
 import orjson
 import pytest
 
-from service.api.convert import ChainCache
-from service.api.operations import Context, answer
+from service.api.chains import ChainCache, ChainResolver
+from service.api.pipeline import answer
 from service.settings import GIB, MIB, PROCESS_FLOOR_BYTES, Settings, container_memory
 
 from .server import Server, running_server
@@ -85,7 +85,7 @@ def test_the_estimate_holds_the_measured_peak(case):
 
 def _answer(name: str, body: dict | bytes, **settings: int) -> tuple[int, dict]:
     text = body if isinstance(body, bytes) else orjson.dumps(body)
-    result = answer(name, text, Context(settings=Settings(**settings), cache=ChainCache(0)))
+    result = answer(name, text, ChainResolver(Settings(**settings), ChainCache(0)))
     return result.status, orjson.loads(bytes(result.body))
 
 

@@ -1,0 +1,81 @@
+"""Size limits of the request schema that the running settings set, not the code.
+
+A field annotated with :class:`Limit` is bounded by a setting (``max_links``,
+``max_configurations``, ...): validation reads the bound from :func:`current`, the settings
+of the app answering (set by :func:`using` around each validation), and the OpenAPI document
+states the bound of the settings it was generated under. So ``create_app(Settings(...))``
+governs what its schema accepts and documents, in every process that serves it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from pydantic import GetCoreSchemaHandler, GetJsonSchemaHandler
+from pydantic.json_schema import JsonSchemaValue
+from pydantic_core import CoreSchema, PydanticKnownError, core_schema
+
+from ..settings import Settings, get_settings
+
+_CURRENT: ContextVar[Settings] = ContextVar("kinematics_settings")
+
+
+def current() -> Settings:
+    """The settings of the app validating or documenting now (else the environment's)."""
+    try:
+        return _CURRENT.get()
+    except LookupError:
+        return get_settings()
+
+
+@contextmanager
+def using(settings: Settings) -> Iterator[None]:
+    """Validate and document with ``settings``' limits inside the block."""
+    token = _CURRENT.set(settings)
+    try:
+        yield
+    finally:
+        _CURRENT.reset(token)
+
+
+@dataclass(frozen=True)
+class Limit:
+    """``Annotated[list[...] | str | int, Limit("max_links")]``: at most the setting's value
+    (plus ``extra``, and at least ``floor``) items, characters, or as a number."""
+
+    setting: str
+    kind: Literal["items", "length", "value"] = "items"
+    extra: int = 0
+    floor: int = 0
+
+    def bound(self, settings: Settings | None = None) -> int:
+        """The bound under ``settings`` (default: :func:`current`)."""
+        value: int = getattr(settings or current(), self.setting)
+        return max(value + self.extra, self.floor)
+
+    def _check(self, value: Any) -> Any:
+        most = self.bound()
+        if self.kind == "value":
+            if value > most:
+                raise PydanticKnownError("less_than_equal", {"le": most})
+        elif len(value) > most:
+            if self.kind == "length":
+                raise PydanticKnownError("string_too_long", {"max_length": most})
+            raise PydanticKnownError("too_long", {"field_type": "List", "max_length": most,
+                                                  "actual_length": len(value)})
+        return value
+
+    def __get_pydantic_core_schema__(self, source: Any,
+                                     handler: GetCoreSchemaHandler) -> CoreSchema:
+        return core_schema.no_info_after_validator_function(self._check, handler(source))
+
+    def __get_pydantic_json_schema__(self, schema: CoreSchema,
+                                     handler: GetJsonSchemaHandler) -> JsonSchemaValue:
+        json_schema = handler(schema)
+        key = {"items": "maxItems", "length": "maxLength", "value": "maximum"}[self.kind]
+        json_schema[key] = self.bound()
+        return json_schema

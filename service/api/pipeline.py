@@ -1,0 +1,150 @@
+"""A request's way from its body's bytes to its answer's bytes, in three steps that every
+process shares, so that the event loop and the compute processes give byte-identical answers:
+
+1. :func:`parse`: refuse by size what cannot be parsed within the budgets, parse (duplicate
+   keys, NaN and Infinity refused), validate strictly under the running settings' limits;
+2. :func:`plan`: the operation's cost from the request and its chain's size, before the chain
+   is built; refused beyond the budgets; small enough for the event loop or not;
+3. :func:`compute`: resolve the chain (through the cache), run the operation, encode.
+
+The dispatch (:mod:`service.server.dispatch`) runs steps 1 and 2 once, on the event loop or in
+a compute process, and step 3 where the plan says; a plan made on the loop travels to a
+compute process as it is (nothing is parsed twice). Every client error becomes its 4xx.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TypeVar
+
+import jiter
+import orjson
+from pydantic import BaseModel, ValidationError
+
+from service.api import budget, limits
+from service.api.answer import Answer, error_answer, internal_error
+from service.api.chains import ChainResolver, chain_key
+from service.api.errors import (
+    RequestError,
+    at,
+    check_sizes,
+    error_body,
+    json_error,
+    validation_details,
+)
+from service.api.operations import OPERATIONS
+
+log = logging.getLogger("kinematics.service")
+T = TypeVar("T")
+
+@dataclass(frozen=True)
+class Parsed:
+    """A body parsed and validated: its operation's name, the request, the canonical key of
+    its inline chain (the cache's), and the body's size (bytes, for the working memory)."""
+
+    name: str
+    request: BaseModel
+    chain_key: bytes | None
+    body_bytes: int
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A request costed within its budgets: its working-memory estimate (bytes), and whether
+    it is small enough to be answered on the event loop."""
+
+    parsed: Parsed
+    work_bytes: int
+    loop: bool
+
+
+def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
+    """Step 1: the body of operation ``name`` parsed and validated (:class:`RequestError`
+    for any client error; :class:`Invalid` for pydantic's errors, all of them)."""
+    settings = resolver.settings
+    budget.check_links(settings, body)
+    budget.check_parse(settings, body)
+    try:
+        data = jiter.from_json(body, catch_duplicate_keys=True, allow_inf_nan=False,
+                               cache_mode="keys")
+    except ValueError as exc:
+        loc, msg = json_error(body, exc)
+        raise RequestError(loc, msg, "json_invalid") from None
+    check_sizes(data, {("chain", "links"): settings.max_links,
+                       ("chain", "dh", "rows"): settings.max_links,
+                       ("q",): settings.max_configurations})
+    raw_chain = data.get("chain") if isinstance(data, dict) else None
+    key = chain_key(raw_chain) if isinstance(raw_chain, dict) else None
+    known = resolver.known(key)
+    if known is not None:  # validated before, from the very same text
+        data = {**data, "chain": known}
+    try:
+        with limits.using(settings):
+            request = OPERATIONS[name].model.model_validate(data)
+    except ValidationError as exc:
+        raise Invalid(validation_details(exc, ("body",))) from None
+    return Parsed(name, request, key, len(body))
+
+
+def plan(parsed: Parsed, resolver: ChainResolver) -> Plan:
+    """Step 2: the request's cost, refused beyond its budgets, before its chain is built."""
+    operation = OPERATIONS[parsed.name]
+    with at("body"):
+        cost = operation.cost(parsed.request, resolver.size(parsed.request, parsed.chain_key))
+    work = budget.check(resolver.settings, cost, parsed.body_bytes)
+    return Plan(parsed, work, operation.loop and budget.fits_loop(cost))
+
+
+def compute(planned: Plan, resolver: ChainResolver) -> Answer:
+    """Step 3: the answer, its chain resolved (built, or found in the cache)."""
+    parsed = planned.parsed
+    with at("body"):  # any library error not located more precisely
+        resolved = resolver.resolve(parsed.request, parsed.chain_key)
+        result = OPERATIONS[parsed.name].function(parsed.request, resolved)
+    result.work_bytes = planned.work_bytes
+    return result
+
+
+def prepare(name: str, body: bytes, resolver: ChainResolver) -> Plan | Answer:
+    """Steps 1 and 2: the request's plan, or the answer that refuses it."""
+    return guarded(lambda: plan(parse(name, body, resolver), resolver), name)
+
+
+def finish(planned: Plan, resolver: ChainResolver) -> Answer:
+    """Step 3, every error answered."""
+    return guarded(lambda: compute(planned, resolver), planned.parsed.name)
+
+
+def answer(name: str, body: bytes, resolver: ChainResolver) -> Answer:
+    """The three steps at once (a compute process answering a body it was sent)."""
+    prepared = prepare(name, body, resolver)
+    return prepared if isinstance(prepared, Answer) else finish(prepared, resolver)
+
+
+def guarded(step: Callable[[], T], name: str) -> T | Answer:
+    """What ``step`` returns, or the answer to what it raised: a client error's 4xx, 503 for
+    memory running out, 500 for a defect of ours (logged)."""
+    try:
+        return step()
+    except RequestError as exc:
+        return error_answer(exc)
+    except Invalid as exc:
+        return Answer(orjson.dumps({"detail": exc.details}), status=422, refusal="validation")
+    except MemoryError:
+        log.error("out of memory answering %s", name)
+        return Answer(error_body((), "the server ran out of memory for this request; ask for "
+                                 "less", "out_of_memory"), status=503, refusal="out_of_memory",
+                      headers={"retry-after": "10"})
+    except Exception:
+        log.exception("internal error answering %s", name)
+        return internal_error()
+
+
+class Invalid(Exception):  # noqa: N818 (the request is invalid, not the code)
+    """A body that fails validation, with every error pydantic found (``{loc, msg, type}``)."""
+
+    def __init__(self, details: list[dict[str, object]]) -> None:
+        super().__init__(details)
+        self.details = details
