@@ -8,8 +8,8 @@ handlers for what FastAPI itself raises.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Mapping, Sequence
+from types import TracebackType
 from typing import Any
 
 import orjson
@@ -66,14 +66,25 @@ class RequestError(Exception):
         self.headers = dict(headers or {})
 
 
-@contextmanager
-def at(*loc: str | int, status: int = 422) -> Iterator[None]:
-    """Turn a library error raised inside the block into a RequestError at ``loc`` followed
-    by the error's own location (``exc.location``: e.g. ``links, 3, transform``)."""
-    try:
-        yield
-    except KinematicsError as exc:
-        raise RequestError((*loc, *exc.location), str(exc), exc.code, status) from exc
+class at:  # noqa: N801 (used as ``with at(...)``, like a function)
+    """``with at(*loc):`` turns a library error raised inside the block into a RequestError
+    at ``loc`` followed by the error's own location (``exc.location``: e.g. ``links, 3,
+    transform``). A class, not a generator: entering and leaving cost a tenth as much, and
+    a request passes through several."""
+
+    __slots__ = ("loc", "status")
+
+    def __init__(self, *loc: str | int, status: int = 422) -> None:
+        self.loc, self.status = loc, status
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
+                 trace: TracebackType | None) -> None:
+        if isinstance(exc, KinematicsError):
+            raise RequestError((*self.loc, *exc.location), str(exc), exc.code,
+                               self.status) from exc
 
 
 def error_body(loc: Loc, msg: str, type_: str) -> bytes:

@@ -9,9 +9,7 @@ governs what its schema accepts and documents, in every process that serves it.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
-from contextvars import ContextVar
+from contextvars import ContextVar, Token
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -32,14 +30,21 @@ def current() -> Settings:
         return get_settings()
 
 
-@contextmanager
-def using(settings: Settings) -> Iterator[None]:
-    """Validate and document with ``settings``' limits inside the block."""
-    token = _CURRENT.set(settings)
-    try:
-        yield
-    finally:
-        _CURRENT.reset(token)
+class using:  # noqa: N801 (used as ``with using(settings):``, like a function)
+    """Validate and document with ``settings``' limits inside the block (a class: cheaper
+    to enter than a generator, and every request enters it)."""
+
+    __slots__ = ("settings", "token")
+    token: Token[Settings]
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+
+    def __enter__(self) -> None:
+        self.token = _CURRENT.set(self.settings)
+
+    def __exit__(self, *exc: object) -> None:
+        _CURRENT.reset(self.token)
 
 
 @dataclass(frozen=True)

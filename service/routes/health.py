@@ -8,9 +8,10 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel
 
+from service.server.dispatch import StaticRoute
 from service.server.observability import METRICS
 
-router = APIRouter(tags=["health"])
+router = APIRouter(tags=["health"], route_class=StaticRoute)
 
 
 @router.head("/healthz", summary="Liveness probe (status only)", operation_id="head_health",

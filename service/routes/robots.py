@@ -11,8 +11,9 @@ from fastapi.responses import Response
 import kinematics as K
 from service.api.errors import RequestError
 from service.api.schemas import ErrorResponse, RobotDetail, RobotSummary
+from service.server.dispatch import StaticRoute
 
-router = APIRouter(prefix="/v1/robots", tags=["robots"])
+router = APIRouter(prefix="/v1/robots", tags=["robots"], route_class=StaticRoute)
 
 NOT_FOUND: dict[int | str, dict[str, Any]] = {
     404: {"model": ErrorResponse, "description": "No robot of that name."},

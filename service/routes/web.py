@@ -11,10 +11,12 @@ from fastapi.openapi.docs import get_swagger_ui_html
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.staticfiles import StaticFiles
 
+from service.server.dispatch import StaticRoute
+
 STATIC = Path(__file__).resolve().parents[1] / "static"
 VENDOR = "/static/vendor"
 
-router = APIRouter(include_in_schema=False)
+router = APIRouter(include_in_schema=False, route_class=StaticRoute)
 
 
 def static_files() -> StaticFiles:

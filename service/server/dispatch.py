@@ -18,6 +18,8 @@ from typing import Annotated, Any
 from fastapi import Body, Request, Response
 from fastapi.routing import APIRoute
 from starlette.requests import ClientDisconnect
+from starlette.routing import Match
+from starlette.types import Scope
 
 from service.api import pipeline
 from service.api.answer import Answer, error_answer
@@ -50,7 +52,21 @@ def _is_json(content_type: str) -> bool:
                                              and media.endswith("+json"))
 
 
-class WorkRoute(APIRoute):
+class StaticRoute(APIRoute):
+    """An APIRoute that tells a request for another path apart by comparing the path, before
+    FastAPI's matching: a request meets every route before its own, and FastAPI's matching
+    costs about a microsecond a route (a tenth of a Jacobian's time on the loop, when it was
+    the tenth route). Paths with parameters are matched as FastAPI does."""
+
+    def matches(self, scope: Scope) -> tuple[Match, Scope]:
+        if scope["type"] == "http" and "{" not in self.path:
+            path, root = scope["path"], scope.get("root_path", "")
+            if path != self.path and (not root or path != root + self.path):
+                return Match.NONE, {}
+        return super().matches(scope)
+
+
+class WorkRoute(StaticRoute):
     """A POST route whose endpoint is :func:`endpoint` of an operation (by its name)."""
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
@@ -69,17 +85,20 @@ class WorkRoute(APIRoute):
 
 
 async def _answer(request: Request, name: str) -> Answer:
-    headers = request.scope["headers"]
-    content_type = next((value for key, value in headers if key == b"content-type"),
-                        b"").decode("latin-1")
-    if not _is_json(content_type):
+    media, length = b"", None
+    for key, value in request.scope["headers"]:  # one pass
+        if key == b"content-type":
+            media = value
+        elif key == b"content-length":
+            length = value
+    content_type = media.decode("latin-1")
+    if content_type != "application/json" and not _is_json(content_type):
         said = f"'{content_type[:64]}'" if content_type else "none"
         return Answer(error_body(("header", "content-type"), "the body must be JSON: send "
                                  "'Content-Type: application/json' (got "
                                  f"{said})", "unsupported_media_type"), status=415,
                       refusal="unsupported_media_type")
     state = request.app.state
-    length = next((value for key, value in headers if key == b"content-length"), None)
     if length is None or int(length) > INLINE_BODY_BYTES:
         # a large body (or a chunked one, of unknown size) holds an in-flight place while it
         # is read, not only while it computes: beyond the bound, 503 before reading it

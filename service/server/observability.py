@@ -57,12 +57,30 @@ class Metrics:
                      5, 10, 30))
         self.in_flight = Gauge("kinematics_requests_in_flight", "Requests being answered.",
                                registry=self.registry, multiprocess_mode="livesum")
+        self._shared = bool(os.environ.get("PROMETHEUS_MULTIPROC_DIR"))
+        self._in_flight = 0  # one process: a plain count, read when scraped
+        if not self._shared:
+            self.in_flight.set_function(lambda: self._in_flight)
         self.refusals = Counter("kinematics_refusals", "Requests refused, by reason.",
                                 ["reason"], registry=self.registry)
         self._children: dict[tuple[str, str, int], tuple[Any, Any]] = {}
         self.chain_cache = Counter("kinematics_chain_cache", "Inline chains looked up in the "
                                    "chain cache, by result.", ["result"], registry=self.registry)
 
+
+    def started(self) -> None:
+        """A request is being answered (a plain count in one process: a gauge's inc() and
+        dec() were a twentieth of a probe's cost; every worker's files with several)."""
+        if self._shared:
+            self.in_flight.inc()
+        else:
+            self._in_flight += 1
+
+    def finished(self) -> None:
+        if self._shared:
+            self.in_flight.dec()
+        else:
+            self._in_flight -= 1
 
     def count(self, route: str, method: str, status: int, seconds: float) -> None:
         """One request answered: its count and its latency (the labelled children are kept,
@@ -171,15 +189,19 @@ _FORMAT = JSONFormatter()
 _SERVICE_LOG = logging.getLogger("kinematics")
 
 
-def log_access(message: str, fields: dict[str, Any]) -> None:
-    """One access log line at info level, if the access log is on."""
-    if not log.isEnabledFor(logging.INFO):
-        return
+def access_stamp() -> str:
+    """The time of an access line (as every line's: :meth:`JSONFormatter.stamp`)."""
+    return _FORMAT.stamp(time.time())
+
+
+def log_access(entry: dict[str, Any]) -> None:
+    """One access log line at info level: ``entry`` is the whole line, ``time``, ``level``,
+    ``logger`` and ``message`` first, then its fields."""
     if not _ACCESS or log.handlers or _SERVICE_LOG.handlers != _ACCESS:  # reconfigured
-        log.info(message, extra={"fields": fields})
+        fields = {key: value for key, value in entry.items()
+                  if key not in ("time", "level", "logger", "message")}
+        log.info(entry["message"], extra={"fields": fields})
         return
-    entry = {"time": _FORMAT.stamp(time.time()), "level": "info",
-             "logger": log.name, "message": message, **fields}
     _ACCESS[0].write(orjson.dumps(entry, default=str).decode())
 
 
@@ -208,9 +230,14 @@ class Observability:
             await self.app(scope, receive, send)
             return
         start = time.perf_counter()
-        given = next((value for name, value in scope["headers"] if name == b"x-request-id"),
-                     b"").decode("latin-1")
-        request_id = given if given and REQUEST_ID.fullmatch(given) else \
+        given, bodiless = b"", True
+        for name, value in scope["headers"]:  # one pass: the id, and whether a body comes
+            if name == b"x-request-id":
+                given = value
+            elif name in (b"content-length", b"transfer-encoding"):
+                bodiless = False
+        text = given.decode("latin-1")
+        request_id = text if text and REQUEST_ID.fullmatch(text) else \
             f"{_ID_PREFIX}{next(_ID_COUNTER):016x}"
         scope["kinematics.request_id"] = request_id
         status, sent, received = 500, 0, 0
@@ -231,12 +258,11 @@ class Observability:
                 sent += len(message.get("body", b""))
             await send(message)
 
-        in_flight = METRICS.in_flight
-        in_flight.inc()
+        METRICS.started()
         try:
-            await self.app(scope, counting_receive, tagging_send)
+            await self.app(scope, receive if bodiless else counting_receive, tagging_send)
         finally:
-            in_flight.dec()
+            METRICS.finished()
             duration = time.perf_counter() - start
             route = scope.get("route")
             path = getattr(route, "path", "unmatched")
@@ -246,7 +272,9 @@ class Observability:
             if status >= 400:
                 METRICS.refusals.labels(reason or f"http_{status}").inc()
             if log.isEnabledFor(logging.INFO):
-                log_access(f"{method} {scope['path']} {status}", {
+                log_access({
+                    "time": access_stamp(), "level": "info", "logger": "kinematics.access",
+                    "message": f"{method} {scope['path']} {status}",
                     "request_id": request_id, "method": method, "path": scope["path"],
                     "route": path, "status": status, "duration_ms": round(duration * 1e3, 3),
                     "configurations": scope.get("kinematics.configurations", 0),
