@@ -70,6 +70,8 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         self._body_timeout = settings.body_timeout
         self._body_timer: asyncio.TimerHandle | None = None
         self._per_client = settings.connections_per_client
+        self._headers_pending = False  # a request has begun; its headers are not all in
+        self._body_pending = False  # its headers are in; its body is not
         self._client: str | None = None  # the address this connection is counted against
 
     # --- header timeout --------------------------------------------------------------
@@ -104,22 +106,36 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         _CONNECTIONS[address] = _CONNECTIONS.get(address, 0) + 1
         self._start_header_timer()
 
+    def data_received(self, data: bytes) -> None:
+        """Parse ``data``, then time what it left unfinished: a request whose headers (or
+        body) did not all arrive in it gets its header (or body) timer now. A request that
+        arrives whole in one read (nearly every one) starts no timer at all: starting and
+        cancelling two took 4 µs a request."""
+        super().data_received(data)
+        if self._headers_pending:
+            if self._header_timer is None:  # a trickle of bytes does not restart it
+                self._start_header_timer()
+        elif self._body_pending and self._body_timer is None:
+            self._body_timer = self.loop.call_later(self._body_timeout, self._body_late)
+
     def on_message_begin(self) -> None:
         super().on_message_begin()
         self._header_bytes = 0
-        self._start_header_timer()
+        self._headers_pending = True
+        self._cancel_header_timer()  # the idle connection's: the request's starts now
 
     def on_headers_complete(self) -> None:
+        self._headers_pending = False
         self._cancel_header_timer()
         super().on_headers_complete()
-        if self._body_timer is None:  # cancelled by on_message_complete (at once: no body)
-            self._body_timer = self.loop.call_later(self._body_timeout, self._body_late)
+        self._body_pending = True
         if len(self.pipeline) > PIPELINE_LIMIT:
             self._too_deep = True
             raise _PipelineTooDeepError  # httptools stops parsing; send_400_response answers
 
     # --- body timeout ----------------------------------------------------------------
     def on_message_complete(self) -> None:
+        self._body_pending = False
         self._cancel_body_timer()
         super().on_message_complete()
 

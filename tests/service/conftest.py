@@ -32,6 +32,13 @@ def server() -> Iterator[Server]:
 
 
 @pytest.fixture(scope="session")
+def server_client(server: Server) -> Iterator[httpx.Client]:
+    """A client of the real server (for what is watched in its processes)."""
+    with httpx.Client(base_url=server.url, timeout=30.0) as c:
+        yield c
+
+
+@pytest.fixture(scope="session")
 def client() -> Iterator[httpx.Client]:
     with in_process(Settings(log_level="warning")) as c:
         yield c

@@ -1,5 +1,5 @@
-"""End-to-end: the real server on loopback, checked against the assignment and the library's
-independent oracles (printed matrices, finite differences)."""
+"""End-to-end through the app (in process, its compute processes running), checked against
+the assignment and the library's independent oracles (printed matrices, finite differences)."""
 
 from __future__ import annotations
 

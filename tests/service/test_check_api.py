@@ -1,4 +1,4 @@
-"""POST /v1/check and kinematics-report --check, against the real server on loopback: the
+"""POST /v1/check and kinematics-report --check, through the app (in process): the
 assignment's printed matrices check clean, a transposed rotation is named, and every bad
 answer is a 422 at its field (pasted text: its line)."""
 

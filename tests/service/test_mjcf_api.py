@@ -1,4 +1,4 @@
-"""MJCF and base poses over HTTP (the real server): an inline MJCF chain answers as MuJoCo
+"""MJCF and base poses over HTTP (the app, in process): an inline MJCF chain answers as MuJoCo
 computes it, every chain form takes a base pose that moves every base-frame answer by exactly
 that transform, the built-ins come out as MJCF that MuJoCo loads, and bad documents are 422s
 at ``body.chain.mjcf``."""

@@ -108,11 +108,11 @@ def long_chain(moving: int = 1, links: int = 256) -> dict:
     return {"links": [{"transform": FIXED, "joint": kind} for kind in kinds]}
 
 
-def test_a_huge_answer_is_refused_before_any_work(server, client):
+def test_a_huge_answer_is_refused_before_any_work(server, server_client):
     """256 links x 100,000 configurations, every pose and the Jacobian: refused at once."""
     text = orjson.dumps({"chain": long_chain(), "q": [[0.0]] * 100_000, "jacobian": {}})
     with Watch(server) as watch:
-        r, seconds = timed(lambda: client.post("/v1/geometry", content=text,
+        r, seconds = timed(lambda: server_client.post("/v1/geometry", content=text,
                                                headers={"content-type": "application/json"}))
     error = only_error(r)
     assert error["type"] == "response_too_large" and seconds < 1.0
@@ -127,14 +127,14 @@ def zeros_body(rows: int) -> bytes:
         b",".join([b"[" + b",".join([b"0"] * 256) + b"]"] * rows) + b"]}"
 
 
-def test_a_body_whose_parse_passes_the_memory_budget_is_refused_before_parsing(server,
-                                                                               client):
+def test_a_body_whose_parse_passes_the_memory_budget_is_refused_before_parsing(
+        server, server_client):
     """16 MiB of zeros: 8.2 million numbers would hold about 500 MiB once parsed (61 bytes
     each, measured), over the default 212 MiB budget: refused from its commas, at once."""
     text = zeros_body(32_000)
     assert 15.5 * 2**20 < len(text) < 16 * 2**20
     with Watch(server) as watch:
-        r, seconds = timed(lambda: client.post("/v1/transform", content=text,
+        r, seconds = timed(lambda: server_client.post("/v1/transform", content=text,
                                                headers={"content-type": "application/json"}))
     error = only_error(r)
     assert r.status_code == 422 and error["type"] == "work_too_large" and seconds < 0.5
@@ -143,13 +143,13 @@ def test_a_body_whose_parse_passes_the_memory_budget_is_refused_before_parsing(s
     watch.assert_healthy()
 
 
-def test_an_answer_within_budget_is_computed_only_as_far_as_asked(server, client):
+def test_an_answer_within_budget_is_computed_only_as_far_as_asked(server, server_client):
     """/v1/transform of frame 1 on a 256-link chain with 10,000 × 256 zeros (5 MiB): served,
     computing two frames per configuration, under the memory bound."""
     rows = 10_000
     text = zeros_body(rows)
     with Watch(server) as watch:
-        r, _ = timed(lambda: client.post("/v1/transform", content=text,
+        r, _ = timed(lambda: server_client.post("/v1/transform", content=text,
                                                headers={"content-type": "application/json"}))
     assert r.status_code == 200, r.text[:300]
     assert r.json()["configurations"] == rows and r.json()["transform"][7][0][3] == 0.01
@@ -196,23 +196,23 @@ def test_concurrent_pdf_reports_are_all_answered_while_healthz_stays_fast(server
     ("300 DH rows", {"chain": {"dh": {"rows": [{"a": 0, "alpha": 0, "d": 0, "theta": 0}]
                                       * 300}}, "q": [0] * 300}, 422),
 ])
-def test_oversized_chains_are_refused_by_size(server, client, what, body, status):
+def test_oversized_chains_are_refused_by_size(server, server_client, what, body, status):
     text = orjson.dumps(body)  # encoded before the clock starts: the client's own cost
     with Watch(server) as watch:
-        r, seconds = timed(lambda: client.post("/v1/jacobian", content=text,
+        r, seconds = timed(lambda: server_client.post("/v1/jacobian", content=text,
                                                headers={"content-type": "application/json"}))
     only_error(r, status=status)
     assert seconds < 1.0, f"{what}: {seconds:.2f} s"
     watch.assert_healthy()
 
 
-def test_a_urdf_of_64869_joints_is_refused_quickly(server, client):
+def test_a_urdf_of_64869_joints_is_refused_quickly(server, server_client):
     joints = "".join(f'<link name="l{i + 1}"/><joint name="j{i}" type="fixed"><parent '
                      f'link="l{i}"/><child link="l{i + 1}"/></joint>' for i in range(64_869))
     urdf = f'<robot name="big"><link name="l0"/>{joints}</robot>'
     text = orjson.dumps({"chain": {"urdf": urdf}, "q": []})
     with Watch(server) as watch:
-        r, seconds = timed(lambda: client.post("/v1/jacobian", content=text,
+        r, seconds = timed(lambda: server_client.post("/v1/jacobian", content=text,
                                                headers={"content-type": "application/json"}))
     error = only_error(r)
     assert error["loc"] == ["body", "chain", "urdf"] and "elements" in error["msg"]
@@ -639,14 +639,14 @@ def test_one_client_holding_every_connection_leaves_others_served():
         assert status == 200
 
 
-def test_a_14_mb_body_of_200000_links_is_refused_within_half_a_second(server, client):
+def test_a_14_mb_body_of_200000_links_is_refused_within_half_a_second(server, server_client):
     """Refused from its keys before it is parsed (parsing it alone takes about a second)."""
     short = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.01], [0, 0, 0, 1]]
     text = orjson.dumps({"chain": {"links": [{"transform": short, "joint": "revolute"}]
                                    * 200_000}, "q": [0.0]})
     assert 14 * 10**6 < len(text) < 16 * 2**20
     with Watch(server) as watch:
-        r, seconds = timed(lambda: client.post("/v1/jacobian", content=text,
+        r, seconds = timed(lambda: server_client.post("/v1/jacobian", content=text,
                                                headers={"content-type": "application/json"}))
     error = only_error(r)
     assert r.status_code == 422 and error["type"] == "too_many_links", error

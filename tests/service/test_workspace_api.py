@@ -1,4 +1,4 @@
-"""POST /v1/workspace on the real server: a planar 2R's map lies in its annulus (by hand),
+"""POST /v1/workspace through the app (in process): a planar 2R's map lies in its annulus (by hand),
 every sample is counted, the sample budget is stated in the OpenAPI document and held, and
 bad fields are 422s at their names."""
 
