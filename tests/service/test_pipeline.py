@@ -16,6 +16,7 @@ from service.app import create_app
 from service.settings import Settings
 
 from .conftest import SMALL_LIMITS
+from .in_process import InProcess
 
 ASSIGNMENT_Q = [0.1, -0.4, 0.7, 0.2, -0.3, 0.5, 0.6]
 
@@ -80,3 +81,18 @@ def test_the_openapi_document_states_the_running_limits(settings, links, batch, 
     q_batch = schemas["JacobianRequest"]["properties"]["q"]["oneOf"][1]
     assert q_batch["maxItems"] == batch
     assert schemas["WorkspaceRequest"]["properties"]["samples"]["maximum"] == samples
+
+
+def test_the_compute_processes_hold_the_apps_own_limits():
+    """A body over 64 KiB is parsed only in a compute process: the app's max_links (4, not
+    the environment's 256) refuses its 5-link chain there too."""
+    links = [{"transform": np.eye(4).tolist(), "joint": "revolute"}] * 5
+    body = orjson.dumps({"chain": {"links": links}, "q": [[0.0] * 5] * 5_000})
+    assert len(body) > 64 * 1024
+    settings = Settings(log_level="warning", max_links=4, compute_processes=1)
+    with InProcess(create_app(settings)) as client:
+        r = client.post("/v1/jacobian", content=body,
+                        headers={"content-type": "application/json"})
+    detail = r.json()["detail"][0]
+    assert r.status_code == 422 and detail["type"] == "too_many_links", r.text
+    assert detail["loc"] == ["body", "chain", "links"] and "at most 4 links" in detail["msg"]
