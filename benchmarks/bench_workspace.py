@@ -3,7 +3,11 @@ library's own batch of poses + Jacobian per configuration in the same run (the i
 target: at most 1.5 ×), and a Dask LocalCluster of 2 single-threaded workers against 1 (the
 target: at least 1.5 × faster). Every figure is the best of 3; loopback only.
 
-Run: ``python benchmarks/bench_workspace.py [--samples N]``.
+The cluster's map is larger (10⁷ samples by default: the smallest map the issue names), so
+that the tasks' scheduling and the tree reduction of their grids count as they do for a
+real map, not as for a test's.
+
+Run: ``python benchmarks/bench_workspace.py [--samples N] [--cluster-samples N]``.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ def best(function, repeat: int = 3) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=2_000_000)
+    parser.add_argument("--cluster-samples", type=int, default=10_000_000)
     parser.add_argument("--voxel", type=float, default=0.05)
     args = parser.parse_args()
     chain = K.assignment_arm().chain
@@ -56,9 +61,11 @@ def main() -> None:
                           host="127.0.0.1", dashboard_address=None) as cluster, \
                 Client(cluster) as client:
             K.workspace(chain, 1_000, args.voxel, client=client)  # workers compile or load
-            timings[workers] = best(lambda client=client: K.workspace(
-                chain, n, args.voxel, client=client, chunk=n // 8))
-    print(f"  LocalCluster: 1 worker {timings[1]:.2f} s, 2 workers {timings[2]:.2f} s: "
+            big = args.cluster_samples
+            timings[workers] = best(lambda client=client, big=big: K.workspace(
+                chain, big, args.voxel, client=client, chunk=big // 8))
+    print(f"  LocalCluster, {args.cluster_samples:,} samples in 8 tasks: 1 worker "
+          f"{timings[1]:.2f} s, 2 workers {timings[2]:.2f} s: "
           f"{timings[1] / timings[2]:.2f} x (target >= 1.5)")
 
 

@@ -6,13 +6,13 @@ samples, and so the counts, are the same however the work is split into chunks a
 the chunks run.
 
 Measures of the Jacobian J (6 × dof, base axes, angular rows first), from the eigenvalues λ of
-its Gram matrix (JᵀJ when dof ≤ rows, J Jᵀ otherwise; at most 6 × 6; tridiagonal QL):
+its Gram matrix (JᵀJ when dof ≤ rows, J Jᵀ otherwise; at most 6 × 6):
 
 - Yoshikawa's manipulability ``w = √∏λ = √det G`` (the product of the singular values: the
   volume of the manipulability ellipsoid, defined for any number of joints; by Cholesky), of
   all six rows and of the three translational rows;
 - the inverse condition number ``σ_min / σ_max = √(λ_min / λ_max)`` of all six rows (0 at a
-  singularity).
+  singularity; its two eigenvalues alone, by tridiagonalisation and Laguerre's method).
 """
 
 from __future__ import annotations
@@ -33,14 +33,11 @@ ORIENTATION_BINS = ORIENTATION_BANDS * ORIENTATION_BANDS
 
 
 @compiled(inline=True)
-def _eigenvalues(G: FloatArray, n: int, out: FloatArray,
-                 scratch: FloatArray) -> None:  # pragma: no cover
-    """Eigenvalues of the symmetric ``G[:n, :n]`` (overwritten) into ``out[:n]``: Householder
-    reduction to a tridiagonal matrix, then the implicit QL iteration with Wilkinson shifts
-    (as LAPACK's ``dsterf`` does; Numerical Recipes' ``tred2`` and ``tqli``, eigenvalues
-    only), in ``scratch`` (3 × 6). For 6 × 6: half the time cyclic Jacobi rotations took,
-    to the same precision (~1e-15 of the largest)."""
-    e, v, p = scratch[0], scratch[1], scratch[2]
+def _tridiagonalize(G: FloatArray, n: int, scratch: FloatArray) -> None:  # pragma: no cover
+    """The symmetric ``G[:n, :n]`` (overwritten) reduced by Householder reflections to a
+    tridiagonal matrix with the same eigenvalues: its diagonal into ``scratch[0, :n]``, its
+    sub-diagonal into ``scratch[1, :n - 1]`` (``scratch``: 4 × 6)."""
+    d, e, v, p = scratch[0], scratch[1], scratch[2], scratch[3]
     for k in range(n - 2):  # column k's entries below the sub-diagonal to zero
         x0 = G[k + 1, k]
         tail = 0.0
@@ -68,52 +65,63 @@ def _eigenvalues(G: FloatArray, n: int, out: FloatArray,
                 G[i, j] -= v[i] * p[j] + p[i] * v[j]
                 G[j, i] = G[i, j]
         G[k + 1, k] = G[k, k + 1] = alpha
-    d = out
     for i in range(n):
         d[i] = G[i, i]
     for i in range(n - 1):
-        e[i] = G[i + 1, i]  # e[i] couples i and i + 1
-    e[n - 1] = 0.0
-    for first in range(n):
-        for _ in range(60):
-            m = first
-            while m < n - 1:
-                dd = abs(d[m]) + abs(d[m + 1])
-                if abs(e[m]) + dd == dd:
-                    break
-                m += 1
-            if m == first:
-                break
-            g = (d[first + 1] - d[first]) / (2.0 * e[first])
-            r = math.sqrt(g * g + 1.0)
-            g = d[m] - d[first] + e[first] / (g + math.copysign(r, g))
-            s = c = 1.0
-            shift = 0.0
-            i = m - 1
-            deflated = False
-            while i >= first:
-                f, b = s * e[i], c * e[i]
-                r = math.sqrt(f * f + g * g)
-                e[i + 1] = r
-                if r == 0.0:  # an underflow: split the matrix here and start again
-                    d[i + 1] -= shift
-                    e[m] = 0.0
-                    deflated = True
-                    break
-                s, c = f / r, g / r
-                g = d[i + 1] - shift
-                r = (d[i] - g) * s + 2.0 * c * b
-                shift = s * r
-                d[i + 1] = g + shift
-                g = c * r - b
-                i -= 1
-            if deflated:
-                continue
-            d[first] -= shift
-            e[first] = g
-            e[m] = 0.0
+        e[i] = G[i + 1, i]
+
+
+@compiled(inline=True)
+def _outer_root(d: FloatArray, e: FloatArray, n: int, x: float) -> float:  # pragma: no cover
+    """The eigenvalue of the tridiagonal (d, e) nearest ``x``, a point outside its spectrum
+    (a Gershgorin bound): Laguerre's method on its characteristic polynomial, evaluated with
+    its first two derivatives by the three-term recurrence. All the roots are real, so from
+    outside the iterates move monotonically to the outermost root, cubically (3 to 5
+    steps); they stop when a step no longer moves them inwards."""
+    inward = 0.0
+    for _ in range(100):
+        f, df, ddf = d[0] - x, -1.0, 0.0
+        f0, df0, ddf0 = 1.0, 0.0, 0.0
+        for k in range(1, n):
+            e2, shift = e[k - 1] * e[k - 1], d[k] - x
+            f, f0, df, df0, ddf, ddf0 = (shift * f - e2 * f0, f, shift * df - f - e2 * df0, df,
+                                         shift * ddf - 2.0 * df - e2 * ddf0, ddf)
+        if f == 0.0:
+            return x
+        g = df / f
+        h = g * g - ddf / f
+        root = math.sqrt(max((n - 1) * (n * h - g * g), 0.0))
+        denominator = g + root if g >= 0.0 else g - root
+        if denominator == 0.0:
+            return x
+        step = n / denominator
+        if inward == 0.0:
+            inward = -step
+        if step * inward >= 0.0:  # not inwards: converged to rounding
+            return x
+        moved = x - step
+        if abs(step) <= 4e-16 * abs(moved):  # converged: the next step would not show
+            return moved
+        x = moved
+    return x
+
+
+@compiled(inline=True)
+def _extreme_eigenvalues(G: FloatArray, n: int,
+                         scratch: FloatArray) -> tuple[float, float]:  # pragma: no cover
+    """The smallest and the largest eigenvalue of the symmetric ``G[:n, :n]`` (overwritten):
+    tridiagonalised (:func:`_tridiagonalize`), then each by Laguerre's method from its
+    Gershgorin bound (:func:`_outer_root`), to ~1e-15 of the largest."""
+    _tridiagonalize(G, n, scratch)
+    d, e = scratch[0], scratch[1]
+    low, high = d[0], d[0]
     for i in range(n):
-        out[i] = max(d[i], 0.0)
+        radius = (abs(e[i - 1]) if i > 0 else 0.0) + (abs(e[i]) if i < n - 1 else 0.0)
+        low = min(low, d[i] - radius)
+        high = max(high, d[i] + radius)
+    if high == low:  # a multiple of the identity
+        return low, high
+    return _outer_root(d, e, n, low), _outer_root(d, e, n, high)
 
 
 @compiled(inline=True)
@@ -180,8 +188,7 @@ def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
     J = np.empty((6, dof))
     axes, origins = np.empty((dof, 3)), np.empty((dof, 3))
     G = np.empty((6, 6))
-    values = np.empty(6)
-    scratch = np.empty((3, 6))
+    scratch = np.empty((4, 6))
     nx, ny, nz = shape[0], shape[1], shape[2]
     for i in range(start, start + count):
         for j in range(dof):
@@ -201,12 +208,8 @@ def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
         w_all = _volume(G, size)
         inverse_condition = 0.0
         if condition and w_all > 0.0:  # else singular: σ_min = 0
-            _eigenvalues(G, size, values, scratch)
-            smallest, largest = values[0], values[0]
-            for k in range(size):
-                smallest = min(smallest, values[k])
-                largest = max(largest, values[k])
-            inverse_condition = math.sqrt(smallest / largest)
+            smallest, largest = _extreme_eigenvalues(G, size, scratch)
+            inverse_condition = math.sqrt(max(smallest, 0.0) / largest)
         counts[cell] += 1
         for m, value in ((0, w_all), (1, w_trans), (2, inverse_condition)):
             sums[m, cell] += value

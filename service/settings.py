@@ -62,7 +62,7 @@ class Settings(BaseSettings):
         description="Largest answer a request may ask for, bytes, estimated from the request "
         "before any work (25 bytes per number); 422 beyond.")
     max_workspace_samples: int = Field(
-        1_000_000, ge=1, description="Most samples of one /v1/workspace map (about 2 µs each "
+        1_000_000, ge=1, description="Most samples of one /v1/workspace map (about 1 µs each "
         "for a 7-joint arm; larger maps: kinematics-workspace on a Dask cluster).")
     max_name_length: int = Field(64, ge=1, le=1024, description="Longest frame or robot name.")
 

@@ -37,8 +37,9 @@ about 1.5 µs) costs in link steps (about 20 ns each): 256 joints × 9 configura
 pairs, took 455 ms on the event loop before they were counted."""
 WORKSPACE_STEP_SHARE = 15
 """A workspace sample costs its frame's pose and J (about 1 link step a link) and two Gram
-matrices with their Cholesky and eigenvalues: at most 15 link steps a link (measured 1.7 µs
-a sample for the 7-joint arm; 2.9 µs before the eigenvalues were by tridiagonal QL)."""
+matrices with their Cholesky and extreme eigenvalues: at most 15 link steps a link
+(measured 1.1 µs a sample for the 7-joint arm; 2.9 µs when the eigenvalues were by Jacobi
+rotations)."""
 GRID_FLOATS = 18
 """Floats a voxel holds while a map is made: the grid (8: counts, sums, maxima, bins) and the
 result's arrays (10)."""

@@ -246,18 +246,22 @@ def test_without_the_condition_number_the_rest_of_the_map_is_the_same():
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 5, 6])
-def test_the_eigenvalues_are_numpys(n):
-    """The kernel's symmetric eigenvalues (tridiagonal QL) against LAPACK's through numpy:
-    random Gram matrices of full rank, of rank n - 2, with a repeated eigenvalue, and zero."""
+def test_the_extreme_eigenvalues_are_numpys(n):
+    """The kernel's smallest and largest symmetric eigenvalues (tridiagonalised, then
+    Laguerre's method from Gershgorin bounds) against LAPACK's through numpy: random Gram
+    matrices of full rank, of rank n - 2, with a repeated largest eigenvalue, a diagonal one,
+    and the identity."""
     rng = np.random.default_rng(n)
     A = rng.normal(size=(n, 7))
     low_rank = rng.normal(size=(n, max(n - 2, 1)))
     Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
     repeated = Q @ np.diag([2.0] * (n - 1) + [0.5])[:n, :n] @ Q.T
-    for G in (A @ A.T, low_rank @ low_rank.T, repeated, np.zeros((n, n))):
-        work, out = np.zeros((6, 6)), np.empty(6)
+    diagonal = np.diag(rng.uniform(0.1, 3.0, size=n))
+    for G in (A @ A.T, low_rank @ low_rank.T, repeated, diagonal, np.eye(n)):
+        work = np.zeros((6, 6))
         work[:n, :n] = G
-        _workspace_kernel._eigenvalues(work, n, out, np.empty((3, 6)))
-        expected = np.clip(np.linalg.eigvalsh(G), 0.0, None)
-        np.testing.assert_allclose(np.sort(out[:n]), expected, rtol=0,
-                                   atol=1e-13 * max(1.0, expected.max()))
+        smallest, largest = _workspace_kernel._extreme_eigenvalues(work, n, np.empty((4, 6)))
+        expected = np.linalg.eigvalsh(G)
+        tolerance = 1e-13 * max(1.0, expected.max())
+        assert abs(smallest - expected[0]) <= tolerance, (G, smallest, expected)
+        assert abs(largest - expected[-1]) <= tolerance, (G, largest, expected)
