@@ -125,10 +125,10 @@ def _extreme_eigenvalues(G: FloatArray, n: int,
 
 
 @compiled(inline=True)
-def _volume(G: FloatArray, n: int) -> float:  # pragma: no cover (compiled)
-    """``√det G[:n, :n]`` for a symmetric positive semi-definite G, by Cholesky: the product
-    of the factor's diagonal (0 as soon as a pivot vanishes). G is left as it was."""
-    L = np.empty((6, 6))
+def _volume(G: FloatArray, n: int, L: FloatArray) -> float:  # pragma: no cover (compiled)
+    """``√det G[:n, :n]`` for a symmetric positive semi-definite G, by Cholesky (its factor
+    into ``L``, 6 × 6): the product of the factor's diagonal (0 as soon as a pivot vanishes).
+    G is left as it was."""
     product = 1.0
     for j in range(n):
         d = G[j, j]
@@ -189,6 +189,7 @@ def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
     axes, origins = np.empty((dof, 3)), np.empty((dof, 3))
     G = np.empty((6, 6))
     scratch = np.empty((4, 6))
+    L = np.empty((6, 6))
     nx, ny, nz = shape[0], shape[1], shape[2]
     for i in range(start, start + count):
         for j in range(dof):
@@ -203,9 +204,9 @@ def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
             continue
         cell = (ix * ny + iy) * nz + iz
         size = _gram(J, 3, 3, dof, G)
-        w_trans = _volume(G, size)
+        w_trans = _volume(G, size, L)
         size = _gram(J, 0, 6, dof, G)
-        w_all = _volume(G, size)
+        w_all = _volume(G, size, L)
         inverse_condition = 0.0
         if condition and w_all > 0.0:  # else singular: σ_min = 0
             smallest, largest = _extreme_eigenvalues(G, size, scratch)
