@@ -99,7 +99,7 @@ def _outer_root(d: FloatArray, e: FloatArray, n: int, x: float) -> float:  # pra
             inward = -step
         if step * inward >= 0.0:  # not inwards: converged to rounding
             return x
-        moved = x - step
+        moved: float = x - step
         if abs(step) <= 4e-16 * abs(moved):  # converged: the next step would not show
             return moved
         x = moved
