@@ -128,7 +128,7 @@ def position_limits(chain: K.Chain, request: Any) -> Any:
         raise RequestError(("body", "limits"), f"limits: expected [lower, upper] with "
                            f"{chain.dof} values each", "limits_shape")
     if request.degrees:
-        bounds = np.stack([K.radians(chain, b) for b in bounds])
+        bounds = K.radians(chain, bounds)  # both rows at once, as a batch
     own_lower, own_upper = K.joint_limits(chain)
     outside = (bounds[0] < own_lower - 1e-12) | (bounds[1] > own_upper + 1e-12)
     if outside.any():
