@@ -170,3 +170,24 @@ def test_simulate_in_degrees_converts_the_velocity_limits_too(client):
     wrong = client.post("/v1/simulate", json={**common, "q0": q0.tolist(),
                                               "velocity_limits": [0.1] * 6})
     assert only_error(wrong)["loc"] == ["body", "velocity_limits"]
+
+
+def test_ik_limits_in_degrees_are_the_same_limits_in_radians(client):
+    """Joint position limits given in degrees (revolute joints; metres for the prismatic one)
+    bind as the same limits in radians, converted here by numpy: the same solution, within
+    them."""
+    arm = K.assignment_arm().chain
+    revolute = arm.revolute_mask
+    lower = np.array([-0.5, -0.5, -0.5, -0.5, -0.5, 0.0, -0.5])
+    upper = np.array([0.5, 0.5, 0.5, 0.5, 0.5, 0.2, 0.5])
+    goal = K.transform_wrt_base(arm, np.array([0.2, -0.3, 0.1, 0.4, -0.2, 0.1, 0.3]), "e")
+    common = {"robot": "assignment2", "goal": goal.tolist(), "seed": 3}
+    radians = client.post("/v1/ik", json={**common, "limits": [lower.tolist(), upper.tolist()]})
+    degrees = client.post("/v1/ik", json={**common, "degrees": True, "limits": [
+        np.where(revolute, np.rad2deg(lower), lower).tolist(),
+        np.where(revolute, np.rad2deg(upper), upper).tolist()]})
+    assert radians.status_code == 200 and degrees.status_code == 200, degrees.text
+    assert radians.json()["success"] and degrees.json()["success"]
+    q = np.array(degrees.json()["q"])
+    assert np.all(q >= lower - 1e-9) and np.all(q <= upper + 1e-9)
+    np.testing.assert_allclose(q, radians.json()["q"], rtol=0, atol=1e-9)
