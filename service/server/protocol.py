@@ -45,6 +45,14 @@ _CONNECTIONS: dict[str, int] = {}
 """Open connections of this process, by client address."""
 
 
+def _cancelled(timer: asyncio.TimerHandle | None) -> asyncio.TimerHandle | None:
+    """Cancel ``timer``, if there is one, and return None, the timer it leaves:
+    ``self._x_timer = _cancelled(self._x_timer)``."""
+    if timer is not None:
+        timer.cancel()
+    return None
+
+
 class _HeadersTooLargeError(Exception):
     pass
 
@@ -76,13 +84,8 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
 
     # --- header timeout --------------------------------------------------------------
     def _start_header_timer(self) -> None:
-        self._cancel_header_timer()
+        _cancelled(self._header_timer)
         self._header_timer = self.loop.call_later(self._header_timeout, self._headers_late)
-
-    def _cancel_header_timer(self) -> None:
-        if self._header_timer is not None:
-            self._header_timer.cancel()
-            self._header_timer = None
 
     def _headers_late(self) -> None:
         self._header_timer = None
@@ -122,11 +125,12 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
         super().on_message_begin()
         self._header_bytes = 0
         self._headers_pending = True
-        self._cancel_header_timer()  # the idle connection's: the request's starts now
+        # the idle connection's timer ends: the request's starts after this read, if needed
+        self._header_timer = _cancelled(self._header_timer)
 
     def on_headers_complete(self) -> None:
         self._headers_pending = False
-        self._cancel_header_timer()
+        self._header_timer = _cancelled(self._header_timer)
         super().on_headers_complete()
         self._body_pending = True
         if len(self.pipeline) > PIPELINE_LIMIT:
@@ -136,13 +140,8 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
     # --- body timeout ----------------------------------------------------------------
     def on_message_complete(self) -> None:
         self._body_pending = False
-        self._cancel_body_timer()
+        self._body_timer = _cancelled(self._body_timer)
         super().on_message_complete()
-
-    def _cancel_body_timer(self) -> None:
-        if self._body_timer is not None:
-            self._body_timer.cancel()
-            self._body_timer = None
 
     def _body_late(self) -> None:
         """The body did not arrive in time: 408 if nothing was answered yet, then close."""
@@ -160,9 +159,9 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
             self.transport.close()
 
     def connection_lost(self, exc: Exception | None) -> None:
-        self._cancel_header_timer()
-        self._cancel_write_timer()
-        self._cancel_body_timer()
+        self._header_timer = _cancelled(self._header_timer)
+        self._write_timer = _cancelled(self._write_timer)
+        self._body_timer = _cancelled(self._body_timer)
         if self._client is not None:
             left = _CONNECTIONS.pop(self._client) - 1
             if left:
@@ -196,13 +195,13 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
             return
         if not self._too_large:
             METRICS.refusals.labels("malformed_http").inc()
-            self._cancel_header_timer()
+            self._header_timer = _cancelled(self._header_timer)
             self._send_and_close(b"400 Bad Request", (
                 b'{"detail":[{"loc":["request"],"msg":"malformed HTTP: the request line, '
                 b'headers or chunked body do not parse as HTTP/1.1","type":"malformed_http"}]}'))
             return
         METRICS.refusals.labels("headers_too_large").inc()
-        self._cancel_header_timer()
+        self._header_timer = _cancelled(self._header_timer)
         self._send_and_close(b"431 Request Header Fields Too Large", (
             b'{"detail":[{"loc":["header"],"msg":"request line and headers exceed '
             + str(self._max_header_bytes).encode()
@@ -230,17 +229,12 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
     # --- write timeout ---------------------------------------------------------------
     def pause_writing(self) -> None:
         super().pause_writing()
-        self._cancel_write_timer()
+        _cancelled(self._write_timer)
         self._write_timer = self.loop.call_later(self._write_timeout, self._reader_stalled)
 
     def resume_writing(self) -> None:
-        self._cancel_write_timer()
+        self._write_timer = _cancelled(self._write_timer)
         super().resume_writing()
-
-    def _cancel_write_timer(self) -> None:
-        if self._write_timer is not None:
-            self._write_timer.cancel()
-            self._write_timer = None
 
     def _reader_stalled(self) -> None:
         self._write_timer = None
