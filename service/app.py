@@ -58,8 +58,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 multiprocess.mark_process_dead(os.getpid())  # type: ignore[no-untyped-call]
 
     configure_logging(settings.log_level)
+    telemetry = settings.opentelemetry
     app = FastAPI(title="Kinematics service", version="0.2.0", description=DESCRIPTION,
-                  lifespan=lifespan, docs_url=None, redoc_url=None)  # web.py serves both
+                  lifespan=lifespan, docs_url=None, redoc_url=None,  # web.py serves both
+                  telemetry={"tracing": telemetry, "metrics": telemetry, "logs": telemetry})
     app.state.settings = settings
     app.state.pool = None
     app.state.resolver = ChainResolver(settings, ChainCache(

@@ -48,6 +48,11 @@ class Settings(BaseSettings):
     workers: int = Field(1, ge=1, le=64, description="uvicorn worker processes.")
     log_level: str = Field("info", pattern="^(critical|error|warning|info|debug)$",
                            description="Log level; logs are JSON lines on stderr.")
+    opentelemetry: bool = Field(
+        False, description="FastAPI's own OpenTelemetry traces, metrics and logs, to the "
+        "providers this process configures (e.g. FASTAPI_OTEL_AUTO_CONFIGURE=true and the "
+        "OTEL_* variables). Off, FastAPI does not look for providers on every request (13 µs "
+        "of a /healthz); the Prometheus metrics and JSON logs are on either way.")
 
     # --- what one request may ask for ---------------------------------------------------
     max_links: int = Field(256, ge=1, le=4096, description="Most links a chain may have.")

@@ -8,6 +8,7 @@ import shutil
 import sys
 import tempfile
 from collections.abc import Sequence
+from typing import Any
 
 import uvicorn
 from pydantic import ValidationError
@@ -25,7 +26,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="kinematics-service", description=__doc__)
     for name, field in Settings.model_fields.items():
         default = getattr(defaults, name)
-        parser.add_argument(f"--{name.replace('_', '-')}", type=type(default), default=default,
+        how: dict[str, Any] = ({"action": argparse.BooleanOptionalAction}
+                               if isinstance(default, bool) else {"type": type(default)})
+        parser.add_argument(f"--{name.replace('_', '-')}", default=default, **how,
                             help=f"{field.description} (env KINEMATICS_{name.upper()}, "
                             f"default {default})")
     args = parser.parse_args(argv)

@@ -3,7 +3,11 @@ readiness, and the chain cache seen through its metrics."""
 
 from __future__ import annotations
 
+import ast
 import json
+import os
+import subprocess
+import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -122,3 +126,55 @@ def test_the_cache_stays_within_its_bound():
             cache.keep(key, spec, K.assignment_arm().chain)
         assert len(cache) <= 3
     assert built == [1, 2, 3, 4, 5, 2]  # 1 stayed (recently used); 2 was pushed out
+
+
+_SPANS = """
+import sys
+from opentelemetry import trace
+from opentelemetry.sdk.trace import TracerProvider
+from opentelemetry.sdk.trace.export import SimpleSpanProcessor
+from opentelemetry.sdk.trace.export.in_memory_span_exporter import InMemorySpanExporter
+from service.app import create_app
+from service.settings import Settings
+from tests.service.in_process import InProcess
+
+exporter = InMemorySpanExporter()
+provider = TracerProvider()
+provider.add_span_processor(SimpleSpanProcessor(exporter))
+trace.set_tracer_provider(provider)
+app = create_app(Settings(log_level="warning", opentelemetry=sys.argv[1] == "on",
+                          compute_processes=1))
+with InProcess(app) as client:
+    assert client.get("/healthz").status_code == 200
+print(sorted({span.name for span in exporter.get_finished_spans()}))
+"""
+
+
+@pytest.mark.parametrize("switch", ["on", "off"])
+def test_fastapi_opentelemetry_follows_the_setting(switch):
+    """With a tracer provider configured (the OpenTelemetry SDK's, spans kept in memory, in a
+    process of its own: the provider is global), FastAPI's spans of a request come only with
+    ``opentelemetry`` on; off, FastAPI does not look for providers at all."""
+    run = subprocess.run([sys.executable, "-c", _SPANS, switch], capture_output=True,
+                         text=True, timeout=120, cwd=Path(__file__).resolve().parents[2])
+    assert run.returncode == 0, run.stderr
+    names = ast.literal_eval(run.stdout.strip().splitlines()[-1])
+    if switch == "on":
+        assert "GET /healthz" in names
+    else:
+        assert names == []
+
+
+@pytest.mark.parametrize(("argv", "expected"), [([], False), (["--opentelemetry"], True),
+                                                (["--no-opentelemetry"], False)])
+def test_a_true_or_false_setting_is_a_flag_pair(monkeypatch, argv, expected):
+    """``--opentelemetry`` / ``--no-opentelemetry`` (argparse's ``type=bool`` would read
+    ``--opentelemetry False`` as true)."""
+    from service.server import cli
+
+    started = []
+    monkeypatch.setattr(cli, "_run", started.append)
+    environment = {k: v for k, v in os.environ.items() if not k.startswith("KINEMATICS_")}
+    monkeypatch.setattr(os, "environ", environment)  # main() writes every setting there
+    cli.main(argv)
+    assert started[0].opentelemetry is expected
