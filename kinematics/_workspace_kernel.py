@@ -72,46 +72,70 @@ def _tridiagonalize(G: FloatArray, n: int, scratch: FloatArray) -> None:  # prag
 
 
 @compiled(inline=True)
-def _outer_root(d: FloatArray, e: FloatArray, n: int, x: float) -> float:  # pragma: no cover
-    """The eigenvalue of the tridiagonal (d, e) nearest ``x``, a point outside its spectrum
-    (a Gershgorin bound): Laguerre's method on its characteristic polynomial, evaluated with
-    its first two derivatives by the three-term recurrence. All the roots are real, so from
-    outside the iterates move monotonically to the outermost root, cubically (3 to 5
-    steps); they stop when a step no longer moves them inwards."""
-    inward = 0.0
+def _laguerre_step(f: float, df: float, ddf: float, n: int, x: float, inward: float,
+                   floor: float) -> tuple[float, float, bool]:  # pragma: no cover (compiled)
+    """One step of Laguerre's method from ``x`` for a polynomial of degree n, given its value
+    and first two derivatives there: the next x, the inward direction (the first step's
+    sign), and whether it has converged (a step that no longer moves inwards, or one below
+    rounding: 4e-16 of x, or ``floor``)."""
+    if f == 0.0:
+        return x, inward, True
+    g = df / f
+    h = g * g - ddf / f
+    root = math.sqrt(max((n - 1) * (n * h - g * g), 0.0))
+    denominator = g + root if g >= 0.0 else g - root
+    if denominator == 0.0:
+        return x, inward, True
+    step = n / denominator
+    if inward == 0.0:
+        inward = -step
+    if step * inward >= 0.0:  # not inwards: converged to rounding
+        return x, inward, True
+    moved: float = x - step
+    if abs(step) <= max(4e-16 * abs(moved), floor):  # the next step would not show
+        return moved, inward, True
+    return moved, inward, False
+
+
+@compiled(inline=True)
+def _outer_roots(d: FloatArray, e: FloatArray, n: int, low: float, high: float,
+                 floor: float) -> tuple[float, float]:  # pragma: no cover (compiled)
+    """The smallest and the largest eigenvalue of the tridiagonal (d, e), from points below
+    and above its spectrum: Laguerre's method on its characteristic polynomial, evaluated with
+    its first two derivatives by the three-term recurrence, both ends in one loop (two
+    independent chains of arithmetic, which the processor overlaps). All the roots are real,
+    so from outside the iterates move monotonically to the outermost root, cubically (3 to 5
+    steps, 7 at most for the arm's Gram matrices)."""
+    inward_low = inward_high = 0.0
+    low_done = high_done = False
     for _ in range(100):
-        f, df, ddf = d[0] - x, -1.0, 0.0
-        f0, df0, ddf0 = 1.0, 0.0, 0.0
+        f, df, ddf, f0, df0, ddf0 = d[0] - low, -1.0, 0.0, 1.0, 0.0, 0.0
+        g, dg, ddg, g0, dg0, ddg0 = d[0] - high, -1.0, 0.0, 1.0, 0.0, 0.0
         for k in range(1, n):
-            e2, shift = e[k - 1] * e[k - 1], d[k] - x
+            e2, shift, lift = e[k - 1] * e[k - 1], d[k] - low, d[k] - high
             f, f0, df, df0, ddf, ddf0 = (shift * f - e2 * f0, f, shift * df - f - e2 * df0, df,
                                          shift * ddf - 2.0 * df - e2 * ddf0, ddf)
-        if f == 0.0:
-            return x
-        g = df / f
-        h = g * g - ddf / f
-        root = math.sqrt(max((n - 1) * (n * h - g * g), 0.0))
-        denominator = g + root if g >= 0.0 else g - root
-        if denominator == 0.0:
-            return x
-        step = n / denominator
-        if inward == 0.0:
-            inward = -step
-        if step * inward >= 0.0:  # not inwards: converged to rounding
-            return x
-        moved: float = x - step
-        if abs(step) <= 4e-16 * abs(moved):  # converged: the next step would not show
-            return moved
-        x = moved
-    return x
+            g, g0, dg, dg0, ddg, ddg0 = (lift * g - e2 * g0, g, lift * dg - g - e2 * dg0, dg,
+                                         lift * ddg - 2.0 * dg - e2 * ddg0, ddg)
+        if not low_done:
+            low, inward_low, low_done = _laguerre_step(f, df, ddf, n, low, inward_low, floor)
+        if not high_done:
+            high, inward_high, high_done = _laguerre_step(g, dg, ddg, n, high, inward_high,
+                                                          floor)
+        if low_done and high_done:
+            break
+    return low, high
 
 
 @compiled(inline=True)
 def _extreme_eigenvalues(G: FloatArray, n: int,
                          scratch: FloatArray) -> tuple[float, float]:  # pragma: no cover
-    """The smallest and the largest eigenvalue of the symmetric ``G[:n, :n]`` (overwritten):
-    tridiagonalised (:func:`_tridiagonalize`), then each by Laguerre's method from its
-    Gershgorin bound (:func:`_outer_root`), to ~1e-15 of the largest."""
+    """The smallest and the largest eigenvalue of the symmetric positive semi-definite
+    ``G[:n, :n]`` (overwritten): tridiagonalised (:func:`_tridiagonalize`), then both by
+    Laguerre's method (:func:`_outer_roots`), to ~1e-15 of the largest. The largest starts
+    from its Gershgorin bound; the smallest from just below 0 (G's eigenvalues are ≥ 0, the
+    tridiagonal's within ~1e-15 of the largest of them), or from its Gershgorin bound where
+    that is higher: far closer than the bound alone, which took 8.6 steps on average."""
     _tridiagonalize(G, n, scratch)
     d, e = scratch[0], scratch[1]
     low, high = d[0], d[0]
@@ -121,7 +145,7 @@ def _extreme_eigenvalues(G: FloatArray, n: int,
         high = max(high, d[i] + radius)
     if high == low:  # a multiple of the identity
         return low, high
-    return _outer_root(d, e, n, low), _outer_root(d, e, n, high)
+    return _outer_roots(d, e, n, max(low, -1e-13 * high), high, 1e-16 * high)
 
 
 @compiled(inline=True)

@@ -265,3 +265,21 @@ def test_the_extreme_eigenvalues_are_numpys(n):
         tolerance = 1e-13 * max(1.0, expected.max())
         assert abs(smallest - expected[0]) <= tolerance, (G, smallest, expected)
         assert abs(largest - expected[-1]) <= tolerance, (G, largest, expected)
+
+
+def test_the_extreme_eigenvalues_of_the_arms_gram_matrices_are_numpys():
+    """The 6 × 6 J Jᵀ of the assignment arm at 1,000 random configurations and 200 with
+    q4 = 0, where the smallest eigenvalue comes close to 0 (the starting point that once took
+    up to 100 Laguerre steps there), against LAPACK's through numpy."""
+    chain = K.assignment_arm().chain
+    rng = np.random.default_rng(7)
+    Q = rng.uniform(-np.pi, np.pi, (1_200, 7))
+    Q[1_000:, 3] = 0.0
+    J = K.jacobian(chain, Q)
+    for G in np.einsum("nik,njk->nij", J, J):
+        expected = np.linalg.eigvalsh(G)
+        smallest, largest = _workspace_kernel._extreme_eigenvalues(G.copy(), 6,
+                                                                   np.empty((4, 6)))
+        tolerance = 1e-13 * expected[-1]
+        assert abs(smallest - expected[0]) <= tolerance, (smallest, expected)
+        assert abs(largest - expected[-1]) <= tolerance, (largest, expected)
