@@ -8,9 +8,13 @@ from pathlib import Path
 from typing import Any, TypeVar, cast
 
 import numba
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
 from numba.core.caching import CompileResultCacheImpl, FunctionCache, InTreeCacheLocator
+from numba.extending import intrinsic
 
-__all__ = ["CACHE", "READ_ONLY_CACHE", "compiled"]
+__all__ = ["CACHE", "READ_ONLY_CACHE", "compiled", "prefetch_row"]
 
 _IN_TREE = Path(__file__).parent / "__pycache__"
 
@@ -71,3 +75,28 @@ def compiled(*, inline: bool = False, parallel: bool = False) -> Callable[[_F], 
     return wrap
 
 
+@intrinsic
+def _prefetch_row(typingctx: Any, array: Any, row: Any) -> Any:  # pragma: no cover (compiled)
+    """In compiled code, ``prefetch_row(a, i)`` asks the processor to bring row i of the 2-D
+    C-contiguous array ``a`` into its caches, to be written soon (LLVM's ``llvm.prefetch``):
+    a hint that lets a random write into a large array wait for memory while other work goes
+    on, instead of stalling when it comes."""
+    signature = types.void(array, row)
+
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        arrays = context.make_array(sig.args[0])(context, builder, args[0])
+        start = cgutils.get_item_pointer(  # type: ignore[no-untyped-call]
+            context, builder, sig.args[0], arrays, [args[1], context.get_constant(types.intp, 0)])
+        byte, word = ir.IntType(8).as_pointer(), ir.IntType(32)
+        function = cgutils.get_or_insert_function(  # type: ignore[no-untyped-call]
+            builder.module, ir.FunctionType(ir.VoidType(), [byte, word, word, word]),
+            "llvm.prefetch.p0")
+        # write, high locality (keep it in every level), data cache
+        builder.call(function, [builder.bitcast(start, byte), word(1), word(3), word(1)])
+        return context.get_dummy_value()
+
+    return signature, codegen
+
+
+prefetch_row = cast(Callable[[Any, int], None], _prefetch_row)
+"""(The intrinsic as compiled code calls it: without numba's typing context.)"""

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from ._compiled import compiled
+from ._compiled import compiled, prefetch_row
 from ._ik_kernel import _uniform
 from ._kernel import _configuration
 from ._types import FloatArray
@@ -191,18 +191,27 @@ def _gram(J: FloatArray, first: int, rows: int, dof: int, G: FloatArray) -> int:
     return rows
 
 
+RECORD = 8
+"""Numbers a voxel holds while a map is made, side by side (64 bytes: one cache line, so a
+sample writes one line of a grid far larger than the caches, not eight): its count of samples,
+the sums of its three measures, their maxima, and the orientation bins reached (the last
+one's bits, uint64)."""
+COUNT, SUMS, MAXIMA, BITS = 0, 1, 4, 7
+
+
 @compiled()
 def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
                low: FloatArray, high: FloatArray, seed: int, start: int, count: int,
-               origin: FloatArray, voxel: float, shape: np.ndarray, counts: np.ndarray,
-               sums: FloatArray, maxima: FloatArray, bins: np.ndarray,
-               condition: bool) -> None:
-    """Samples ``start .. start + count`` reduced into the grid (flat arrays of nx·ny·nz
-    voxels, x slowest): ``counts`` (int64), ``sums`` and ``maxima`` (3, voxels: manipulability
-    of all rows, of the translational rows, inverse condition number) and ``bins`` (uint64
-    masks of the orientation bins reached). Samples whose frame falls outside the grid are
-    not counted. Without ``condition`` the inverse condition number (its eigenvalues: three
-    quarters of the time) is left at 0."""  # pragma: no cover (compiled)
+               origin: FloatArray, voxel: float, shape: np.ndarray, cells: FloatArray,
+               bits: np.ndarray, condition: bool) -> None:
+    """Samples ``start .. start + count`` reduced into the grid: ``cells`` (voxels × RECORD,
+    x slowest), and ``bits``, the same memory as uint64. A voxel's record: its count (exact
+    to 2⁵³), the sums and the maxima of the three measures (manipulability of all rows, of
+    the translational rows, inverse condition number), and the mask of the orientation bins
+    reached. Samples whose frame falls outside the grid are not counted. Without
+    ``condition`` the inverse condition number (its eigenvalues: half the time) is left at
+    0. A sample's voxel is asked of memory (prefetched) as soon as its position is known and
+    written once its measures are."""  # pragma: no cover (compiled)
     dof = low.shape[0]
     n = zero.shape[0]
     q = np.empty(dof)
@@ -227,6 +236,7 @@ def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
         if ix < 0 or iy < 0 or iz < 0 or ix >= nx or iy >= ny or iz >= nz:
             continue
         cell = (ix * ny + iy) * nz + iz
+        prefetch_row(cells, cell)
         size = _gram(J, 3, 3, dof, G)
         w_trans = _volume(G, size, L)
         size = _gram(J, 0, 6, dof, G)
@@ -235,15 +245,16 @@ def accumulate(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: in
         if condition and w_all > 0.0:  # else singular: σ_min = 0
             smallest, largest = _extreme_eigenvalues(G, size, scratch)
             inverse_condition = math.sqrt(max(smallest, 0.0) / largest)
-        counts[cell] += 1
-        for m, value in ((0, w_all), (1, w_trans), (2, inverse_condition)):
-            sums[m, cell] += value
-            if value > maxima[m, cell]:
-                maxima[m, cell] = value
         band = min(int((T[2, 2] + 1.0) * 0.5 * ORIENTATION_BANDS), ORIENTATION_BANDS - 1)
         sector = min(int((math.atan2(T[1, 2], T[0, 2]) + math.pi) / (2.0 * math.pi)
                          * ORIENTATION_BANDS), ORIENTATION_BANDS - 1)
-        bins[cell] |= np.uint64(1) << np.uint64(band * ORIENTATION_BANDS + sector)
+        record = cells[cell]
+        record[COUNT] += 1.0
+        for m, value in ((0, w_all), (1, w_trans), (2, inverse_condition)):
+            record[SUMS + m] += value
+            if value > record[MAXIMA + m]:
+                record[MAXIMA + m] = value
+        bits[cell, BITS] |= np.uint64(1) << np.uint64(band * ORIENTATION_BANDS + sector)
 
 
 @compiled()

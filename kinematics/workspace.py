@@ -85,31 +85,42 @@ class _Grid:
     condition: bool
 
 
-def _empty(grid: _Grid) -> tuple[np.ndarray, ...]:
-    """An empty grid: counts, sums (3, V), maxima (3, V), orientation bins (V voxels)."""
-    voxels = int(np.prod(grid.shape))
-    return (np.zeros(voxels, dtype=np.int64), np.zeros((3, voxels)), np.zeros((3, voxels)),
-            np.zeros(voxels, dtype=np.uint64))
+def _empty(grid: _Grid) -> FloatArray:
+    """An empty grid: a record of ``RECORD`` numbers a voxel, each starting on a cache line."""
+    return _aligned_zeros(int(np.prod(grid.shape)))
 
 
-def _add(grid: _Grid, start: int, count: int,
-         into: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+def _aligned_zeros(voxels: int) -> FloatArray:
+    """``(voxels, RECORD)`` zeros whose rows start on 64-byte boundaries."""
+    R = _workspace_kernel.RECORD
+    memory = np.zeros(voxels * R + R)
+    skip = (-memory.ctypes.data % 64) // memory.itemsize
+    return memory[skip:skip + voxels * R].reshape(voxels, R)
+
+
+def _add(grid: _Grid, start: int, count: int, into: FloatArray) -> FloatArray:
     """Samples ``start .. start + count`` reduced into the grid ``into``."""
-    counts, sums, maxima, bins = into
     _workspace_kernel.accumulate(grid.zero, grid.kind, grid.column, grid.frame, grid.low,
                                  grid.high, grid.seed, start, count, grid.origin, grid.voxel,
-                                 grid.shape, counts, sums, maxima, bins, grid.condition)
+                                 grid.shape, into, into.view(np.uint64), grid.condition)
     return into
 
 
-def _partial(grid: _Grid, start: int, count: int) -> tuple[np.ndarray, ...]:
+def _partial(grid: _Grid, start: int, count: int) -> FloatArray:
     """One chunk's own grid (a Dask task's)."""
     return _add(grid, start, count, _empty(grid))
 
 
-def _merged(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
-    """Two grids as a new one (a Dask task must not change its inputs)."""
-    return a[0] + b[0], a[1] + b[1], np.maximum(a[2], b[2]), a[3] | b[3]
+def _merged(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Two grids as a new one (a Dask task must not change its inputs): counts and sums
+    added, maxima the larger, orientation bits or-ed."""
+    W = _workspace_kernel
+    merged = _aligned_zeros(a.shape[0])
+    np.add(a[:, :W.MAXIMA], b[:, :W.MAXIMA], out=merged[:, :W.MAXIMA])
+    np.maximum(a[:, W.MAXIMA:W.BITS], b[:, W.MAXIMA:W.BITS], out=merged[:, W.MAXIMA:W.BITS])
+    np.bitwise_or(a.view(np.uint64)[:, W.BITS], b.view(np.uint64)[:, W.BITS],
+                  out=merged.view(np.uint64)[:, W.BITS])
+    return merged
 
 
 def _sampling_box(chain: Chain) -> tuple[FloatArray, FloatArray]:
@@ -228,7 +239,7 @@ def workspace(chain: Chain, samples: int, voxel: float, frame: Frame = "e", seed
 
 def _on_cluster(client: Any, grid: _Grid, starts: list[int], counts: list[int],
                 progress: Callable[[int, int], None] | None,
-                samples: int) -> tuple[np.ndarray, ...]:
+                samples: int) -> FloatArray:
     """The chunks as Dask tasks, their grids merged pairwise (a tree)."""
     # the grid's description is a few kilobytes: it travels with each task (a scattered
     # copy can be released while a later call with the same description scatters it again)
@@ -244,22 +255,27 @@ def _on_cluster(client: Any, grid: _Grid, starts: list[int], counts: list[int],
         paired = [client.submit(_merged, level[i], level[i + 1], pure=False)
                   for i in range(0, len(level) - 1, 2)]
         level = paired + ([level[-1]] if len(level) % 2 else [])
-    result: tuple[np.ndarray, ...] = level[0].result()
+    result: FloatArray = level[0].result()
     return result
 
 
-def _result(chain: Chain, index: int, grid: _Grid, total: tuple[np.ndarray, ...],
+def _result(chain: Chain, index: int, grid: _Grid, total: FloatArray,
             samples: int) -> Workspace:
-    counts, sums, maxima, bins = total
+    W = _workspace_kernel
     shape = tuple(int(n) for n in grid.shape)
+    counts = total[:, W.COUNT].astype(np.int64)
+    sums, maxima = total[:, W.SUMS:W.MAXIMA].T, total[:, W.MAXIMA:W.BITS].T
     with np.errstate(invalid="ignore", divide="ignore"):
         means = np.where(counts > 0, sums / np.maximum(counts, 1), 0.0)
-    reached = np.unpackbits(bins.view(np.uint8).reshape(-1, 8), axis=1).sum(axis=1)
+    reached = np.bitwise_count(total.view(np.uint64)[:, W.BITS])
+
+    def grid_of(values: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(values).reshape(shape)
+
     return Workspace(
-        origin=grid.origin, voxel=grid.voxel, counts=counts.reshape(shape),
-        manipulability_max=maxima[0].reshape(shape), manipulability_mean=means[0].reshape(shape),
-        translational_max=maxima[1].reshape(shape), translational_mean=means[1].reshape(shape),
-        inverse_condition_max=maxima[2].reshape(shape),
-        inverse_condition_mean=means[2].reshape(shape),
-        reachability=(reached / _workspace_kernel.ORIENTATION_BINS).reshape(shape),
+        origin=grid.origin, voxel=grid.voxel, counts=grid_of(counts),
+        manipulability_max=grid_of(maxima[0]), manipulability_mean=grid_of(means[0]),
+        translational_max=grid_of(maxima[1]), translational_mean=grid_of(means[1]),
+        inverse_condition_max=grid_of(maxima[2]), inverse_condition_mean=grid_of(means[2]),
+        reachability=grid_of(reached / W.ORIENTATION_BINS),
         samples=samples, seed=grid.seed, frame=chain.frame_names[index], chain=chain)

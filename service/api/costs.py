@@ -41,8 +41,8 @@ matrices with their Cholesky and extreme eigenvalues: at most 15 link steps a li
 (measured 1.1 µs a sample for the 7-joint arm; 2.9 µs when the eigenvalues were by Jacobi
 rotations)."""
 GRID_FLOATS = 18
-"""Floats a voxel holds while a map is made: the grid (8: counts, sums, maxima, bins) and the
-result's arrays (10)."""
+"""Floats a voxel holds while a map is made: the grid (8: its record of count, sums, maxima
+and bins) and the result's arrays (10)."""
 
 
 def configurations(q: Sequence[Any] | None) -> int:

@@ -283,3 +283,14 @@ def test_the_extreme_eigenvalues_of_the_arms_gram_matrices_are_numpys():
         tolerance = 1e-13 * expected[-1]
         assert abs(smallest - expected[0]) <= tolerance, (smallest, expected)
         assert abs(largest - expected[-1]) <= tolerance, (largest, expected)
+
+
+@pytest.mark.parametrize("voxels", [1, 7, 100_001])
+def test_each_voxels_record_is_one_cache_line(voxels):
+    """A voxel's record (count, sums, maxima, orientation bits) is 64 bytes starting on a
+    64-byte boundary: a sample writes one cache line of the grid."""
+    from kinematics.workspace import _aligned_zeros
+
+    grid = _aligned_zeros(voxels)
+    assert grid.shape == (voxels, _workspace_kernel.RECORD) and grid.strides[0] == 64
+    assert grid.ctypes.data % 64 == 0 and not grid.any()
