@@ -64,8 +64,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                   telemetry={"tracing": telemetry, "metrics": telemetry, "logs": telemetry})
     app.state.settings = settings
     app.state.pool = None
-    app.state.resolver = ChainResolver(settings, ChainCache(
-        settings.chain_cache_size, lambda result: METRICS.chain_cache.labels(result).inc()))
+    app.state.resolver = ChainResolver(settings, ChainCache(settings.chain_cache_size,
+                                                            METRICS.chain_lookup))
     errors.install(app)
     app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes)
     app.add_middleware(Observability)

@@ -213,6 +213,8 @@ Goal = Annotated[Matrix4 | PoseSpec, Field(description="A pose: a 4x4 transform 
 
 _FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"},
                 "mjcf": {"base", "tip"}}
+_OWN_FIELDS = {form: {form, "name", "base_pose", *fields} for form, fields in _FORM_FIELDS.items()}
+"""The fields a chain of each form may set."""
 
 
 class ChainSpec(Model):
@@ -258,6 +260,8 @@ class ChainSpec(Model):
         if len(given) != 1:
             raise ValueError("a chain has exactly one of 'links', 'dh', 'urdf' or 'mjcf'"
                              + (f", got {' and '.join(given)}" if given else ""))
+        if self.model_fields_set <= _OWN_FIELDS[given[0]]:
+            return self  # nothing of another form (pydantic runs this again on every use)
         for form, fields in _FORM_FIELDS.items():
             stray = [] if form == given[0] else sorted(
                 f for f in (fields - _FORM_FIELDS[given[0]]) & self.model_fields_set

@@ -66,6 +66,12 @@ class Metrics:
         self._children: dict[tuple[str, str, int], tuple[Any, Any]] = {}
         self.chain_cache = Counter("kinematics_chain_cache", "Inline chains looked up in the "
                                    "chain cache, by result.", ["result"], registry=self.registry)
+        self._lookups = {result: self.chain_cache.labels(result) for result in ("hit", "miss")}
+
+    def chain_lookup(self, result: str) -> None:
+        """An inline chain looked up in the chain cache: ``hit`` or ``miss`` (the labelled
+        children kept: ``labels()`` was 5 µs, a tenth of a cached chain's parse)."""
+        self._lookups[result].inc()
 
 
     def started(self) -> None:
