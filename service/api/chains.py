@@ -12,6 +12,7 @@ import numpy as np
 import orjson
 
 import kinematics as K
+from service.api.chain_texts import ChainTexts
 from service.api.convert import pose_matrix
 from service.api.errors import RequestError, at
 from service.api.schemas import ChainSpec
@@ -104,11 +105,23 @@ class ChainResolver:
 
     def __init__(self, settings: Settings, cache: ChainCache) -> None:
         self.settings, self.cache = settings, cache
+        self.texts = ChainTexts(cache.size, ChainCache.MAX_KEY_BYTES)
 
     def known(self, key: bytes | None) -> ChainSpec | None:
         """The validated definition whose canonical text is ``key``, if kept (counted)."""
         kept = self.cache.find(key)
         return None if kept is None else kept.spec
+
+    def known_text(self, body: bytes) -> tuple[bytes, ChainSpec, bytes] | None:
+        """For a body whose top-level chain is written as one seen before (and still kept):
+        the chain's canonical key, its validated definition, and the body without it
+        (:mod:`service.api.chain_texts`)."""
+        found = self.texts.find(body)
+        if found is None:
+            return None
+        key, rest = found
+        kept = self.cache.find(key)
+        return None if kept is None else (key, kept.spec, rest)
 
     def size(self, request: Any, key: bytes | None) -> ChainSize:
         """The chain's size from a request with ``chain`` or ``robot``, without building the

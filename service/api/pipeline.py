@@ -17,7 +17,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import jiter
 import orjson
@@ -35,6 +35,7 @@ from service.api.errors import (
     validation_details,
 )
 from service.api.operations import OPERATIONS
+from service.settings import Settings
 
 log = logging.getLogger("kinematics.service")
 T = TypeVar("T")
@@ -66,26 +67,54 @@ def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
     settings = resolver.settings
     budget.check_links(settings, body)
     budget.check_parse(settings, body)
-    try:
-        data = jiter.from_json(body, catch_duplicate_keys=True, allow_inf_nan=False,
-                               cache_mode="keys")
-    except ValueError as exc:
-        loc, msg = json_error(body, exc)
-        raise RequestError(loc, msg, "json_invalid") from None
-    check_sizes(data, {("chain", "links"): settings.max_links,
-                       ("chain", "dh", "rows"): settings.max_links,
-                       ("q",): settings.max_configurations})
-    raw_chain = data.get("chain") if isinstance(data, dict) else None
-    key = chain_key(raw_chain) if isinstance(raw_chain, dict) else None
-    known = resolver.known(key)
-    if known is not None:  # validated before, from the very same text
-        data = {**data, "chain": known}
+    data, key = _without_known_chain(body, resolver)
+    if data is None:
+        try:
+            data = jiter.from_json(body, catch_duplicate_keys=True, allow_inf_nan=False,
+                                   cache_mode="keys")
+        except ValueError as exc:
+            loc, msg = json_error(body, exc)
+            raise RequestError(loc, msg, "json_invalid") from None
+        check_sizes(data, _size_limits(settings))
+        raw_chain = data.get("chain") if isinstance(data, dict) else None
+        key = chain_key(raw_chain) if isinstance(raw_chain, dict) else None
+        known = None if key is None else resolver.known(key)
+        if key is not None and known is not None:  # validated before, the very same content
+            data = {**data, "chain": known}
+            resolver.texts.learn(body, key)  # written so, it is found by its text next time
     try:
         with limits.using(settings):
             request = OPERATIONS[name].model.model_validate(data)
     except ValidationError as exc:
         raise Invalid(validation_details(exc, ("body",))) from None
     return Parsed(name, request, key, len(body))
+
+
+def _without_known_chain(body: bytes, resolver: ChainResolver) -> tuple[Any, bytes | None]:
+    """A body whose chain is written as one seen before, parsed without it, the chain's
+    validated definition in its place, and the chain's key; ``(None, None)`` for any other
+    body, or any doubt (a duplicate ``chain`` key, a syntax error: the whole body's parse
+    tells them)."""
+    seen = resolver.known_text(body)
+    if seen is None:
+        return None, None
+    key, spec, rest = seen
+    try:
+        data = jiter.from_json(rest, catch_duplicate_keys=True, allow_inf_nan=False,
+                               cache_mode="keys")
+    except ValueError:
+        return None, None
+    if not isinstance(data, dict) or "chain" in data:
+        return None, None
+    check_sizes(data, _size_limits(resolver.settings))
+    data["chain"] = spec
+    return data, key
+
+
+def _size_limits(settings: Settings) -> dict[tuple[str, ...], int]:
+    """The lists whose length is refused before validation (with the setting named)."""
+    return {("chain", "links"): settings.max_links, ("chain", "dh", "rows"): settings.max_links,
+            ("q",): settings.max_configurations}
 
 
 def plan(parsed: Parsed, resolver: ChainResolver) -> Plan:
