@@ -18,6 +18,7 @@ course method                          library call
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Sequence
 
 import numpy as np
@@ -208,12 +209,16 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     ndarray, shape (dof,) or (N, dof)
         q as float64, C-contiguous, read-only.
     """
+    fresh = False  # an array made here, of the caller's list: no copy needed
+    if type(q) is list:  # as parsed from JSON: one conversion, then as an array
+        with contextlib.suppress(TypeError, ValueError):  # else check_configuration says why
+            q, fresh = np.array(q, dtype=np.float64), True
     if type(q) is np.ndarray and q.dtype is _FLOAT64 and 0 < q.ndim < 3 \
             and q.shape[-1] == chain.dof and q.size:
-        flags = q.flags  # the common case: one pass over q
+        flags = q.flags  # the common case: one pass over q (NaN and ±inf fail it too)
         if flags.c_contiguous and _kernel.max_abs(q) <= MAX_LENGTH:
             if flags.writeable:
-                q = q.copy()
+                q = q if fresh else q.copy()
                 q.setflags(write=False)
             return q
     q_arr = np.ascontiguousarray(check_configuration(q, chain.dof))
