@@ -210,7 +210,7 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
         q as float64, C-contiguous, read-only.
     """
     fresh = False  # an array made here, of the caller's list: no copy needed
-    if type(q) is list:  # as parsed from JSON: one conversion, then as an array
+    if isinstance(q, list):  # as parsed from JSON: one conversion, then as an array
         with contextlib.suppress(TypeError, ValueError):  # else check_configuration says why
             q, fresh = np.array(q, dtype=np.float64), True
     if type(q) is np.ndarray and q.dtype is _FLOAT64 and 0 < q.ndim < 3 \
