@@ -17,7 +17,7 @@ Every factor was measured (peak resident memory of a compute process, see
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from service.api.errors import RequestError
 from service.settings import Settings
@@ -38,8 +38,7 @@ INLINE_LINK_STEPS = 50_000
 """…and whose configurations × links stay below this."""
 
 
-@dataclass(frozen=True)
-class Cost:
+class Cost(NamedTuple):
     """A request's cost, estimated from the request and its chain before any work.
 
     ``numbers``: floats in the answer; ``link_steps``: compute time in link steps;

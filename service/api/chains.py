@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -19,8 +18,7 @@ from service.api.schemas import ChainSpec
 from service.settings import Settings
 
 
-@dataclass(frozen=True)
-class ChainSize:
+class ChainSize(NamedTuple):
     """What a request's cost needs of its chain, known before the chain is built: links and
     moving joints (upper bounds for URDF and MJCF, whose chain is one path of a tree)."""
 
@@ -28,8 +26,7 @@ class ChainSize:
     dof: int
 
 
-@dataclass(frozen=True)
-class Resolved:
+class Resolved(NamedTuple):
     """A request's chain, built: the chain, its display name, its default q (built-in
     robots only) and the settings it was built under."""
 

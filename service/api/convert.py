@@ -3,8 +3,7 @@ answer carries: translation only."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -27,8 +26,7 @@ def _labels(chain: K.Chain) -> dict[str, Any]:
     return labels
 
 
-@dataclass(frozen=True)
-class Problem:
+class Problem(NamedTuple):
     """What a request asks about: the chain, q (checked) and a display name."""
 
     chain: K.Chain

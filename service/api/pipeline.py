@@ -16,8 +16,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import jiter
 import orjson
@@ -40,8 +39,7 @@ from service.settings import Settings
 log = logging.getLogger("kinematics.service")
 T = TypeVar("T")
 
-@dataclass(frozen=True)
-class Parsed:
+class Parsed(NamedTuple):
     """A body parsed and validated: its operation's name, the request, the canonical key of
     its inline chain (the cache's), and the body's size (bytes, for the working memory)."""
 
@@ -51,8 +49,7 @@ class Parsed:
     body_bytes: int
 
 
-@dataclass(frozen=True)
-class Plan:
+class Plan(NamedTuple):
     """A request costed within its budgets: its working-memory estimate (bytes), and whether
     it is small enough to be answered on the event loop."""
 
