@@ -29,7 +29,8 @@ shorter texts, of chains with nothing in them, are not kept)."""
 
 class ChainTexts:
     """Chain texts seen in bodies, each with the canonical key of its chain (the chain
-    cache's), the ``size`` most recently used kept; texts over ``max_bytes`` are not."""
+    cache's), the ``size`` most recently used kept; texts over ``max_bytes`` are not (so at
+    most ``size × max_bytes``: 8 MiB at the default 128 × 64 KiB)."""
 
     def __init__(self, size: int, max_bytes: int) -> None:
         self.size, self.max_bytes = size, max_bytes
