@@ -70,7 +70,8 @@ class Metrics:
 
     def chain_lookup(self, result: str) -> None:
         """An inline chain looked up in the chain cache: ``hit`` or ``miss`` (the labelled
-        children kept: ``labels()`` was 5 µs, a tenth of a cached chain's parse)."""
+        children kept: ``labels()`` then ``inc()`` took 1.3 µs, the kept child's ``inc()``
+        0.4)."""
         self._lookups[result].inc()
 
 
