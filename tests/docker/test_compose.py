@@ -50,6 +50,11 @@ def proxy() -> Iterator[str]:
         compose("up", "-d", "--no-build", "--scale", f"api={REPLICAS}")
         url = f"http://127.0.0.1:{port}"
         wait_for(lambda: _answers(url), 60, "the proxy")
+        # nginx sets a replica aside for 10 s (fail_timeout) when it refused a connection
+        # while it was still starting: wait until every replica has answered through it
+        answered: set[str] = set()
+        wait_for(lambda: _answered_by(url, answered) >= REPLICAS, 90,
+                 f"all {REPLICAS} replicas answering through the proxy")
         yield url
     finally:
         compose("down", "--remove-orphans", "--timeout", "5", timeout=120)
@@ -60,6 +65,18 @@ def _answers(url: str) -> bool:
         return httpx.get(url + "/readyz", timeout=2).status_code == 200
     except httpx.TransportError:
         return False
+
+
+def _answered_by(url: str, answered: set[str]) -> int:
+    """How many replicas have answered ``/readyz`` through the proxy so far (the last address
+    of its X-Upstream: the one that answered, after any retries)."""
+    try:
+        r = httpx.get(url + "/readyz", timeout=2)
+    except httpx.TransportError:
+        return len(answered)
+    if r.status_code == 200 and r.headers.get("x-upstream"):
+        answered.add(r.headers["x-upstream"].split(",")[-1].strip())
+    return len(answered)
 
 
 def api_containers() -> list[str]:
