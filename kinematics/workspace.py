@@ -87,13 +87,14 @@ class _Grid:
 
 def _empty(grid: _Grid) -> FloatArray:
     """An empty grid: a record of ``RECORD`` numbers a voxel, each starting on a cache line."""
-    return _aligned_zeros(int(np.prod(grid.shape)))
+    return _records(int(np.prod(grid.shape)))
 
 
-def _aligned_zeros(voxels: int) -> FloatArray:
-    """``(voxels, RECORD)`` zeros whose rows start on 64-byte boundaries."""
+def _records(voxels: int, allocate: Callable[[int], FloatArray] = np.zeros) -> FloatArray:
+    """``(voxels, RECORD)`` numbers (zeros, or as ``allocate`` leaves them) whose rows start
+    on 64-byte boundaries."""
     R = _workspace_kernel.RECORD
-    memory = np.zeros(voxels * R + R)
+    memory = allocate(voxels * R + R)
     skip = (-memory.ctypes.data % 64) // memory.itemsize
     return memory[skip:skip + voxels * R].reshape(voxels, R)
 
@@ -115,7 +116,7 @@ def _merged(a: FloatArray, b: FloatArray) -> FloatArray:
     """Two grids as a new one (a Dask task must not change its inputs): counts and sums
     added, maxima the larger, orientation bits or-ed."""
     W = _workspace_kernel
-    merged = _aligned_zeros(a.shape[0])
+    merged = _records(a.shape[0], np.empty)  # every number written below
     np.add(a[:, :W.MAXIMA], b[:, :W.MAXIMA], out=merged[:, :W.MAXIMA])
     np.maximum(a[:, W.MAXIMA:W.BITS], b[:, W.MAXIMA:W.BITS], out=merged[:, W.MAXIMA:W.BITS])
     np.bitwise_or(a.view(np.uint64)[:, W.BITS], b.view(np.uint64)[:, W.BITS],

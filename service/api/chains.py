@@ -104,10 +104,15 @@ class ChainResolver:
         self.settings, self.cache = settings, cache
         self.texts = ChainTexts(cache.size, ChainCache.MAX_KEY_BYTES)
 
-    def known(self, key: bytes | None) -> ChainSpec | None:
-        """The validated definition whose canonical text is ``key``, if kept (counted)."""
+    def known(self, key: bytes | None, body: bytes) -> ChainSpec | None:
+        """The validated definition whose canonical text is ``key``, if kept (counted); a hit
+        also remembers how ``body`` wrote the chain, so that the next body written so is found
+        by its text (:meth:`known_text`)."""
         kept = self.cache.find(key)
-        return None if kept is None else kept.spec
+        if kept is None or key is None:
+            return None
+        self.texts.learn(body, key)
+        return kept.spec
 
     def known_text(self, body: bytes) -> tuple[bytes, ChainSpec, bytes] | None:
         """For a body whose top-level chain is written as one seen before (and still kept):

@@ -75,10 +75,9 @@ def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
         check_sizes(data, _size_limits(settings))
         raw_chain = data.get("chain") if isinstance(data, dict) else None
         key = chain_key(raw_chain) if isinstance(raw_chain, dict) else None
-        known = None if key is None else resolver.known(key)
-        if key is not None and known is not None:  # validated before, the very same content
+        known = resolver.known(key, body)
+        if known is not None:  # validated before, the very same content
             data = {**data, "chain": known}
-            resolver.texts.learn(body, key)  # written so, it is found by its text next time
     try:
         with limits.using(settings):
             request = OPERATIONS[name].model.model_validate(data)

@@ -289,8 +289,8 @@ def test_the_extreme_eigenvalues_of_the_arms_gram_matrices_are_numpys():
 def test_each_voxels_record_is_one_cache_line(voxels):
     """A voxel's record (count, sums, maxima, orientation bits) is 64 bytes starting on a
     64-byte boundary: a sample writes one cache line of the grid."""
-    from kinematics.workspace import _aligned_zeros
+    from kinematics.workspace import _records
 
-    grid = _aligned_zeros(voxels)
+    grid = _records(voxels)
     assert grid.shape == (voxels, _workspace_kernel.RECORD) and grid.strides[0] == 64
     assert grid.ctypes.data % 64 == 0 and not grid.any()
