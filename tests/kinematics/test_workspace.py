@@ -130,6 +130,8 @@ def test_a_local_dask_cluster_of_two_workers_gives_the_same_counts():
             assert reports[-1] == (30_000, 30_000) and len(reports) == -(-30_000 // chunk)
             assert np.array_equal(remote.counts, local.counts)
             assert np.array_equal(remote.translational_max, local.translational_max)
+            assert np.array_equal(remote.inverse_condition_max, local.inverse_condition_max)
+            assert np.array_equal(remote.reachability, local.reachability)  # bits or-ed
             np.testing.assert_allclose(remote.manipulability_mean, local.manipulability_mean,
                                        rtol=1e-12)
 
