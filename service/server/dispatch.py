@@ -12,14 +12,13 @@ library and validate it without the running settings. FastAPI reads the signatur
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable, Coroutine
+from collections.abc import Callable
 from typing import Annotated, Any
 
-from fastapi import Body, Request, Response
+from fastapi import Body
 from fastapi.routing import APIRoute
-from starlette.requests import ClientDisconnect
 from starlette.routing import Match
-from starlette.types import Scope
+from starlette.types import Receive, Scope, Send
 
 from service.api import pipeline
 from service.api.answer import Answer, error_answer
@@ -67,26 +66,37 @@ class StaticRoute(APIRoute):
 
 
 class WorkRoute(StaticRoute):
-    """A POST route whose endpoint is :func:`endpoint` of an operation (by its name)."""
+    """A POST route whose endpoint is :func:`endpoint` of an operation (by its name), answered
+    as plain ASGI: the body read from ``receive``, the answer sent as it is. Starlette's
+    request and response objects and FastAPI's per-request exit stacks would add a tenth to a
+    small request's time and nothing to it (these routes have no dependencies); exceptions
+    still reach the app's handlers, which wrap every route."""
 
-    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
-        name = self.endpoint.__name__
-        assert name in OPERATIONS, f"{name} is not an operation"
+    def __init__(self, path: str, endpoint: Callable[..., Any], **kwargs: Any) -> None:
+        super().__init__(path, endpoint, **kwargs)
+        self.operation = endpoint.__name__
+        assert self.operation in OPERATIONS, f"{self.operation} is not an operation"
 
-        async def handle(request: Request) -> Response:
-            result = await _answer(request, name)
-            request.scope["kinematics.configurations"] = result.configurations
-            request.scope["kinematics.refusal"] = result.refusal
-            request.scope["kinematics.work_bytes"] = result.work_bytes
-            return Response(result.body, status_code=result.status,
-                            media_type=result.media_type, headers=result.headers)
+    async def handle(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["method"] != "POST":  # 405, with Allow
+            await super().handle(scope, receive, send)
+            return
+        result = await _answer(scope, receive, self.operation)
+        scope["kinematics.configurations"] = result.configurations
+        scope["kinematics.refusal"] = result.refusal
+        scope["kinematics.work_bytes"] = result.work_bytes
+        headers = [(b"content-length", str(len(result.body)).encode("latin-1")),
+                   (b"content-type", result.media_type.encode("latin-1"))]
+        headers += [(key.lower().encode("latin-1"), value.encode("latin-1"))
+                    for key, value in result.headers.items()]
+        await send({"type": "http.response.start", "status": result.status,
+                    "headers": headers})
+        await send({"type": "http.response.body", "body": result.body})
 
-        return handle
 
-
-async def _answer(request: Request, name: str) -> Answer:
+async def _answer(scope: Scope, receive: Receive, name: str) -> Answer:
     media, length = b"", None
-    for key, value in request.scope["headers"]:  # one pass
+    for key, value in scope["headers"]:  # one pass
         if key == b"content-type":
             media = value
         elif key == b"content-length":
@@ -98,7 +108,7 @@ async def _answer(request: Request, name: str) -> Answer:
                                  "'Content-Type: application/json' (got "
                                  f"{said})", "unsupported_media_type"), status=415,
                       refusal="unsupported_media_type")
-    state = request.app.state
+    state = scope["app"].state
     if length is None or int(length) > INLINE_BODY_BYTES:
         # a large body (or a chunked one, of unknown size) holds an in-flight place while it
         # is read, not only while it computes: beyond the bound, 503 before reading it
@@ -107,13 +117,13 @@ async def _answer(request: Request, name: str) -> Answer:
         except RequestError as exc:
             return error_answer(exc)
         try:
-            body = await _body(request)
+            body = await _body(receive)
             if body is None:
                 return _GONE
             return await _computed(state, name, body, admitted=True)
         finally:
             state.pool.release()
-    body = await _body(request)
+    body = await _body(receive)
     if body is None:
         return _GONE
     if len(body) > INLINE_BODY_BYTES:  # its header said otherwise
@@ -132,12 +142,21 @@ _GONE = Answer(error_body(("body",), "the connection closed before the body arri
 """The answer nobody reads: the client went away, or the protocol cut a slow body off."""
 
 
-async def _body(request: Request) -> bytes | None:
+async def _body(receive: Receive) -> bytes | None:
     """The request's body, or None if the connection closed before it was all in."""
-    try:
-        return await request.body()
-    except ClientDisconnect:
+    message = await receive()
+    if message["type"] != "http.request":
         return None
+    body: bytes = message.get("body", b"")
+    if not message.get("more_body", False):
+        return body
+    chunks = [body]
+    while message.get("more_body", False):
+        message = await receive()
+        if message["type"] != "http.request":
+            return None
+        chunks.append(message.get("body", b""))
+    return b"".join(chunks)
 
 
 async def _computed(state: Any, name: str, job: bytes | pipeline.Plan, *,

@@ -75,6 +75,11 @@ class InProcess:
                                    base_url="http://127.0.0.1", timeout=60.0)
         return self.client
 
+    def run(self, coroutine: Coroutine[Any, Any, T]) -> T:
+        """``coroutine`` run to its end on the app's event loop (to call the app as plain ASGI,
+        say)."""
+        return self._loop.run(coroutine)
+
     def __exit__(self, kind: type[BaseException] | None, error: BaseException | None,
                  trace: TracebackType | None) -> None:
         self.client.close()
