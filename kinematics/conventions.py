@@ -30,7 +30,7 @@ class RowOrder(StrEnum):
     """``[vx vy vz ωx ωy ωz]``: Pinocchio, the Robotics Toolbox, ROS."""
 
 
-_LABELS = {
+_LABELS: dict[str, tuple[str, ...]] = {  # keyed by members, found by values too
     RowOrder.ANGULAR_FIRST: ("wx", "wy", "wz", "vx", "vy", "vz"),
     RowOrder.LINEAR_FIRST: ("vx", "vy", "vz", "wx", "wy", "wz"),
 }
@@ -48,7 +48,10 @@ def row_labels(rows: RowOrder | str = RowOrder.ANGULAR_FIRST) -> tuple[str, ...]
     tuple of str
         Six labels.
     """
-    return _LABELS[RowOrder(rows)]
+    try:  # a StrEnum member hashes and compares as its value
+        return _LABELS[rows]
+    except (KeyError, TypeError):
+        return _LABELS[RowOrder(rows)]  # ValueError for anything else
 
 
 def express_jacobian(

@@ -13,7 +13,7 @@ import orjson
 import kinematics as K
 from service.api.chain_texts import ChainTexts
 from service.api.convert import pose_matrix
-from service.api.errors import RequestError, at
+from service.api.errors import RequestError, at, located
 from service.api.schemas import ChainSpec
 from service.settings import Settings
 
@@ -125,16 +125,24 @@ class ChainResolver:
         kept = self.cache.find(key)
         return None if kept is None else (key, kept.spec, rest)
 
-    def size(self, request: Any, key: bytes | None) -> ChainSize:
-        """The chain's size from a request with ``chain`` or ``robot``, without building the
-        chain."""
+    def at_hand(self, request: Any, key: bytes | None) -> Resolved | None:
+        """The request's chain when it needs no building: a built-in robot's, or one that the
+        cache keeps; None for a chain still to be built."""
         if request.chain is None:
-            with at("body", "robot"):
-                chain = K.get_robot(request.robot).chain
-            return ChainSize(chain.n_links, chain.dof)
+            try:
+                robot = K.get_robot(request.robot)
+            except K.KinematicsError as exc:
+                raise located(exc, ("body", "robot")) from exc
+            return Resolved(robot.chain, robot.name, robot.q, self.settings)
         kept = self.cache.peek(key)
-        if kept is not None:
-            return ChainSize(kept.chain.n_links, kept.chain.dof)
+        return None if kept is None else Resolved(kept.chain, kept.chain.name, None,
+                                                  self.settings)
+
+    def size(self, request: Any, found: Resolved | None) -> ChainSize:
+        """The chain's size from a request with ``chain`` or ``robot``, without building the
+        chain (``found``: the chain :meth:`at_hand`, if it is)."""
+        if found is not None:
+            return ChainSize(found.chain.n_links, found.chain.dof)
         spec = request.chain
         if spec.links is not None:
             moving = sum(1 for link in spec.links if K.JointType.parse(link.joint).is_moving)
@@ -148,13 +156,9 @@ class ChainResolver:
     def resolve(self, request: Any, key: bytes | None) -> Resolved:
         """The request's chain (inline, through the cache, or built-in), its display name and
         its default q."""
-        if request.chain is None:
-            with at("body", "robot"):
-                robot = K.get_robot(request.robot)
-            return Resolved(robot.chain, robot.name, robot.q, self.settings)
-        kept = self.cache.peek(key)
-        if kept is not None:  # the same canonical text: the same chain
-            return Resolved(kept.chain, kept.chain.name, None, self.settings)
+        found = self.at_hand(request, key)  # the same canonical text: the same chain
+        if found is not None:
+            return found
         chain = chain_from_spec(request.chain, self.settings)
         if chain.n_links > self.settings.max_links:  # a DH row or a URDF joint may add links
             raise RequestError(("body", "chain"), f"a chain may have at most "

@@ -6,24 +6,26 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+import orjson
 
 import kinematics as K
-from service.api.errors import RequestError, at
+from service.api.errors import RequestError, at, located
 from service.api.schemas import ChainRequest, PoseSpec
 
 if TYPE_CHECKING:
     from service.api.chains import Resolved
 
 
-def _labels(chain: K.Chain) -> dict[str, Any]:
-    """The chain's labels in every response (built once per chain: shared, never changed)."""
+def _labels(chain: K.Chain) -> dict[str, orjson.Fragment]:
+    """The chain's labels in every response, encoded once per chain (orjson writes a fragment
+    as it is: the limits alone are 14 numbers to format)."""
     labels: dict[str, Any] = {
         "frames": list(chain.frame_names), "joints": list(chain.joint_names),
         "joint_types": [joint.value for joint in chain.moving_joint_types]}
     limits = chain.limits_by_joint()
     if limits:
         labels["limits"] = limits
-    return labels
+    return {name: orjson.Fragment(orjson.dumps(value)) for name, value in labels.items()}
 
 
 class Problem(NamedTuple):
@@ -68,10 +70,12 @@ def problem_of(request: ChainRequest, resolved: Resolved) -> Problem:
     """The request's configuration(s) checked against its resolved chain (a robot's default q
     when it gives none; degrees converted)."""
     q: Any = request.q if request.q is not None else resolved.default_q
-    with at("body", "q"):
+    try:
         q_arr = K.check_chain_configuration(resolved.chain, q)
         if request.degrees and request.q is not None:  # a robot's default q is in radians
             q_arr = K.radians(resolved.chain, q_arr)
+    except K.KinematicsError as exc:
+        raise located(exc, ("body", "q")) from exc
     return Problem(chain=resolved.chain, q=q_arr, robot=resolved.robot)
 
 
@@ -93,8 +97,10 @@ def joint_rates(problem: Problem, qdot: Any, degrees: bool) -> np.ndarray:
 
 def frame_name(chain: K.Chain, frame: str | int | None, *loc: str | int) -> str:
     """Canonical name of a frame reference (None: the last frame); errors located at ``loc``."""
-    with at(*loc):
+    try:
         index = chain.n_links if frame is None else chain.frame_index(frame)
+    except K.KinematicsError as exc:
+        raise located(exc, loc) from exc
     return chain.frame_names[index]
 
 

@@ -66,6 +66,13 @@ class RequestError(Exception):
         self.headers = dict(headers or {})
 
 
+def located(exc: KinematicsError, loc: Loc, status: int = 422) -> RequestError:
+    """A library error as a RequestError at ``loc``, followed by the error's own location
+    (``exc.location``: e.g. ``links, 3, transform``). For a hot path, where a ``try`` costs
+    nothing until it catches and :class:`at` costs two calls."""
+    return RequestError((*loc, *exc.location), str(exc), exc.code, status)
+
+
 class at:  # noqa: N801 (used as ``with at(...)``, like a function)
     """``with at(*loc):`` turns a library error raised inside the block into a RequestError
     at ``loc`` followed by the error's own location (``exc.location``: e.g. ``links, 3,
@@ -83,8 +90,7 @@ class at:  # noqa: N801 (used as ``with at(...)``, like a function)
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
                  trace: TracebackType | None) -> None:
         if isinstance(exc, KinematicsError):
-            raise RequestError((*self.loc, *exc.location), str(exc), exc.code,
-                               self.status) from exc
+            raise located(exc, self.loc, self.status) from exc
 
 
 def error_body(loc: Loc, msg: str, type_: str) -> bytes:

@@ -74,7 +74,7 @@ def geometry(request: GeometryRequest, resolved: Resolved) -> Answer:
     problem = problem_of(request, resolved)
     chain, N = problem.chain, _count(problem)
     if request.jacobian is not None:
-        frame_name(chain, request.jacobian.frame, "body", "jacobian", "frame")
+        jacobian_frame = frame_name(chain, request.jacobian.frame, "body", "jacobian", "frame")
     if request.frames is None:
         frames = list(chain.frame_names)
     else:
@@ -90,7 +90,8 @@ def geometry(request: GeometryRequest, resolved: Resolved) -> Answer:
         body["base_frames"] = frames
         body["base_transforms"] = K.frame_poses(chain, problem.q, frames)
     if request.jacobian is not None:
-        body["jacobian"] = _jacobian_block(problem, request.jacobian, include_pose=False)
+        body["jacobian"] = _jacobian_block(problem, request.jacobian, jacobian_frame,
+                                           include_pose=False)
     return Answer(dumps(body), configurations=N)
 
 
@@ -113,7 +114,7 @@ def jacobian(request: JacobianRequest, resolved: Resolved) -> Answer:
     `frame` are zero. `representation` gives an analytic Jacobian instead (angle rates first,
     base axes); `qdot` adds J-dot and the drift J-dot qdot."""
     problem = problem_of(request, resolved)
-    frame_name(problem.chain, request.frame, "body", "frame")
+    frame = frame_name(problem.chain, request.frame, "body", "frame")
     analytic = request.representation != "geometric"
     if analytic and (request.reference != "base" or request.rows != "angular_first"):
         raise RequestError(("body", "representation"), "an analytic Jacobian is angle rates "
@@ -124,7 +125,7 @@ def jacobian(request: JacobianRequest, resolved: Resolved) -> Answer:
                            "representation", "representation_layout")
     qdot = None if request.qdot is None else joint_rates(problem, request.qdot,
                                                          request.degrees)
-    block = _jacobian_block(problem, request, include_pose=request.include_pose)
+    block = _jacobian_block(problem, request, frame, include_pose=request.include_pose)
     if qdot is not None:
         with at("body"):
             block["derivative"], block["drift"] = K.jacobian_derivative(
@@ -133,27 +134,26 @@ def jacobian(request: JacobianRequest, resolved: Resolved) -> Answer:
     return Answer(dumps({**problem.info(), "jacobian": block}), configurations=_count(problem))
 
 
-def _jacobian_block(problem: Problem, options: Any, *, include_pose: bool) -> dict[str, Any]:
-    """The labelled Jacobian of ``options.frame`` (of its ``point``, in its
+def _jacobian_block(problem: Problem, options: Any, frame: str, *,
+                    include_pose: bool) -> dict[str, Any]:
+    """The labelled Jacobian of ``frame`` (``options.frame``'s name; of its ``point``, in its
     ``representation`` where the options have them), computing only the frames up to it."""
-    frame = frame_name(problem.chain, options.frame)
     point = getattr(options, "point", None)
     representation = getattr(options, "representation", "geometric")
     block: dict[str, Any] = {"frame": frame, "reference": options.reference,
-                             "columns": list(problem.chain.joint_names)}
-    with at("body"):
-        if representation != "geometric":
-            block["matrix"], rows = K.analytic_jacobian(problem.chain, problem.q, frame,
-                                                        representation, point=point)
-            block["rows"], block["representation"] = list(rows), representation
-        elif point is not None:
-            block["rows"] = list(K.row_labels(options.rows))
-            block["matrix"] = K.point_jacobian(problem.chain, problem.q, frame, point,
-                                               reference=options.reference, rows=options.rows)
-        else:
-            block["rows"] = list(K.row_labels(options.rows))
-            block["matrix"] = K.jacobian(problem.chain, problem.q, frame,
-                                         reference=options.reference, rows=options.rows)
+                             "columns": problem.chain.joint_names}
+    if representation != "geometric":
+        block["matrix"], rows = K.analytic_jacobian(problem.chain, problem.q, frame,
+                                                    representation, point=point)
+        block["rows"], block["representation"] = rows, representation
+    elif point is not None:
+        block["rows"] = K.row_labels(options.rows)
+        block["matrix"] = K.point_jacobian(problem.chain, problem.q, frame, point,
+                                           reference=options.reference, rows=options.rows)
+    else:
+        block["rows"] = K.row_labels(options.rows)
+        block["matrix"] = K.jacobian(problem.chain, problem.q, frame,
+                                     reference=options.reference, rows=options.rows)
     if point is not None:
         block["point"] = point
     if include_pose:

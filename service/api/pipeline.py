@@ -22,15 +22,16 @@ import jiter
 import orjson
 from pydantic import BaseModel, ValidationError
 
+from kinematics import KinematicsError
 from service.api import budget, limits
 from service.api.answer import Answer, error_answer, internal_error
-from service.api.chains import ChainResolver, chain_key
+from service.api.chains import ChainResolver, Resolved, chain_key
 from service.api.errors import (
     RequestError,
-    at,
     check_sizes,
     error_body,
     json_error,
+    located,
     validation_details,
 )
 from service.api.operations import OPERATIONS
@@ -50,12 +51,14 @@ class Parsed(NamedTuple):
 
 
 class Plan(NamedTuple):
-    """A request costed within its budgets: its working-memory estimate (bytes), and whether
-    it is small enough to be answered on the event loop."""
+    """A request costed within its budgets: its working-memory estimate (bytes), whether it
+    is small enough to be answered on the event loop, and then its chain if it was at hand (a
+    plan that travels to a compute process carries none: that process resolves it)."""
 
     parsed: Parsed
     work_bytes: int
     loop: bool
+    resolved: Resolved | None = None
 
 
 def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
@@ -116,18 +119,24 @@ def _size_limits(settings: Settings) -> dict[tuple[str, ...], int]:
 def plan(parsed: Parsed, resolver: ChainResolver) -> Plan:
     """Step 2: the request's cost, refused beyond its budgets, before its chain is built."""
     operation = OPERATIONS[parsed.name]
-    with at("body"):
-        cost = operation.cost(parsed.request, resolver.size(parsed.request, parsed.chain_key))
+    found = resolver.at_hand(parsed.request, parsed.chain_key)
+    try:
+        cost = operation.cost(parsed.request, resolver.size(parsed.request, found))
+    except KinematicsError as exc:
+        raise located(exc, ("body",)) from exc
     work = budget.check(resolver.settings, cost, parsed.body_bytes)
-    return Plan(parsed, work, operation.loop and budget.fits_loop(cost))
+    loop = operation.loop and budget.fits_loop(cost)
+    return Plan(parsed, work, loop, found if loop else None)
 
 
 def compute(planned: Plan, resolver: ChainResolver) -> Answer:
     """Step 3: the answer, its chain resolved (built, or found in the cache)."""
     parsed = planned.parsed
-    with at("body"):  # any library error not located more precisely
-        resolved = resolver.resolve(parsed.request, parsed.chain_key)
+    try:
+        resolved = planned.resolved or resolver.resolve(parsed.request, parsed.chain_key)
         result = OPERATIONS[parsed.name].function(parsed.request, resolved)
+    except KinematicsError as exc:  # any library error not located more precisely
+        raise located(exc, ("body",)) from exc
     result.work_bytes = planned.work_bytes
     return result
 
