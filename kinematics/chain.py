@@ -319,7 +319,7 @@ class Chain:
         return tuple(col for col, joint in enumerate(self.moving_joint_types)
                      if joint is JointType.PRISMATIC)
 
-    @property
+    @cached_property
     def dof(self) -> int:
         """Number of moving joints: the length of q."""
         return len(self.moving_links)

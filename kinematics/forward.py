@@ -357,7 +357,7 @@ def jacobian(
             J = _kernel.forward(chain, q_arr, jacobian_of=k, out=(None, out))[1]
             assert J is not None
             return J
-        return _compute(chain, q_arr, jacobian_of=k)[1]
+        return _read_only(_kernel.forward(chain, q_arr, jacobian_of=k)[1])
     if out is not None:
         raise ArgumentError("out: given for the default layout only (base axes, angular "
                             "rows first)", location=("out",))

@@ -57,31 +57,25 @@ class Cost(NamedTuple):
                 + (ARRAY_BYTES + BYTES_PER_NUMBER) * self.numbers)
 
 
-def parse_bytes(body: bytes) -> int:
-    """Upper bound of the memory ``body`` holds once parsed (bytes): a number at most per
-    comma, plus one (a C scan: milliseconds for 16 MiB)."""
-    return len(body) + PARSED_NUMBER_BYTES * (body.count(b",") + 1)
+def check_body(settings: Settings, body: bytes) -> None:
+    """Refuse, before parsing it (two C scans of its bytes: milliseconds for 16 MiB), a body
+    that holds more links than a chain may have, or whose parse alone would pass the memory
+    budget.
 
-
-def check_parse(settings: Settings, body: bytes) -> None:
-    """Refuse, before parsing it, a body whose parse alone would pass the memory budget."""
-    estimate = parse_bytes(body)
-    if estimate > settings.work_budget:
-        raise RequestError(("body",), _too_much(settings, estimate, "parsing this body "
-                                                 f"({len(body):,} bytes)"), "work_too_large")
-
-
-def check_links(settings: Settings, body: bytes) -> None:
-    """Refuse, before parsing it, a body that holds more links than a chain may have: each
-    link has one ``"transform"`` key, and a valid request names ``"transform"`` at most three
-    times a link (the key, the link's name, a frame asked for). Parsing a 14 MB body of
-    200,000 links only to count them took a second."""
+    - Links: each has one ``"transform"`` key, and a valid request names ``"transform"`` at
+      most three times a link (the key, the link's name, a frame asked for). Parsing a 14 MB
+      body of 200,000 links only to count them took a second.
+    - Memory: a number at most per comma, plus one, each :data:`PARSED_NUMBER_BYTES`."""
     count = body.count(b'"transform"')
     if count > 3 * settings.max_links + 8:
         raise RequestError(("body", "chain", "links"), f"a chain may have at most "
                            f"{settings.max_links} links; this body holds {count:,} "
                            "\"transform\" keys (setting KINEMATICS_MAX_LINKS)",
                            "too_many_links")
+    estimate = len(body) + PARSED_NUMBER_BYTES * (body.count(b",") + 1)
+    if estimate > settings.work_budget:
+        raise RequestError(("body",), _too_much(settings, estimate, "parsing this body "
+                                                 f"({len(body):,} bytes)"), "work_too_large")
 
 
 def check(settings: Settings, cost: Cost, body_bytes: int) -> int:

@@ -92,12 +92,13 @@ def _chain_value(body: bytes) -> tuple[int, int] | None:
     if key_at < 0:
         return None
     before = body[:key_at]
-    if b"\\" in before or before.count(b'"') % 2:
-        return None  # escapes, or inside a string: leave it to the parser
-    bare = _STRINGS.sub(b"", before)  # the structure: one object open, every array closed
-    if bare.lstrip(_SPACE)[:1] != b"{" or bare.count(b"{") - bare.count(b"}") != 1 \
-            or bare.count(b"[") != bare.count(b"]"):
-        return None
+    if before.strip(_SPACE) != b"{":  # not the first member (a client's usual order)
+        if b"\\" in before or before.count(b'"') % 2:
+            return None  # escapes, or inside a string: leave it to the parser
+        bare = _STRINGS.sub(b"", before)  # the structure: one object open, every array closed
+        if bare.lstrip(_SPACE)[:1] != b"{" or bare.count(b"{") - bare.count(b"}") != 1 \
+                or bare.count(b"[") != bare.count(b"]"):
+            return None
     colon = key_at + len(_KEY)
     while colon < len(body) and body[colon] in _SPACE:
         colon += 1

@@ -41,8 +41,9 @@ class Problem(NamedTuple):
 
     def info(self) -> dict[str, Any]:
         """The labels every response carries (and the joint limits, where there are any)."""
-        return {"robot": self.robot, "batch": self.batch,
-                "configurations": int(self.q.shape[0]) if self.batch else 1,
+        batch = self.q.ndim == 2
+        return {"robot": self.robot, "batch": batch,
+                "configurations": int(self.q.shape[0]) if batch else 1,
                 **self.chain.memo("service labels", _labels)}
 
 

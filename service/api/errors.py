@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from types import TracebackType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import orjson
 from fastapi import FastAPI, Request
@@ -20,6 +20,9 @@ from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from kinematics import KinematicsError
+
+if TYPE_CHECKING:
+    from service.settings import Settings
 
 Loc = tuple[str | int, ...]
 
@@ -35,17 +38,22 @@ _SIZE_LIMITS: dict[tuple[str, ...], tuple[str, str, str]] = {
 }
 
 
-def check_sizes(data: object, limits: dict[tuple[str, ...], int]) -> None:
-    """Refuse, before validation, a parsed body whose chain or q is longer than its limit
-    (``limits``: path -> most items), with the error validation would give: validating
+_SIZE_SETTINGS = tuple((path, setting.removeprefix("KINEMATICS_").lower())
+                       for path, (_, setting, _) in _SIZE_LIMITS.items())
+"""Each list's path and the attribute of :class:`Settings` that bounds it."""
+
+
+def check_sizes(data: object, settings: Settings) -> None:
+    """Refuse, before validation, a parsed body whose chain or q is longer than the running
+    settings allow, with the error validation would give: validating
     200,000 links only to count them took 1.2 s."""
     if not isinstance(data, dict):
         return
-    for path, most in limits.items():
+    for path, setting in _SIZE_SETTINGS:
         value: object = data
         for key in path:
             value = value.get(key) if isinstance(value, dict) else None
-        if isinstance(value, list) and len(value) > most:
+        if isinstance(value, list) and len(value) > (most := getattr(settings, setting)):
             text, setting, kind = _SIZE_LIMITS[path]
             raise RequestError(("body", *path), text.format(max=most, got=len(value))
                                + f" (setting {setting})", kind)

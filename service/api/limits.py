@@ -1,9 +1,10 @@
 """Size limits of the request schema that the running settings set, not the code.
 
 A field annotated with :class:`Limit` is bounded by a setting (``max_links``,
-``max_configurations``, ...): validation reads the bound from :func:`current`, the settings
-of the app answering (set by :func:`using` around each validation), and the OpenAPI document
-states the bound of the settings it was generated under. So ``create_app(Settings(...))``
+``max_configurations``, ...): validation reads the bound from the settings given as its
+context (``validate_python(data, context=settings)``: the app answering), else from
+:func:`current`; the OpenAPI document states the bound of the settings it was generated
+under (:func:`using`). So ``create_app(Settings(...))``
 governs what its schema accepts and documents, in every process that serves it.
 """
 
@@ -31,8 +32,8 @@ def current() -> Settings:
 
 
 class using:  # noqa: N801 (used as ``with using(settings):``, like a function)
-    """Validate and document with ``settings``' limits inside the block (a class: cheaper
-    to enter than a generator, and every request enters it)."""
+    """Validate (without a context) and document with ``settings``' limits inside the
+    block."""
 
     __slots__ = ("settings", "token")
     token: Token[Settings]
@@ -45,6 +46,13 @@ class using:  # noqa: N801 (used as ``with using(settings):``, like a function)
 
     def __exit__(self, *exc: object) -> None:
         _CURRENT.reset(self.token)
+
+
+def settings_of(info: core_schema.ValidationInfo) -> Settings | None:
+    """The settings a validation was given as its context, if it was (else None: then
+    :func:`current`)."""
+    context = info.context
+    return context if isinstance(context, Settings) else None
 
 
 @dataclass(frozen=True)
@@ -62,8 +70,8 @@ class Limit:
         value: int = getattr(settings or current(), self.setting)
         return max(value + self.extra, self.floor)
 
-    def _check(self, value: Any) -> Any:
-        most = self.bound()
+    def _check(self, value: Any, info: core_schema.ValidationInfo) -> Any:
+        most = self.bound(settings_of(info))
         if self.kind == "value":
             if value > most:
                 raise PydanticKnownError("less_than_equal", {"le": most})
@@ -76,7 +84,7 @@ class Limit:
 
     def __get_pydantic_core_schema__(self, source: Any,
                                      handler: GetCoreSchemaHandler) -> CoreSchema:
-        return core_schema.no_info_after_validator_function(self._check, handler(source))
+        return core_schema.with_info_after_validator_function(self._check, handler(source))
 
     def __get_pydantic_json_schema__(self, schema: CoreSchema,
                                      handler: GetJsonSchemaHandler) -> JsonSchemaValue:

@@ -15,15 +15,14 @@ compute process as it is (nothing is parsed twice). Every client error becomes i
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, NamedTuple
 
 import jiter
 import orjson
 from pydantic import BaseModel, ValidationError
 
 from kinematics import KinematicsError
-from service.api import budget, limits
+from service.api import budget
 from service.api.answer import Answer, error_answer, internal_error
 from service.api.chains import ChainResolver, Resolved, chain_key
 from service.api.errors import (
@@ -35,10 +34,8 @@ from service.api.errors import (
     validation_details,
 )
 from service.api.operations import OPERATIONS
-from service.settings import Settings
 
 log = logging.getLogger("kinematics.service")
-T = TypeVar("T")
 
 class Parsed(NamedTuple):
     """A body parsed and validated: its operation's name, the request, the canonical key of
@@ -65,8 +62,7 @@ def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
     """Step 1: the body of operation ``name`` parsed and validated (:class:`RequestError`
     for any client error; :class:`Invalid` for pydantic's errors, all of them)."""
     settings = resolver.settings
-    budget.check_links(settings, body)
-    budget.check_parse(settings, body)
+    budget.check_body(settings, body)
     data, key = _without_known_chain(body, resolver)
     if data is None:
         try:
@@ -75,15 +71,15 @@ def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
         except ValueError as exc:
             loc, msg = json_error(body, exc)
             raise RequestError(loc, msg, "json_invalid") from None
-        check_sizes(data, _size_limits(settings))
+        check_sizes(data, settings)
         raw_chain = data.get("chain") if isinstance(data, dict) else None
         key = chain_key(raw_chain) if isinstance(raw_chain, dict) else None
         known = resolver.known(key, body)
         if known is not None:  # validated before, the very same content
             data = {**data, "chain": known}
-    try:
-        with limits.using(settings):
-            request = OPERATIONS[name].model.model_validate(data)
+    try:  # the schema's limits: the running settings' (service.api.limits)
+        request = OPERATIONS[name].model.__pydantic_validator__.validate_python(
+            data, context=settings)
     except ValidationError as exc:
         raise Invalid(validation_details(exc, ("body",))) from None
     return Parsed(name, request, key, len(body))
@@ -105,15 +101,9 @@ def _without_known_chain(body: bytes, resolver: ChainResolver) -> tuple[Any, byt
         return None, None
     if not isinstance(data, dict) or "chain" in data:
         return None, None
-    check_sizes(data, _size_limits(resolver.settings))
+    check_sizes(data, resolver.settings)
     data["chain"] = spec
     return data, key
-
-
-def _size_limits(settings: Settings) -> dict[tuple[str, ...], int]:
-    """The lists whose length is refused before validation (with the setting named)."""
-    return {("chain", "links"): settings.max_links, ("chain", "dh", "rows"): settings.max_links,
-            ("q",): settings.max_configurations}
 
 
 def plan(parsed: Parsed, resolver: ChainResolver) -> Plan:
@@ -143,37 +133,52 @@ def compute(planned: Plan, resolver: ChainResolver) -> Answer:
 
 def prepare(name: str, body: bytes, resolver: ChainResolver) -> Plan | Answer:
     """Steps 1 and 2: the request's plan, or the answer that refuses it."""
-    return guarded(lambda: plan(parse(name, body, resolver), resolver), name)
+    try:
+        return plan(parse(name, body, resolver), resolver)
+    except Exception as exc:
+        return refusal(exc, name)
 
 
 def finish(planned: Plan, resolver: ChainResolver) -> Answer:
     """Step 3, every error answered."""
-    return guarded(lambda: compute(planned, resolver), planned.parsed.name)
+    try:
+        return compute(planned, resolver)
+    except Exception as exc:
+        return refusal(exc, planned.parsed.name)
 
 
 def answer(name: str, body: bytes, resolver: ChainResolver) -> Answer:
     """The three steps at once (a compute process answering a body it was sent)."""
-    prepared = prepare(name, body, resolver)
-    return prepared if isinstance(prepared, Answer) else finish(prepared, resolver)
-
-
-def guarded(step: Callable[[], T], name: str) -> T | Answer:
-    """What ``step`` returns, or the answer to what it raised: a client error's 4xx, 503 for
-    memory running out, 500 for a defect of ours (logged)."""
     try:
-        return step()
-    except RequestError as exc:
+        return compute(plan(parse(name, body, resolver), resolver), resolver)
+    except Exception as exc:
+        return refusal(exc, name)
+
+
+def answer_on_loop(name: str, body: bytes, resolver: ChainResolver) -> Answer | Plan:
+    """The three steps for a plan small enough for the event loop: its answer (or the one
+    that refuses the request); the plan itself for a compute process to :func:`finish`."""
+    try:
+        planned = plan(parse(name, body, resolver), resolver)
+        return compute(planned, resolver) if planned.loop else planned
+    except Exception as exc:
+        return refusal(exc, name)
+
+
+def refusal(exc: Exception, name: str) -> Answer:
+    """The answer to what a step raised (called where it is caught): a client error's 4xx,
+    503 for memory running out, 500 for a defect of ours (logged, with its traceback)."""
+    if isinstance(exc, RequestError):
         return error_answer(exc)
-    except Invalid as exc:
+    if isinstance(exc, Invalid):
         return Answer(orjson.dumps({"detail": exc.details}), status=422, refusal="validation")
-    except MemoryError:
+    if isinstance(exc, MemoryError):
         log.error("out of memory answering %s", name)
         return Answer(error_body((), "the server ran out of memory for this request; ask for "
                                  "less", "out_of_memory"), status=503, refusal="out_of_memory",
                       headers={"retry-after": "10"})
-    except Exception:
-        log.exception("internal error answering %s", name)
-        return internal_error()
+    log.exception("internal error answering %s", name)
+    return internal_error()
 
 
 class Invalid(Exception):  # noqa: N818 (the request is invalid, not the code)

@@ -17,6 +17,7 @@ from pydantic import (
     Field,
     Tag,
     ValidationError,
+    ValidationInfo,
     ValidatorFunctionWrapHandler,
     WrapValidator,
     model_validator,
@@ -37,8 +38,9 @@ from service.api.examples import (
     JACOBIAN_RESULT_EXAMPLE,
     TRANSFORM_EXAMPLE,
 )
-from service.api.limits import Limit
+from service.api.limits import Limit, settings_of
 from service.reports.engines import DEFAULT_ENGINE, PdfEngine
+from service.settings import Settings
 
 MAX_LINKS, MAX_NAME = Limit("max_links", "value"), Limit("max_name_length", "length")
 """The size limits the schema states (``maxItems``, ``maxLength``, ``maximum``) are the
@@ -70,16 +72,17 @@ def _unique(values: list[Any]) -> list[Any]:
     return values
 
 
-def one_error(kind: str, message: str | Callable[[], str]) -> WrapValidator:
+def one_error(kind: str, message: str | Callable[[Settings | None], str]) -> WrapValidator:
     """Report a union's failure as one error of ``kind`` at the field itself (pydantic would
     give one error per member, each located under the member's name). ``message`` (or what
-    it returns, when the message names a limit of the settings) may name the value given as
-    ``{given}``."""
-    def validate(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+    it returns for the validation's settings, when the message names a limit of them) may
+    name the value given as ``{given}``."""
+    def validate(value: Any, handler: ValidatorFunctionWrapHandler,
+                 info: ValidationInfo) -> Any:
         try:
             return handler(value)
         except ValidationError:
-            text = message if isinstance(message, str) else message()
+            text = message if isinstance(message, str) else message(settings_of(info))
             raise PydanticCustomError(kind, text, {"given": shown(value)}) from None
     return WrapValidator(validate)
 
@@ -92,8 +95,9 @@ _JOINT_MESSAGE = "unknown joint type {given}; expected 'revolute' (0), 'prismati
 
 FrameRef = Annotated[
     Name | Annotated[int, Field(ge=0), MAX_LINKS],
-    one_error("frame_ref", lambda: f"a frame is a name of 1 to {MAX_NAME.bound()} characters "
-              f"or an index from 0 to {MAX_LINKS.bound()}, got {{given}}"),
+    one_error("frame_ref", lambda settings: f"a frame is a name of 1 to "
+              f"{MAX_NAME.bound(settings)} characters or an index from 0 to "
+              f"{MAX_LINKS.bound(settings)}, got {{given}}"),
     Field(description="A frame name (e.g. 'b', '3', 'e') or index (0 = base … n)."),
 ]
 

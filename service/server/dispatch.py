@@ -128,12 +128,10 @@ async def _answer(scope: Scope, receive: Receive, name: str) -> Answer:
         return _GONE
     if len(body) > INLINE_BODY_BYTES:  # its header said otherwise
         return await _computed(state, name, body)
-    prepared = pipeline.prepare(name, body, state.resolver)
-    if isinstance(prepared, Answer):
-        return prepared  # refused
-    if prepared.loop:
-        return pipeline.finish(prepared, state.resolver)
-    return await _computed(state, name, prepared)
+    answered = pipeline.answer_on_loop(name, body, state.resolver)
+    if isinstance(answered, Answer):
+        return answered  # on the loop, or refused
+    return await _computed(state, name, answered)
 
 
 _GONE = Answer(error_body(("body",), "the connection closed before the body arrived (or its "

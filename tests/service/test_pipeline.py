@@ -10,6 +10,7 @@ import numpy as np
 import orjson
 import pytest
 
+import kinematics as K
 from service.api import pipeline
 from service.api.chains import ChainCache, ChainResolver
 from service.app import create_app
@@ -52,6 +53,29 @@ def test_the_cost_decides_the_loop_once_before_the_chain_is_built():
     assert len(resolver.cache) == 0  # no chain built yet
     assert not pipeline.prepare("report", orjson.dumps({"robot": "assignment2"}),
                                 resolver).loop  # type: ignore[union-attr]
+
+
+def test_a_plan_for_the_loop_carries_its_chain_and_one_for_a_process_does_not():
+    resolver = _resolver()
+    small = orjson.dumps({"robot": "panda", "q": ASSIGNMENT_Q})
+    large = orjson.dumps({"robot": "panda", "q": [ASSIGNMENT_Q] * 20_000})
+    on_loop, elsewhere = (pipeline.prepare("jacobian", b, resolver) for b in (small, large))
+    assert isinstance(on_loop, pipeline.Plan) and on_loop.loop
+    assert on_loop.resolved is not None and on_loop.resolved.chain is K.get_robot("panda").chain
+    assert isinstance(elsewhere, pipeline.Plan) and not elsewhere.loop
+    assert elsewhere.resolved is None  # pickled to a compute process without a chain
+    links = [{"transform": np.eye(4).tolist(), "joint": "revolute"}] * 3
+    inline = orjson.dumps({"chain": {"links": links}, "q": [0.0, 0.0, 0.0]})
+    first = pipeline.prepare("jacobian", inline, resolver)
+    assert isinstance(first, pipeline.Plan) and first.resolved is None  # still to be built
+    built = pipeline.finish(first, resolver)
+    again = pipeline.prepare("jacobian", inline, resolver)
+    assert isinstance(again, pipeline.Plan) and again.resolved is not None  # the cache's
+    assert pipeline.finish(again, resolver).body == built.body
+    # the three-link chain's Jacobian at q = 0 with identity links: every joint turns about
+    # the base z axis through the origin, so each column is [0 0 1 0 0 0]
+    matrix = np.array(orjson.loads(bytes(built.body))["jacobian"]["matrix"])
+    np.testing.assert_array_equal(matrix, np.tile([[0], [0], [1], [0], [0], [0]], (1, 3)))
 
 
 def test_the_settings_given_govern_validation():
