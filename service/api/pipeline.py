@@ -74,7 +74,7 @@ def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
         check_sizes(data, settings)
         raw_chain = data.get("chain") if isinstance(data, dict) else None
         key = chain_key(raw_chain) if isinstance(raw_chain, dict) else None
-        known = resolver.known(key, body)
+        known = None if key is None else resolver.known(key, body)
         if known is not None:  # validated before, the very same content
             data = {**data, "chain": known}
     try:  # the schema's limits: the running settings' (service.api.limits)
