@@ -29,7 +29,8 @@ from ._types import FloatArray, Jacobian, Transform
 from .chain import Chain, JointType
 from .exceptions import ArgumentError
 
-__all__ = ["CHUNK", "Plan", "forward", "forward_every", "jacobian_derivative", "max_abs", "plan",
+__all__ = ["CHUNK", "Plan", "forward", "forward_every", "jacobian_derivative", "jacobian_one",
+           "max_abs", "plan",
            "set_threads", "threads", "warm_up"]
 
 CHUNK = 256
@@ -288,11 +289,12 @@ def jacobian_derivative(chain: Chain, q: FloatArray, qd: FloatArray, frame: int)
     return Jd if batch else Jd[0]
 
 
-def _every_one(zero: FloatArray, code: np.ndarray, q: FloatArray, poses: FloatArray,
-               jac_frame: int, J: FloatArray) -> float:  # pragma: no cover (compiled)
-    """One configuration, every frame's pose (poses (n + 1, 4, 4)) and the Jacobian of
-    ``jac_frame`` (J (6, dof), if ``jac_frame >= 0``), in one call with few arguments (each
-    costs numba's dispatch): ``code`` (3, n + 1) holds the kinds, columns and slots. Returns
+def _fused_one(zero: FloatArray, code: np.ndarray, q: FloatArray, poses: FloatArray,
+               last: int, jac_frame: int, J: FloatArray) -> float:  # pragma: no cover (compiled)
+    """One configuration, frames up to ``last``: every frame's pose when ``poses`` is
+    (n + 1, 4, 4) (none stored when it is empty), and the Jacobian of ``jac_frame`` (J (6, dof),
+    if ``jac_frame >= 0``), in one call with few arguments (each costs numba's dispatch):
+    ``code`` (4, n + 1) holds the kinds, columns, every frame's slot and no frame's. Returns
     ``max |q|`` (NaN if q holds one), which the caller checks after."""
     top = 0.0
     for v in q:
@@ -302,13 +304,14 @@ def _every_one(zero: FloatArray, code: np.ndarray, q: FloatArray, poses: FloatAr
             if a != a:  # NaN: nothing to compute, the caller raises
                 return float(a)
     dof = q.shape[0]
-    _configuration(zero, code[0], code[1], q, zero.shape[0], code[2], poses, jac_frame, J,
-                   poses, False, np.empty((dof, 3)), np.empty((dof, 3)))
+    slot = code[2] if poses.shape[0] else code[3]
+    _configuration(zero, code[0], code[1], q, last, slot, poses, jac_frame, J, poses, False,
+                   np.empty((dof, 3)), np.empty((dof, 3)))
     return top
 
 
 _single = compiled()(_one)
-_every_single = compiled()(_every_one)
+_fused_single = compiled()(_fused_one)
 _serial = compiled()(_batch)
 _parallel = compiled(parallel=True)(_batch)
 
@@ -336,7 +339,7 @@ class Plan(NamedTuple):
     column: np.ndarray  # (n,) int64: column of q of link j's joint, -1 for a fixed link
     selections: dict[tuple[int, ...], tuple[np.ndarray, int, int]]  # frames -> _selection
     every: tuple[np.ndarray, int, int]  # the selection of every frame, 0..n
-    code: np.ndarray  # (3, n + 1) int64: kind, column (padded with -1) and every slot
+    code: np.ndarray  # (4, n + 1) int64: kind, column (padded with -1), every slot, no slot
 
 
 _SELECTIONS_KEPT = 32
@@ -349,7 +352,7 @@ def _build_plan(chain: Chain) -> Plan:
     column[np.array(chain.moving_links, dtype=np.int64) - 1] = np.arange(chain.dof)
     n = chain.n_links
     every = (np.arange(n + 1, dtype=np.int64), n + 1, n)
-    code = np.full((3, n + 1), -1, dtype=np.int64)
+    code = np.full((4, n + 1), -1, dtype=np.int64)  # row 3: no frame's pose is stored
     code[0, :n], code[1, :n], code[2] = kind, column, every[0]
     return Plan(np.ascontiguousarray(chain.zero_transforms), kind, column, {}, every, code)
 
@@ -362,8 +365,18 @@ def forward_every(chain: Chain, q: FloatArray, jacobian_of: int) -> tuple[Transf
     p = plan(chain)
     poses = np.empty((chain.n_links + 1, 4, 4))
     J = np.empty((6, chain.dof)) if jacobian_of >= 0 else _NO_JACOBIAN_ONE
-    top: float = _every_single(p.zero, p.code, q, poses, jacobian_of, J)
+    top: float = _fused_single(p.zero, p.code, q, poses, chain.n_links, jacobian_of, J)
     return poses, J, top
+
+
+def jacobian_one(chain: Chain, q: FloatArray, frame: int) -> tuple[Jacobian, float]:
+    """One configuration q ``(dof,)`` (float64, C-contiguous, not yet checked): the Jacobian
+    of frame index ``frame`` ``(6, dof)``, in one call that walks the chain only up to it and
+    stores no pose, and ``max |q|`` for the caller's check (NaN if q holds one)."""
+    p = plan(chain)
+    J = np.empty((6, chain.dof))
+    top: float = _fused_single(p.zero, p.code, q, _NO_LINKS, frame, frame, J)
+    return J, top
 
 
 def plan(chain: Chain) -> Plan:

@@ -163,9 +163,7 @@ def forward_kinematics(
         assert all_poses is not None
         jacobians = {} if J_out is None or frame is None else {frame: J_out}
         return Kinematics(chain, q_arr, all_poses, jacobians)
-    if type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (chain.dof,) \
-            and q.flags.c_contiguous and chain.dof:
-        # one configuration: q checked by the kernel itself, in the same call
+    if _one_configuration(chain, q):  # q checked by the kernel itself, in the same call
         q_arr = q
         if q.flags.writeable:
             q_arr = q.copy()
@@ -193,6 +191,13 @@ def pose_and_jacobian(chain: Chain, q: FloatArray, frame: int) -> tuple[Transfor
     poses, J, _ = _kernel.forward(chain, q, frames=(frame,), jacobian_of=frame)
     assert poses is not None and J is not None
     return poses[..., 0, :, :], J
+
+
+def _one_configuration(chain: Chain, q: object) -> bool:
+    """Whether q is one configuration as the kernel reads it, for a kernel call that checks
+    its values itself: float64 ``(dof,)``, C-contiguous (``dof > 0``)."""
+    return (type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (chain.dof,)
+            and q.flags.c_contiguous and chain.dof > 0)
 
 
 def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
@@ -350,9 +355,15 @@ def jacobian(
     -------
     {j_out}
     """
-    q_arr = check_chain_configuration(chain, q)
     k = chain.n_links if frame is None else chain.frame_index(frame)
-    if reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST:
+    default = reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST
+    if default and out is None and _one_configuration(chain, q):
+        J_one, top = _kernel.jacobian_one(chain, q, k)  # q checked in the same call
+        if not top <= MAX_LENGTH:  # NaN, or a large value: the full check says which
+            check_chain_configuration(chain, q)
+        return _read_only(J_one)
+    q_arr = check_chain_configuration(chain, q)
+    if default:
         if out is not None:
             J = _kernel.forward(chain, q_arr, jacobian_of=k, out=(None, out))[1]
             assert J is not None

@@ -23,7 +23,7 @@ import kinematics as K
 from kinematics import _compiled, _kernel
 arm = K.assignment_arm()
 kin = K.forward_kinematics(arm.chain, arm.q, jacobian_of="e")
-stats = _kernel._every_single.stats  # the kernel of one configuration's every pose
+stats = _kernel._fused_single.stats  # the kernel of one configuration, fused
 print(json.dumps({"cache": _compiled.CACHE, "read_only": _compiled.READ_ONLY_CACHE,
                   "hits": sum(stats.cache_hits.values()),
                   "misses": sum(stats.cache_misses.values()), "bTe": kin.pose("e").tolist()}))

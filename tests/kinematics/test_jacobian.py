@@ -85,3 +85,27 @@ def test_library_numerical_jacobian_agrees_with_the_test_oracle(rng):
                                    numerical_jacobian(chain, q, chain.n_links), atol=1e-8)
     with pytest.raises(ValueError, match="one configuration"):
         K.numerical_jacobian(chain, random_q(rng, chain, 2))
+
+
+@pytest.mark.parametrize("form", ["list", "read-only", "strided", "float32", "writable"])
+def test_one_configuration_in_any_form_gives_the_same_jacobian(arm, form):
+    q = np.array(arm.q, dtype=np.float64)
+    given = {"list": q.tolist(), "strided": np.repeat(q, 2)[::2], "float32": q.astype(np.float32),
+             "writable": q, "read-only": q.copy()}[form]
+    if form == "read-only":
+        given.setflags(write=False)
+    expected = numerical_jacobian(arm.chain, np.asarray(given, dtype=np.float64), "e")
+    J = K.jacobian(arm.chain, given, "e")
+    np.testing.assert_allclose(J, expected, atol=FD_TOL)
+    assert not J.flags.writeable
+    if form == "writable":
+        np.testing.assert_array_equal(q, arm.q)  # the caller's q is left as it was
+
+
+@pytest.mark.parametrize("bad", ["nan", "inf", "far prismatic"])
+def test_one_configuration_with_a_bad_value_is_refused(arm, bad):
+    q = np.array(arm.q, dtype=np.float64)
+    joint = 5 if bad == "far prismatic" else 2  # joint 6 slides
+    q[joint] = {"nan": np.nan, "inf": np.inf, "far prismatic": 1e200}[bad]
+    with pytest.raises(K.ConfigurationError):
+        K.jacobian(arm.chain, q, "e")
