@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Sequence
+from typing import TypeGuard
 
 import numpy as np
 
@@ -163,7 +164,7 @@ def forward_kinematics(
         assert all_poses is not None
         jacobians = {} if J_out is None or frame is None else {frame: J_out}
         return Kinematics(chain, q_arr, all_poses, jacobians)
-    if _one_configuration(chain, q):  # q checked by the kernel itself, in the same call
+    if _one_configuration(q, chain):  # q checked by the kernel itself, in the same call
         q_arr = q
         if q.flags.writeable:
             q_arr = q.copy()
@@ -193,7 +194,7 @@ def pose_and_jacobian(chain: Chain, q: FloatArray, frame: int) -> tuple[Transfor
     return poses[..., 0, :, :], J
 
 
-def _one_configuration(chain: Chain, q: object) -> bool:
+def _one_configuration(q: object, chain: Chain) -> TypeGuard[FloatArray]:
     """Whether q is one configuration as the kernel reads it, for a kernel call that checks
     its values itself: float64 ``(dof,)``, C-contiguous (``dof > 0``)."""
     return (type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (chain.dof,)
@@ -357,7 +358,7 @@ def jacobian(
     """
     k = chain.n_links if frame is None else chain.frame_index(frame)
     default = reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST
-    if default and out is None and _one_configuration(chain, q):
+    if default and out is None and _one_configuration(q, chain):
         J_one, top = _kernel.jacobian_one(chain, q, k)  # q checked in the same call
         if not top <= MAX_LENGTH:  # NaN, or a large value: the full check says which
             check_chain_configuration(chain, q)
