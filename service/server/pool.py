@@ -40,6 +40,9 @@ from service.settings import Settings
 log = logging.getLogger("kinematics.service")
 
 _SPAWN = multiprocessing.get_context("spawn")
+CLOSE_WAIT = 30.0
+"""Seconds :meth:`ComputePool.close` waits for processes still being made (spawning one
+takes well under a second)."""
 COMPUTE_NICENESS = 10
 """How much lower the compute processes' CPU priority is than the event loop's."""
 
@@ -104,6 +107,8 @@ class ComputePool:
         self.settings = settings
         self._idle: asyncio.Queue[_Worker] = asyncio.Queue()
         self._all: set[_Worker] = set()
+        self._launching: set[_Worker] = set()  # started, not yet warm
+        self._starts: set[asyncio.Task[None]] = set()
         self._starting = 0
         self._in_flight = 0
         self._closed = False
@@ -124,7 +129,9 @@ class ComputePool:
 
     def _replace(self) -> None:
         self._starting += 1
-        asyncio.get_running_loop().create_task(self._start_one())
+        start = asyncio.get_running_loop().create_task(self._start_one())
+        self._starts.add(start)
+        start.add_done_callback(self._starts.discard)
 
     async def _start_one(self) -> None:
         try:
@@ -134,13 +141,21 @@ class ComputePool:
                 log.exception("a compute process could not be started; trying again")
                 await self._retry()
                 return
+            if self._closed:  # closed while it was being made
+                await asyncio.to_thread(worker.kill)
+                return
+            self._launching.add(worker)
             try:
                 await asyncio.to_thread(worker.wait_ready)
-            except (EOFError, OSError):
+            except Exception:  # EOFError or OSError: it died, or close() ended it
+                if self._closed:
+                    return
                 log.error("a compute process died while starting; trying again")
                 worker.kill()
                 await self._retry()
                 return
+            finally:
+                self._launching.discard(worker)
             if self._closed:
                 worker.kill()
                 return
@@ -213,10 +228,15 @@ class ComputePool:
             self._replace()
 
     async def close(self) -> None:
+        """End every compute process, those still starting too: their starts are awaited
+        (briefly: a process being made is ended as soon as it exists), so that none outlives
+        the pool, nor its temporary folder."""
         self._closed = True
-        for worker in list(self._all):
+        for worker in list(self._all | self._launching):
             await asyncio.to_thread(worker.kill)
         self._all.clear()
+        if self._starts:
+            await asyncio.wait(set(self._starts), timeout=CLOSE_WAIT)
 
 
 def serve(conn: Connection, settings: dict[str, object], scratch: str

@@ -1,0 +1,39 @@
+"""The compute pool stops every process it started when it closes, those still starting too
+(each with its temporary folder)."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+
+import pytest
+
+from service.server import pool as pool_module
+from service.server.pool import ComputePool
+from service.settings import Settings
+
+
+def test_closing_while_processes_start_ends_them_all(monkeypatch: pytest.MonkeyPatch):
+    made: list[pool_module._Worker] = []
+
+    class Recorded(pool_module._Worker):
+        def __init__(self, settings: Settings) -> None:
+            super().__init__(settings)
+            made.append(self)
+
+    monkeypatch.setattr(pool_module, "_Worker", Recorded)
+
+    async def start_then_close() -> list[bool]:
+        pool = ComputePool(Settings(compute_processes=2))
+        pool.start()
+        for _ in range(100):  # bounded: until both processes exist (spawning, not yet warm)
+            if len(made) == 2:
+                break
+            await asyncio.sleep(0.02)
+        assert not pool.ready  # still warming up
+        await pool.close()
+        return [worker.process.is_alive() or os.path.exists(worker.scratch) for worker in made]
+
+    left = asyncio.run(start_then_close())
+    assert len(left) == 2
+    assert not any(left)  # every process ended and its folder removed, before close returned
