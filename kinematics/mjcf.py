@@ -95,7 +95,8 @@ def _unit(vector: np.ndarray, element: ET.Element, attribute: str, where: str) -
     norm = float(np.linalg.norm(vector))
     if norm < 1e-12:
         raise MJCFError(f"{where}: {attribute} must not be zero", line=line_of(element))
-    return vector / norm
+    unit: np.ndarray = vector / norm
+    return unit
 
 
 def _orientation(body: ET.Element, compiler: _Compiler, where: str) -> Rotation:
@@ -120,9 +121,9 @@ def _orientation(body: ET.Element, compiler: _Compiler, where: str) -> Rotation:
         angles = _numbers(body, "euler", 3, where)
         assert angles is not None
         R = np.eye(3)
-        for axis, value in zip(compiler.eulerseq, angles, strict=True):
-            step = _AXES[axis.lower()](compiler.angle(float(value)))
-            R = R @ step if axis.islower() else step @ R  # rotating vs fixed axes
+        for letter, value in zip(compiler.eulerseq, angles, strict=True):
+            step = _AXES[letter.lower()](compiler.angle(float(value)))
+            R = R @ step if letter.islower() else step @ R  # rotating vs fixed axes
         return R
     if form == "xyaxes":
         values = _numbers(body, "xyaxes", 6, where)

@@ -31,7 +31,8 @@ def colours(values: np.ndarray) -> np.ndarray:
     red = np.clip(2 * t - 0.5, 0, 1)
     green = 1 - np.abs(2 * t - 1)
     blue = np.clip(1.5 - 2 * t, 0, 1)
-    return (np.stack([red, green, blue], axis=-1) * 255).round().astype(np.uint8)
+    rgb: np.ndarray = (np.stack([red, green, blue], axis=-1) * 255).round().astype(np.uint8)
+    return rgb
 
 
 def png(image: np.ndarray) -> bytes:
