@@ -18,7 +18,6 @@ course method                          library call
 
 from __future__ import annotations
 
-import contextlib
 from collections.abc import Sequence
 from typing import TypeGuard
 
@@ -217,8 +216,10 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     """
     fresh = False  # an array made here, of the caller's list: no copy needed
     if isinstance(q, list):  # as parsed from JSON: one conversion, then as an array
-        with contextlib.suppress(TypeError, ValueError):  # else check_configuration says why
+        try:  # noqa: SIM105 (contextlib.suppress costs three calls a request)
             q, fresh = np.array(q, dtype=np.float64), True
+        except (TypeError, ValueError):
+            pass  # check_configuration says why
     if type(q) is np.ndarray and q.dtype is _FLOAT64 and 0 < q.ndim < 3 \
             and q.shape[-1] == chain.dof and q.size:
         flags = q.flags  # the common case: one pass over q (NaN and ±inf fail it too)

@@ -12,6 +12,7 @@ from ._types import FloatArray
 from .chain import Chain, JointType
 from .dh import DHConvention, DHRow, chain_from_dh
 from .exceptions import UnknownRobotError
+from .forward import check_chain_configuration
 
 __all__ = [
     "ROBOTS",
@@ -28,13 +29,17 @@ __all__ = [
 
 @dataclass(frozen=True, eq=False)
 class Robot:
-    """A named chain with its default q (radians, metres, read-only) and its data's source."""
+    """A named chain with its default q (radians, metres; checked for the chain, read-only)
+    and its data's source."""
 
     name: str
     chain: Chain
     q: FloatArray
     description: str
     source: str
+
+    def __post_init__(self) -> None:  # q checked once, here: users take it as it is
+        object.__setattr__(self, "q", check_chain_configuration(self.chain, self.q))
 
 
 ASSIGNMENT_LIMITS = ([-np.pi] * 5 + [0.0, -np.pi], [np.pi] * 5 + [0.3, np.pi])

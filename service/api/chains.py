@@ -103,6 +103,7 @@ class ChainResolver:
     def __init__(self, settings: Settings, cache: ChainCache) -> None:
         self.settings, self.cache = settings, cache
         self.texts = ChainTexts(cache.size, ChainCache.MAX_KEY_BYTES)
+        self._robots: dict[str, Resolved] = {}  # the built-in robots asked for (a few)
 
     def known(self, key: bytes | None, body: bytes) -> ChainSpec | None:
         """The validated definition whose canonical text is ``key``, if kept (counted); a hit
@@ -129,14 +130,20 @@ class ChainResolver:
         """The request's chain when it needs no building: a built-in robot's, or one that the
         cache keeps; None for a chain still to be built."""
         if request.chain is None:
-            try:
-                robot = K.get_robot(request.robot)
-            except K.KinematicsError as exc:
-                raise located(exc, ("body", "robot")) from exc
-            return Resolved(robot.chain, robot.name, robot.q, self.settings)
+            found = self._robots.get(request.robot)
+            return self._robot(request.robot) if found is None else found
         kept = self.cache.peek(key)
         return None if kept is None else Resolved(kept.chain, kept.chain.name, None,
                                                   self.settings)
+
+    def _robot(self, name: str) -> Resolved:
+        """The built-in robot ``name``, kept once found (the names are few and fixed)."""
+        try:
+            robot = K.get_robot(name)
+        except K.KinematicsError as exc:
+            raise located(exc, ("body", "robot")) from exc
+        found = self._robots[name] = Resolved(robot.chain, robot.name, robot.q, self.settings)
+        return found
 
     def size(self, request: Any, found: Resolved | None) -> ChainSize:
         """The chain's size from a request with ``chain`` or ``robot``, without building the

@@ -15,6 +15,7 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
+    ModelWrapValidatorHandler,
     Tag,
     ValidationError,
     ValidationInfo,
@@ -258,23 +259,27 @@ class ChainSpec(Model):
                  'xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint></robot>'},
     ]})
 
-    @model_validator(mode="after")
-    def _one_form(self) -> ChainSpec:
-        given = [form for form in _FORM_FIELDS if getattr(self, form) is not None]
+    @model_validator(mode="wrap")
+    @classmethod
+    def _one_form(cls, value: Any, handler: ModelWrapValidatorHandler[ChainSpec]) -> ChainSpec:
+        if isinstance(value, ChainSpec):  # checked when it was validated (a kept chain's)
+            return value
+        spec = handler(value)
+        given = [form for form in _FORM_FIELDS if getattr(spec, form) is not None]
         if len(given) != 1:
             raise ValueError("a chain has exactly one of 'links', 'dh', 'urdf' or 'mjcf'"
                              + (f", got {' and '.join(given)}" if given else ""))
-        if self.model_fields_set <= _OWN_FIELDS[given[0]]:
-            return self  # nothing of another form (pydantic runs this again on every use)
+        if spec.model_fields_set <= _OWN_FIELDS[given[0]]:
+            return spec  # nothing of another form
         for form, fields in _FORM_FIELDS.items():
             stray = [] if form == given[0] else sorted(
-                f for f in (fields - _FORM_FIELDS[given[0]]) & self.model_fields_set
-                if getattr(self, f) is not None and getattr(self, f) != "b")
+                f for f in (fields - _FORM_FIELDS[given[0]]) & spec.model_fields_set
+                if getattr(spec, f) is not None and getattr(spec, f) != "b")
             if stray:
                 owners = " or ".join(f"'{f}'" for f, own in _FORM_FIELDS.items()
                                      if stray[0] in own)
                 raise ValueError(f"{', '.join(stray)} only go with {owners}")
-        return self
+        return spec
 
 
 class ChainRequest(Model):

@@ -131,6 +131,17 @@ def test_unknown_robot_lists_the_built_in_ones():
         K.get_robot("puma")
 
 
+def test_a_robot_default_q_is_checked_when_the_robot_is_made(arm):
+    # the service answers a robot's default q as it is: the robot must not hold a bad one
+    with pytest.raises(K.JointCountError):
+        K.Robot("short", arm.chain, np.zeros(6), "", "")
+    with pytest.raises(K.NonFiniteConfigurationError):
+        K.Robot("nan", arm.chain, np.array([0, 0, 0, np.nan, 0, 0, 0.0]), "", "")
+    robot = K.Robot("lists", arm.chain, [0.1] * 7, "", "")  # type: ignore[arg-type]
+    assert robot.q.dtype == np.float64 and not robot.q.flags.writeable
+    np.testing.assert_array_equal(robot.q, np.full(7, 0.1))
+
+
 def test_chain_is_immutable(arm):
     with pytest.raises(ValueError, match="read-only"):
         arm.chain.links[0].transform[0, 0] = 2.0
