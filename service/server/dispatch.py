@@ -57,12 +57,21 @@ class StaticRoute(APIRoute):
     costs about a microsecond a route (a tenth of a Jacobian's time on the loop, when it was
     the tenth route). Paths with parameters are matched as FastAPI does."""
 
+    def __init__(self, path: str, endpoint: Callable[..., Any], **kwargs: Any) -> None:
+        super().__init__(path, endpoint, **kwargs)
+        self._static = "{" not in self.path
+
     def matches(self, scope: Scope) -> tuple[Match, Scope]:
-        if scope["type"] == "http" and "{" not in self.path:
-            path, root = scope["path"], scope.get("root_path", "")
-            if path != self.path and (not root or path != root + self.path):
-                return Match.NONE, {}
+        path = scope["path"]
+        if path != self.path and self._static and scope["type"] == "http":
+            root = scope.get("root_path", "")
+            if not root or path != root + self.path:
+                return _NO_MATCH
         return super().matches(scope)
+
+
+_NO_MATCH: tuple[Match, Scope] = (Match.NONE, {})
+"""What a route answers for another path (the router reads no scope from it)."""
 
 
 class WorkRoute(StaticRoute):
