@@ -4,8 +4,9 @@
    answering /healthz with ORJSONResponse (``benchmarks/minimal_app.py``, the same uvicorn,
    httptools and uvloop), our /healthz at the default log level (request ids, metrics and a
    JSON log line per request on, written to a file), and one-configuration Jacobians by
-   robot name and with the chain inline; one worker, 8 connections, best of 3 rounds of 5 s,
-   interleaved. Prints each figure and its ratio against its target.
+   robot name and with the chain inline; one worker, 8 connections, ``--rounds`` interleaved
+   rounds of 2 s a case. Prints each one's req/s and CPU time per request in the server's
+   process, and each ratio as the median of the rounds' own ratios, against its target.
 1. Single requests of one configuration, against the framework floor (GET /healthz) of the
    same app, in the same run: the Jacobian of the assignment arm by robot name and with the
    chain inline (POST /v1/jacobian), and geometry plus the Jacobian (POST /v1/geometry).
@@ -28,6 +29,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import os
 import re
 import shutil
 import statistics
@@ -119,6 +121,8 @@ def main() -> None:
     parser.add_argument("--batch-repeats", type=int, default=5)
     parser.add_argument("--soak", type=float, default=0.0,
                         help="seconds of mixed load after the rest (0: none; 300 for 5 min)")
+    parser.add_argument("--rounds", type=int, default=10,
+                        help="interleaved rounds of the throughput comparison")
     parser.add_argument("--throughput", action="store_true",
                         help="only the wrk comparison with a minimal FastAPI app (section 0)")
     parser.add_argument("--url", help="only the single requests, against a running service "
@@ -131,7 +135,7 @@ def main() -> None:
     opts = {"requests": args.requests, "seconds": args.seconds,
             "connections": args.connections}
     if args.throughput:
-        throughput(inline_chain, arm.q.tolist())
+        throughput(inline_chain, arm.q.tolist(), args.rounds)
         return
     if args.url:
         single_requests(args.url, opts, inline_chain, arm.q.tolist(), f"at {args.url}")
@@ -172,8 +176,16 @@ def main() -> None:
           f"{t_orjson * 1e3:.1f} ms; tolist + json.dumps {(t_tolist + t_json) * 1e3:.1f} ms")
 
 
-def _wrk(url: str, body: bytes | None, seconds: float = 5.0) -> float:
-    """Requests/s from wrk (1 thread, 8 connections) on ``url``, GET or POST ``body``."""
+def _cpu_seconds(pid: int) -> float:
+    """CPU time (user + system, s) that process ``pid`` has used (the load client's is not
+    in it)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _wrk(url: str, body: bytes | None, pid: int, seconds: float = 5.0) -> tuple[float, float]:
+    """Requests/s from wrk (1 thread, 8 connections) on ``url``, GET or POST ``body``, and
+    the CPU time (µs) server process ``pid`` spent per request meanwhile."""
     script = None
     if body is not None:
         script = tempfile.NamedTemporaryFile("w", suffix=".lua", delete=False)  # noqa: SIM115
@@ -181,16 +193,20 @@ def _wrk(url: str, body: bytes | None, seconds: float = 5.0) -> float:
                      f"\nwrk.body = {json.dumps(body.decode())}\n")
         script.close()
     try:
+        cpu = _cpu_seconds(pid)
         out = subprocess.run(["wrk", "-t1", "-c8", f"-d{seconds:g}s",
                               *(["-s", script.name] if script else []), url],
                              capture_output=True, text=True, timeout=seconds + 30, check=True)
+        cpu = _cpu_seconds(pid) - cpu
     finally:
         if script is not None:
             Path(script.name).unlink()
-    return float(re.search(r"Requests/sec:\s+([\d.]+)", out.stdout).group(1))
+    served = int(re.search(r"(\d+) requests in", out.stdout).group(1))
+    rps = float(re.search(r"Requests/sec:\s+([\d.]+)", out.stdout).group(1))
+    return rps, cpu / max(served, 1) * 1e6
 
 
-def throughput(inline_chain: dict, q: list[float]) -> None:
+def throughput(inline_chain: dict, q: list[float], rounds: int) -> None:
     """Section 0: our /healthz and Jacobians beside a minimal FastAPI app, same run."""
     if shutil.which("wrk") is None:
         print("wrk not installed (apt-get install wrk): skipping the throughput comparison")
@@ -203,42 +219,56 @@ def throughput(inline_chain: dict, q: list[float]) -> None:
     floor_url = f"http://127.0.0.1:{port}"
     try:
         wait_until(floor_url, "/healthz", minimal, 30, interval=0.05)
-        _compare(floor_url, inline_chain, q)
+        _compare(floor_url, minimal.pid, inline_chain, q, rounds)
     finally:
         minimal.terminate()
         minimal.wait(timeout=10)
 
 
-def _compare(floor_url: str, inline_chain: dict, q: list[float]) -> None:
+def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
+             rounds: int) -> None:
     with tempfile.TemporaryDirectory() as folder, \
             running_server(env={"KINEMATICS_LOG_LEVEL": "info"},
                            log=Path(folder) / "service.log") as ours:
+        pid = ours.process.pid  # one worker: uvicorn serves in this process
         cases = {
-            "minimal FastAPI GET /healthz": (floor_url + "/healthz", None),
-            "GET /healthz": (ours.url + "/healthz", None),
+            "minimal FastAPI GET /healthz": (floor_url + "/healthz", None, floor_pid),
+            "GET /healthz": (ours.url + "/healthz", None, pid),
             "POST /v1/jacobian, robot": (ours.url + "/v1/jacobian",
-                                         orjson.dumps({"robot": "assignment2"})),
+                                         orjson.dumps({"robot": "assignment2"}), pid),
             "POST /v1/jacobian, inline": (ours.url + "/v1/jacobian",
-                                          orjson.dumps({"chain": inline_chain, "q": q})),
+                                          orjson.dumps({"chain": inline_chain, "q": q}), pid),
         }
-        for url, body in cases.values():  # warm
-            _wrk(url, body, seconds=1)
-        best = {name: 0.0 for name in cases}
-        for _ in range(3):  # interleaved rounds: the machine's noise hits every case alike
-            for name, (url, body) in cases.items():
-                best[name] = max(best[name], _wrk(url, body))
+        for url, body, server in cases.values():  # warm
+            _wrk(url, body, server, seconds=1)
+        rps: dict[str, list[float]] = {name: [] for name in cases}
+        cpu: dict[str, list[float]] = {name: [] for name in cases}
+        for _ in range(rounds):  # interleaved rounds: the machine's noise hits every case alike
+            for name, (url, body, server) in cases.items():
+                served, per_request = _wrk(url, body, server, seconds=2)
+                rps[name].append(served)
+                cpu[name].append(per_request)
         lines = len((Path(folder) / "service.log").read_text().splitlines())
-    base, health = best["minimal FastAPI GET /healthz"], best["GET /healthz"]
-    print("throughput, one worker, wrk -t1 -c8, best of 3 rounds of 5 s (req/s)")
+    print(f"throughput, one worker, wrk -t1 -c8, {rounds} interleaved rounds of 2 s a case: "
+          "median req/s and server CPU time per request (µs); each ratio is the median of the "
+          "rounds' own (the cases of a round ran within seconds of each other: this machine's "
+          "speed drifts more than that between rounds)")
     for name, against, target in (
             ("minimal FastAPI GET /healthz", None, None),
-            ("GET /healthz", base, 0.80),
-            ("POST /v1/jacobian, robot", health, 0.85),
-            ("POST /v1/jacobian, inline", health, 0.80)):
-        which = "the minimal app" if against is base else "our /healthz"
-        ratio = "" if against is None else (
-            f"   {best[name] / against:.2f} of {which} (target {target:.2f})")
-        print(f"  {name:<30} {best[name]:8.0f}{ratio}")
+            ("GET /healthz", "minimal FastAPI GET /healthz", 0.80),
+            ("POST /v1/jacobian, robot", "GET /healthz", 0.85),
+            ("POST /v1/jacobian, inline", "GET /healthz", 0.80)):
+        ratio = ""
+        if against is not None:
+            by_rps = statistics.median(a / b for a, b in zip(rps[name], rps[against],
+                                                             strict=True))
+            by_cpu = statistics.median(b / a for a, b in zip(cpu[name], cpu[against],
+                                                             strict=True))
+            which = "the minimal app" if against.startswith("minimal") else "our /healthz"
+            ratio = (f"   {by_rps:.2f} by req/s, {by_cpu:.2f} by CPU, of {which} "
+                     f"(target {target:.2f})")
+        print(f"  {name:<30} {statistics.median(rps[name]):7.0f} req/s "
+              f"{statistics.median(cpu[name]):6.1f} µs{ratio}")
     print(f"  ({lines:,} access log lines written meanwhile)")
 
 
