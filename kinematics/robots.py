@@ -72,7 +72,6 @@ def assignment_arm() -> Robot:
         transforms, [0, 0, 0, 0, 0, 1, 0], name="Assignment 2 arm (7-DoF, RRRRRPR)"
     ).with_limits(ASSIGNMENT_LIMITS[0], ASSIGNMENT_LIMITS[1])
     q = np.array([np.pi / 4, -np.pi / 4, 0.0, -np.pi / 4, 0.0, 0.15, np.pi / 4])
-    q.setflags(write=False)
     return Robot(
         name="assignment2",
         chain=chain,
@@ -92,7 +91,6 @@ def _dh_robot(name: str, table: list[tuple[float, float, float, float, str]],
     rows = [DHRow(a=a, alpha=alpha, d=d, theta=theta, joint=JointType(joint))
             for a, alpha, d, theta, joint in table]
     q_arr = np.array(q, dtype=np.float64)
-    q_arr.setflags(write=False)
     chain = chain_from_dh(rows, convention, name=title, tool=tool).with_limits(*limits)
     return Robot(name=name, chain=chain, q=q_arr, description=description, source=source)
 

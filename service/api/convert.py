@@ -70,12 +70,11 @@ def pose_matrix(pose: list[list[float]] | PoseSpec, *loc: str | int) -> np.ndarr
 def problem_of(request: ChainRequest, resolved: Resolved) -> Problem:
     """The request's configuration(s) checked against its resolved chain (a robot's default q
     when it gives none; degrees converted)."""
-    if request.q is None and resolved.default_q is not None:  # checked with its robot
+    if request.q is None and resolved.default_q is not None:  # radians, checked with its robot
         return Problem(chain=resolved.chain, q=resolved.default_q, robot=resolved.robot)
-    q: Any = request.q
     try:
-        q_arr = K.check_chain_configuration(resolved.chain, q)
-        if request.degrees and request.q is not None:  # a robot's default q is in radians
+        q_arr = K.check_chain_configuration(resolved.chain, request.q)
+        if request.degrees:
             q_arr = K.radians(resolved.chain, q_arr)
     except K.KinematicsError as exc:
         raise located(exc, ("body", "q")) from exc

@@ -71,10 +71,7 @@ class Limit:
         return max(value + self.extra, self.floor)
 
     def _check(self, value: Any, info: core_schema.ValidationInfo) -> Any:
-        # bound(settings_of(info)) written out: this runs for every limited field of a body
-        context = info.context
-        settings = context if isinstance(context, Settings) else current()
-        most = max(getattr(settings, self.setting) + self.extra, self.floor)
+        most = self.bound(settings_of(info))
         if self.kind == "value":
             if value > most:
                 raise PydanticKnownError("less_than_equal", {"le": most})
