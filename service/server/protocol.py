@@ -15,6 +15,8 @@ the headers, and how long a client may stall reading an answer.
 - Early answers: a request answered before its body has all arrived (415, 413, 404, …) closes
   its connection once the answer is sent, so that no client holds one by trickling, or
   streaming without end, a body that nobody will read.
+- One write an answer: an answer's status line and headers leave with its body, in one
+  system call and one TCP segment (uvicorn writes them apart).
 - Malformed HTTP: the 400 has the service's JSON error body, like every other error.
 - Pipelining: at most :data:`PIPELINE_LIMIT` requests may wait behind the one being answered
   on a connection; a client that sends more without reading gets a 503 and the connection
@@ -61,8 +63,52 @@ class _PipelineTooDeepError(Exception):
     pass
 
 
+class _OneWriteAnswer(asyncio.Transport):
+    """The connection's transport as one request's cycle sees it: the cycle's first write
+    (an answer's status line and headers) is held until its next (the body), and both leave
+    in one write: one system call and one TCP segment for a small answer, not two (which
+    took an eighth of a probe's time). A first write that nothing follows within the event
+    loop's turn (an answer whose body is still being made, a ``100 Continue``) leaves on its
+    own then."""
+
+    __slots__ = ("_first", "_held", "_loop", "_transport")
+
+    def __init__(self, transport: asyncio.Transport, loop: asyncio.AbstractEventLoop) -> None:
+        super().__init__()
+        self._transport, self._loop = transport, loop
+        self._held: bytes | None = None
+        self._first = True
+
+    def write(self, data: bytes | bytearray | memoryview) -> None:
+        held = self._held
+        if held is not None:
+            self._held = None
+            self._transport.writelines((held, data))  # uvloop: one writev, the body not copied
+        elif self._first:
+            self._first = False
+            self._held = bytes(data)
+            self._loop.call_soon(self._release)
+        else:
+            self._transport.write(data)
+
+    def _release(self) -> None:
+        held, self._held = self._held, None
+        if held is not None and not self._transport.is_closing():
+            self._transport.write(held)
+
+    def is_closing(self) -> bool:
+        return self._transport.is_closing()
+
+    def close(self) -> None:
+        self._release()
+        self._transport.close()
+
+    def get_extra_info(self, name: str, default: Any = None) -> Any:
+        return self._transport.get_extra_info(name, default)
+
+
 class GuardedHttpToolsProtocol(HttpToolsProtocol):
-    """HttpToolsProtocol plus header timeout, header size bound and write timeout."""
+    """HttpToolsProtocol plus the bounds above, and one write an answer."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -131,7 +177,10 @@ class GuardedHttpToolsProtocol(HttpToolsProtocol):
     def on_headers_complete(self) -> None:
         self._headers_pending = False
         self._header_timer = _cancelled(self._header_timer)
+        before = self.cycle
         super().on_headers_complete()
+        if self.cycle is not before and self.cycle is not None:  # a new request's cycle
+            self.cycle.transport = _OneWriteAnswer(self.transport, self.loop)
         self._body_pending = True
         if len(self.pipeline) > PIPELINE_LIMIT:
             self._too_deep = True
