@@ -57,6 +57,9 @@ class Cost(NamedTuple):
                 + (ARRAY_BYTES + BYTES_PER_NUMBER) * self.numbers)
 
 
+_TRANSFORM = b'"transform"'
+
+
 def check_body(settings: Settings, body: bytes) -> None:
     """Refuse, before parsing it (two C scans of its bytes: milliseconds for 16 MiB), a body
     that holds more links than a chain may have, or whose parse alone would pass the memory
@@ -65,14 +68,19 @@ def check_body(settings: Settings, body: bytes) -> None:
     - Links: each has one ``"transform"`` key, and a valid request names ``"transform"`` at
       most three times a link (the key, the link's name, a frame asked for). Parsing a 14 MB
       body of 200,000 links only to count them took a second.
-    - Memory: a number at most per comma, plus one, each :data:`PARSED_NUMBER_BYTES`."""
-    count = body.count(b'"transform"')
-    if count > 3 * settings.max_links + 8:
+    - Memory: a number at most per comma, plus one, each :data:`PARSED_NUMBER_BYTES`.
+
+    A body too short to pass a bound (every byte of it a comma, or every 11 bytes a
+    ``"transform"``) is not scanned for it: most bodies are a few kilobytes."""
+    size, most = len(body), 3 * settings.max_links + 8
+    if size >= len(_TRANSFORM) * (most + 1) and (count := body.count(_TRANSFORM)) > most:
         raise RequestError(("body", "chain", "links"), f"a chain may have at most "
                            f"{settings.max_links} links; this body holds {count:,} "
                            "\"transform\" keys (setting KINEMATICS_MAX_LINKS)",
                            "too_many_links")
-    estimate = len(body) + PARSED_NUMBER_BYTES * (body.count(b",") + 1)
+    if size + PARSED_NUMBER_BYTES * (size + 1) <= settings.work_budget:
+        return
+    estimate = size + PARSED_NUMBER_BYTES * (body.count(b",") + 1)
     if estimate > settings.work_budget:
         raise RequestError(("body",), _too_much(settings, estimate, "parsing this body "
                                                  f"({len(body):,} bytes)"), "work_too_large")
