@@ -10,13 +10,10 @@ worker is asked.
 
 from __future__ import annotations
 
-import atexit
 import itertools
 import logging
 import os
 import re
-import sys
-import threading
 import time
 from typing import Any
 
@@ -31,6 +28,8 @@ from prometheus_client import (
     multiprocess,
 )
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from service.server.log_writer import BufferedStderrHandler
 
 REQUEST_ID = re.compile(r"[A-Za-z0-9._:\-]{1,128}")
 """A client's X-Request-ID is kept when it looks like this; otherwise one is generated."""
@@ -141,54 +140,6 @@ class JSONFormatter(logging.Formatter):
         return orjson.dumps(entry, default=str).decode()
 
 
-class BufferedStderrHandler(logging.Handler):
-    """Log lines written to stderr in batches: a line waits at most ``delay`` seconds (or
-    until ``capacity`` lines wait, or a warning or worse comes), so that a busy server makes
-    one write a batch instead of one a request. Flushed at exit too."""
-
-    def __init__(self, delay: float = 0.1, capacity: int = 256) -> None:
-        super().__init__()
-        self.delay, self.capacity = delay, capacity
-        self._lines: list[str] = []
-        self._timer: threading.Timer | None = None
-        atexit.register(self.flush)
-
-    def emit(self, record: logging.LogRecord) -> None:
-        try:
-            line = self.format(record)
-        except Exception:
-            self.handleError(record)
-            return
-        self.write(line, urgent=record.levelno >= logging.WARNING)
-
-    def write(self, line: str, *, urgent: bool = False) -> None:
-        """Queue one formatted line (written at once if ``urgent``)."""
-        with self.lock:  # type: ignore[union-attr]
-            self._lines.append(line)
-            urgent = urgent or len(self._lines) >= self.capacity
-            if not urgent and self._timer is None:
-                self._timer = threading.Timer(self.delay, self.flush)
-                self._timer.daemon = True
-                self._timer.start()
-        if urgent:
-            self.flush()
-
-    def flush(self) -> None:
-        with self.lock:  # type: ignore[union-attr]
-            lines, self._lines = self._lines, []
-            if self._timer is not None:
-                self._timer.cancel()
-                self._timer = None
-        if lines:
-            stream = sys.stderr
-            stream.write("\n".join(lines) + "\n")
-            stream.flush()
-
-    def close(self) -> None:
-        self.flush()
-        super().close()
-
-
 _ACCESS: list[BufferedStderrHandler] = []
 """The handler that access lines go straight to (no LogRecord: its construction was a tenth
 of a probe's cost), once :func:`configure_logging` has set it up."""
@@ -217,6 +168,8 @@ def configure_logging(level: str) -> None:
     (:class:`BufferedStderrHandler`)."""
     handler = BufferedStderrHandler()
     handler.setFormatter(JSONFormatter())
+    for replaced in _ACCESS:  # an app made before, in this process: its writer thread ends
+        replaced.close()
     _ACCESS[:] = [handler]
     for name in ("kinematics", "uvicorn", "uvicorn.error"):
         logger = logging.getLogger(name)
