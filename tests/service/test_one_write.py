@@ -55,9 +55,11 @@ class RecordingTransport(asyncio.Transport):
         pass
 
 
-def _serve(app: App, request: bytes, *, settle: float = 0.0) -> RecordingTransport:
-    """``request`` given to the protocol as one read; the loop run until the app is done (and
-    ``settle`` seconds more)."""
+def _serve(app: App, request: bytes, *, settle: float = 0.0, then: bytes = b"",
+           seen: list[bytes] | None = None) -> RecordingTransport:
+    """``request`` given to the protocol as one read (and ``then`` as a second, once the loop
+    has turned: what was written by then goes in ``seen``); the loop run until the app is
+    done (and ``settle`` seconds more)."""
     async def run() -> RecordingTransport:
         config = uvicorn.Config(app, http="httptools", lifespan="off", log_level="warning",
                                 access_log=False)
@@ -67,6 +69,11 @@ def _serve(app: App, request: bytes, *, settle: float = 0.0) -> RecordingTranspo
         transport = RecordingTransport()
         protocol.connection_made(transport)
         protocol.data_received(request)
+        if then:
+            await asyncio.sleep(0.05)
+            if seen is not None:
+                seen.append(transport.wire())
+            protocol.data_received(then)
         for _ in range(200):  # bounded: the app's task, then the loop's turn after it
             await asyncio.sleep(0.005)
             if protocol.cycle is not None and protocol.cycle.response_complete:
@@ -122,6 +129,18 @@ def test_a_100_continue_comes_before_the_answer_and_the_answer_is_whole():
     wire = transport.wire()
     assert wire.startswith(b"HTTP/1.1 100 Continue\r\n\r\nHTTP/1.1 200 OK\r\n"), wire[:80]
     assert wire.endswith(b"\r\n\r\n" + body)
+
+
+def test_a_100_continue_is_written_before_the_client_sends_its_body():
+    """A client that waits for the 100 Continue before it sends the body gets it (it is not
+    held for a write that would follow)."""
+    body = b'{"n":1}'
+    head = (b"POST /v1/jacobian HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n"
+            b"expect: 100-continue\r\ncontent-length: 2\r\n\r\n")
+    seen: list[bytes] = []
+    transport = _serve(_answering(body, reads=True), head, then=b"{}", seen=seen)
+    assert seen == [b"HTTP/1.1 100 Continue\r\n\r\n"]
+    assert transport.wire().endswith(b"\r\n\r\n" + body)
 
 
 def test_pipelined_requests_get_their_answers_in_order_one_write_each():
