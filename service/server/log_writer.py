@@ -77,10 +77,14 @@ class BufferedStderrHandler(logging.Handler):
         with self._writing:
             with self._queue:
                 lines, self._lines = self._lines, []
-            if lines:
-                stream = self._stream or sys.stderr
+            if not lines:
+                return
+            stream = self._stream or sys.stderr
+            try:
                 stream.write("\n".join(lines) + "\n")
                 stream.flush()
+            except (OSError, ValueError):  # stderr gone (a closed pipe): the lines are lost,
+                pass  # not the request that logged them, nor the writer thread
 
     def close(self) -> None:
         """Write what waits and stop the writer thread (lines logged later are written by

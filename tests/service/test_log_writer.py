@@ -133,3 +133,18 @@ def test_one_writer_thread_writes_every_batch(handlers, monkeypatch):
         _wait_for(lambda batch=batch: len(stream.lines()) == 4 * (batch + 1))
     assert len(stream.lines()) == 120 and len(stream.writes) >= 30
     assert starts == ["kinematics-log-writer"]
+
+
+class GoneStream(Stream):
+    def write(self, text: str) -> None:
+        raise BrokenPipeError("stderr's reader is gone")
+
+
+def test_a_stderr_gone_loses_lines_but_fails_no_caller_and_keeps_the_writer(handlers):
+    handler = _handler(handlers, GoneStream(), delay=0.005, capacity=2, backlog=2)
+    for i in range(20):  # beyond the backlog: the caller writes too
+        handler.write(f"line {i}")
+    handler.write("a warning", urgent=True)
+    _wait_for(lambda: not handler._lines)
+    assert handler._lines == []
+    assert handler._writer is not None and handler._writer.is_alive()
