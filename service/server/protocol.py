@@ -66,10 +66,9 @@ class _PipelineTooDeepError(Exception):
 class _OneWriteAnswer(asyncio.Transport):
     """The connection's transport as one request's cycle sees it: the cycle's first write
     (an answer's status line and headers) is held until its next (the body), and both leave
-    in one write: one system call and one TCP segment for a small answer, not two (which
-    took an eighth of a probe's time). A first write that nothing follows within the event
-    loop's turn (an answer whose body is still being made, a ``100 Continue``) leaves on its
-    own then."""
+    in one write: one system call and one TCP segment for a small answer, not two. A first
+    write that nothing follows within the event loop's turn (an answer whose body is still
+    being made, a ``100 Continue``) leaves on its own then."""
 
     __slots__ = ("_first", "_held", "_loop", "_transport")
 
