@@ -13,6 +13,7 @@ from collections.abc import Iterator
 import pytest
 
 from service.server.log_writer import BufferedStderrHandler
+from tests.docker.docker import wait_for
 
 
 class Stream:
@@ -35,10 +36,8 @@ class Stream:
         return "".join(text for _, text in self.writes).splitlines()
 
 
-def _wait_for(condition, seconds: float = 5.0) -> None:
-    deadline = time.monotonic() + seconds
-    while not condition() and time.monotonic() < deadline:  # bounded
-        time.sleep(0.005)
+def _wait_for(condition, what: str) -> None:
+    wait_for(condition, 5, what, interval=0.005)  # bounded; fails the test beyond
 
 
 @pytest.fixture
@@ -63,7 +62,7 @@ def test_lines_are_written_in_order_in_one_write_within_their_delay(handlers):
     for i in range(10):
         handler.write(f"line {i}")
     assert stream.writes == []  # waiting, not written by the caller
-    _wait_for(lambda: stream.writes)
+    _wait_for(lambda: stream.writes, "the batch written")
     assert len(stream.writes) == 1
     assert 0.15 <= stream.writes[0][0] - start < 2.0
     assert stream.lines() == [f"line {i}" for i in range(10)]
@@ -84,7 +83,7 @@ def test_a_full_batch_is_written_before_its_delay(handlers):
     handler = _handler(handlers, stream, delay=30, capacity=5)
     for i in range(5):
         handler.write(f"line {i}")
-    _wait_for(lambda: stream.writes)
+    _wait_for(lambda: stream.writes, "the full batch written")
     assert stream.lines() == [f"line {i}" for i in range(5)]
 
 
@@ -93,13 +92,13 @@ def test_a_slow_stderr_holds_its_callers_back_beyond_the_backlog(handlers):
     stream = Stream(gate)
     handler = _handler(handlers, stream, delay=0.01, capacity=2, backlog=2)
     handler.write("line 0")  # the writer thread takes it, then waits on the stream
-    _wait_for(lambda: not handler._lines)
+    _wait_for(lambda: not handler._lines, "the writer taking the first line")
     threading.Timer(0.3, gate.set).start()
     start = time.monotonic()
     for i in range(1, 5):  # the fourth waiting line: the caller writes, after the thread
         handler.write(f"line {i}")
     assert time.monotonic() - start >= 0.25
-    _wait_for(lambda: len(stream.lines()) == 5)
+    _wait_for(lambda: len(stream.lines()) == 5, "every line written")
     assert stream.lines() == [f"line {i}" for i in range(5)]
 
 
@@ -130,7 +129,8 @@ def test_one_writer_thread_writes_every_batch(handlers, monkeypatch):
     for batch in range(30):
         for i in range(4):
             handler.write(f"{batch}.{i}")
-        _wait_for(lambda batch=batch: len(stream.lines()) == 4 * (batch + 1))
+        _wait_for(lambda batch=batch: len(stream.lines()) == 4 * (batch + 1),
+                  f"batch {batch} written")
     assert len(stream.lines()) == 120 and len(stream.writes) >= 30
     assert starts == ["kinematics-log-writer"]
 
@@ -145,6 +145,5 @@ def test_a_stderr_gone_loses_lines_but_fails_no_caller_and_keeps_the_writer(hand
     for i in range(20):  # beyond the backlog: the caller writes too
         handler.write(f"line {i}")
     handler.write("a warning", urgent=True)
-    _wait_for(lambda: not handler._lines)
-    assert handler._lines == []
+    _wait_for(lambda: not handler._lines, "the lines taken (and lost)")
     assert handler._writer is not None and handler._writer.is_alive()
