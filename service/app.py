@@ -16,6 +16,7 @@ from service.api.chains import ChainCache, ChainResolver
 from service.routes import answers, health, kinematics, reports, robots, web
 from service.server.guard import BodyGuard
 from service.server.observability import METRICS, Observability, configure_logging
+from service.server.path_index import PathIndex
 from service.server.pool import ComputePool
 from service.settings import Settings, get_settings
 
@@ -72,6 +73,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (health, kinematics, robots, reports, answers, web):
         app.router.routes.extend(module.router.routes)  # flat: see below
     app.mount("/static", web.static_files(), name="static")
+    app.router.routes.insert(0, PathIndex(app.router.routes))  # after every route is in
 
     def openapi() -> dict[str, Any]:
         """The OpenAPI document, its limits those of ``settings`` (built once)."""
