@@ -215,15 +215,17 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
         q as float64, C-contiguous, read-only.
     """
     fresh = False  # an array made here, of the caller's list: no copy needed
-    if isinstance(q, list):  # as parsed from JSON: one conversion, then as an array
-        try:  # noqa: SIM105 (contextlib.suppress costs three calls a request)
-            q, fresh = np.array(q, dtype=np.float64), True
-        except (TypeError, ValueError):
-            pass  # check_configuration says why
+    bounded = False  # the list's values sum, in magnitude, to at most MAX_LENGTH (so each
+    if isinstance(q, list):  # does; NaN and ±inf fail it): one configuration, as parsed
+        try:
+            values, q, fresh = q, np.array(q, dtype=np.float64), True
+            bounded = q.ndim == 1 and sum(map(abs, values)) <= MAX_LENGTH
+        except (TypeError, ValueError, OverflowError):
+            pass  # check_configuration says why (or the array's own check below)
     if type(q) is np.ndarray and q.dtype is _FLOAT64 and 0 < q.ndim < 3 \
             and q.shape[-1] == chain.dof and q.size:
         flags = q.flags  # the common case: one pass over q (NaN and ±inf fail it too)
-        if flags.c_contiguous and _kernel.max_abs(q) <= MAX_LENGTH:
+        if flags.c_contiguous and (bounded or _kernel.max_abs(q) <= MAX_LENGTH):
             if flags.writeable:
                 q = q if fresh else q.copy()
                 q.setflags(write=False)

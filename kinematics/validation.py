@@ -158,6 +158,8 @@ def check_configuration(q: ArrayLike, dof: int) -> FloatArray:
     """
     try:
         arr = np.asarray(q, dtype=np.float64)
+    except OverflowError as exc:  # an integer beyond float64: it would be infinite
+        raise NonFiniteConfigurationError(f"q: a value beyond float64's range ({exc})") from exc
     except (TypeError, ValueError) as exc:
         raise JointCountError(
             f"q: expected {dof} joint values, or a list of such configurations ({exc})",

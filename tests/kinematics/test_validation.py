@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import kinematics as K
 
@@ -163,3 +167,34 @@ def test_lengths_that_would_overflow_are_refused(arm):
         K.jacobian(arm.chain, q)
     q[5], q[0] = 0.1, 1e200  # a huge angle is still a finite rotation
     assert np.isfinite(K.jacobian(arm.chain, q)).all()
+
+
+_VALUES = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from(
+    [0.0, -0.0, 1e150, -1e150, 1.0000000000000002e150, 2e149, 1e308, -1e308, 0.3]),
+    st.integers(-10**6, 10**6))
+
+
+@given(st.lists(_VALUES, min_size=7, max_size=7))
+@settings(max_examples=300, deadline=None)
+def test_a_list_q_is_accepted_by_the_rule(values):
+    """q as a list (as parsed from JSON): accepted exactly when every value is finite and the
+    prismatic one (joint 6) is within 1e150 m, the rule written out here; the values come
+    back as float64, unchanged."""
+    arm = K.assignment_arm()
+    finite = all(math.isfinite(v) for v in values)
+    if finite and abs(values[5]) <= 1e150:
+        q = K.check_chain_configuration(arm.chain, values)
+        assert q.dtype == np.float64 and not q.flags.writeable
+        assert q.tolist() == [float(v) for v in values]
+    else:
+        with pytest.raises(K.ConfigurationError):
+            K.check_chain_configuration(arm.chain, values)
+
+
+def test_an_integer_beyond_float64_is_refused_as_not_finite(arm):
+    """JSON may hold an integer of 400 digits: it has no float64, and q refuses it by name
+    (it raised OverflowError)."""
+    with pytest.raises(K.NonFiniteConfigurationError, match="beyond float64's range"):
+        K.check_chain_configuration(arm.chain, [10**400] + [0] * 6)
+    with pytest.raises(K.NonFiniteConfigurationError, match="beyond float64's range"):
+        K.jacobian(arm.chain, [[0] * 7, [10**400] + [0] * 6])
