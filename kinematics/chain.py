@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import math
 import operator
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import astuple, dataclass, field, replace
 from enum import StrEnum
 from functools import cached_property
-from typing import TypeVar
 
 import numpy as np
 
@@ -35,8 +34,6 @@ __all__ = ["END_EFFECTOR_ALIAS", "Chain", "JointLimits", "JointType", "Link"]
 
 END_EFFECTOR_ALIAS = "e"
 """Extra name of the last frame, unless some frame is explicitly named ``e``."""
-
-_T = TypeVar("_T")
 
 
 class JointType(StrEnum):
@@ -368,10 +365,11 @@ class Chain:
         """``iTj_0`` of every link, shape (n, 4, 4), read-only."""
         return self._zero
 
-    def memo(self, key: str, build: Callable[[Chain], _T]) -> _T:
-        """Data that algorithms precompute once per chain (the chain is immutable), kept in a
-        cache beside the chain, keyed by its identity (:mod:`kinematics._memo`): not in it."""
-        return _memo(self, key, build)
+    memo = _memo
+    """``chain.memo(key, build)``: data that algorithms precompute once per chain (the chain
+    is immutable), kept in a cache beside the chain, keyed by its identity
+    (:mod:`kinematics._memo`), not in it. The function itself, not a method that calls it:
+    the kernel's plan is looked up on every call."""
 
 
 def with_tool(chain: Chain, eTt: ArrayLike | None = None, *, ypr: ArrayLike | None = None,

@@ -38,25 +38,29 @@ _SIZE_LIMITS: dict[tuple[str, ...], tuple[str, str, str]] = {
 }
 
 
-_SIZE_SETTINGS = tuple((path, setting.removeprefix("KINEMATICS_").lower())
-                       for path, (_, setting, _) in _SIZE_LIMITS.items())
-"""Each list's path and the attribute of :class:`Settings` that bounds it."""
-
-
 def check_sizes(data: object, settings: Settings) -> None:
     """Refuse, before validation, a parsed body whose chain or q is longer than the running
     settings allow, with the error validation would give: validating
     200,000 links only to count them took 1.2 s."""
     if not isinstance(data, dict):
         return
-    for path, setting in _SIZE_SETTINGS:
-        value: object = data
-        for key in path:
-            value = value.get(key) if isinstance(value, dict) else None
-        if isinstance(value, list) and len(value) > (most := getattr(settings, setting)):
-            text, setting, kind = _SIZE_LIMITS[path]
-            raise RequestError(("body", *path), text.format(max=most, got=len(value))
-                               + f" (setting {setting})", kind)
+    chain = data.get("chain")
+    if isinstance(chain, dict):
+        _check_size(chain.get("links"), settings.max_links, ("chain", "links"))
+        dh = chain.get("dh")
+        if isinstance(dh, dict):
+            _check_size(dh.get("rows"), settings.max_links, ("chain", "dh", "rows"))
+    q = data.get("q")  # in every request: checked here, without a call
+    if isinstance(q, list) and len(q) > settings.max_configurations:
+        _check_size(q, settings.max_configurations, ("q",))
+
+
+def _check_size(value: object, most: int, path: tuple[str, ...]) -> None:
+    """Refuse ``value`` at ``path`` if it is a list of more than ``most`` items."""
+    if isinstance(value, list) and len(value) > most:
+        text, setting, kind = _SIZE_LIMITS[path]
+        raise RequestError(("body", *path), text.format(max=most, got=len(value))
+                           + f" (setting {setting})", kind)
 
 
 # Numbers whose upper bound is a setting: the message names it.

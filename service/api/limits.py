@@ -71,7 +71,9 @@ class Limit:
         return max(value + self.extra, self.floor)
 
     def _check(self, value: Any, info: core_schema.ValidationInfo) -> Any:
-        most = self.bound(settings_of(info))
+        context = info.context  # settings_of and bound, inline: this runs for every q
+        settings = context if isinstance(context, Settings) else current()
+        most = max(getattr(settings, self.setting) + self.extra, self.floor)
         if self.kind == "value":
             if value > most:
                 raise PydanticKnownError("less_than_equal", {"le": most})
