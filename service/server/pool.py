@@ -57,8 +57,14 @@ class _Worker:
         self.process: BaseProcess = _SPAWN.Process(
             target=serve, args=(child, settings.model_dump(mode="json"), self.scratch),
             daemon=True, name="kinematics-compute")
-        self.process.start()
-        child.close()
+        try:
+            self.process.start()
+        except BaseException:  # no process: its folder and pipe go now (the pool retries)
+            shutil.rmtree(self.scratch, ignore_errors=True)
+            parent.close()
+            raise
+        finally:
+            child.close()
 
     def wait_ready(self) -> None:
         """Block until the process has warmed up (raises EOFError if it died)."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import os
+import tempfile
 
 import pytest
 
@@ -37,3 +38,19 @@ def test_closing_while_processes_start_ends_them_all(monkeypatch: pytest.MonkeyP
     left = asyncio.run(start_then_close())
     assert len(left) == 2
     assert not any(left)  # every process ended and its folder removed, before close returned
+
+
+def test_a_process_that_cannot_be_started_leaves_no_folder(monkeypatch: pytest.MonkeyPatch):
+    """Spawning may fail (no memory, no file descriptors left): the worker's temporary
+    folder goes with it, and the error reaches the pool, which retries."""
+    before = set(os.listdir(tempfile.gettempdir()))
+
+    def refuse(self: object) -> None:
+        raise OSError(24, "Too many open files")
+
+    monkeypatch.setattr(pool_module._SPAWN.Process, "start", refuse)
+    with pytest.raises(OSError, match="Too many open files"):
+        pool_module._Worker(Settings(compute_processes=1))
+    left = {name for name in set(os.listdir(tempfile.gettempdir())) - before
+            if name.startswith("kinematics-compute-")}
+    assert left == set()
