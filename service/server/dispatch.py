@@ -96,8 +96,9 @@ class WorkRoute(StaticRoute):
         scope["kinematics.work_bytes"] = result.work_bytes
         headers = [(b"content-length", str(len(result.body)).encode("latin-1")),
                    (b"content-type", result.media_type.encode("latin-1"))]
-        headers += [(key.lower().encode("latin-1"), value.encode("latin-1"))
-                    for key, value in result.headers.items()]
+        if result.headers:  # most answers have none (a comprehension is a call)
+            headers += [(key.lower().encode("latin-1"), value.encode("latin-1"))
+                        for key, value in result.headers.items()]
         await send({"type": "http.response.start", "status": result.status,
                     "headers": headers})
         await send({"type": "http.response.body", "body": result.body})
