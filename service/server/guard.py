@@ -11,7 +11,8 @@ from service.api.errors import body_too_large_response
 
 class BodyGuard:
     """Refuse request bodies over ``max_bytes`` (413: at once when Content-Length says so,
-    else as soon as the stream passes it). A request without a body passes untouched."""
+    else as soon as the stream passes it). A request without a streamed (chunked) body passes
+    untouched."""
 
     def __init__(self, app: ASGIApp, max_bytes: int) -> None:
         self.app = app
@@ -21,19 +22,18 @@ class BodyGuard:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        has_body = False
+        streamed = False
         for name, value in scope["headers"]:
             if name == b"content-length":
                 if not value.isdigit() or int(value) > self.max_bytes:
                     scope["kinematics.refusal"] = "body_too_large"
                     await body_too_large_response(self.max_bytes)(scope, receive, send)
                     return
-                has_body = value != b"0"
             elif name == b"transfer-encoding":
-                has_body = True
-        if not has_body:  # HTTP/1.1: no Content-Length and no Transfer-Encoding, no body
-            await self.app(scope, receive, send)
-            return
+                streamed = True
+        if not streamed:  # no body, or as long as its Content-Length says, which is within
+            await self.app(scope, receive, send)  # the bound: the HTTP parser delivers
+            return  # that many bytes and no more, so they are not counted again
         received, complete = 0, False
 
         async def guarded_receive() -> Message:
