@@ -24,6 +24,7 @@ from service.api import pipeline
 from service.api.answer import Answer, error_answer
 from service.api.errors import RequestError, error_body
 from service.api.operations import OPERATIONS
+from service.server.observability import BYTES_IN
 
 INLINE_BODY_BYTES = 64 * 1024
 """Bodies up to this size are parsed on the event loop (well under a millisecond)."""
@@ -127,13 +128,13 @@ async def _answer(scope: Scope, receive: Receive, name: str) -> Answer:
         except RequestError as exc:
             return error_answer(exc)
         try:
-            body = await _body(receive)
+            body = await _body(scope, receive)
             if body is None:
                 return _GONE
             return await _computed(state, name, body, admitted=True)
         finally:
             state.pool.release()
-    body = await _body(receive)
+    body = await _body(scope, receive)
     if body is None:
         return _GONE
     if len(body) > INLINE_BODY_BYTES:  # its header said otherwise
@@ -150,12 +151,14 @@ _GONE = Answer(error_body(("body",), "the connection closed before the body arri
 """The answer nobody reads: the client went away, or the protocol cut a slow body off."""
 
 
-async def _body(receive: Receive) -> bytes | None:
-    """The request's body, or None if the connection closed before it was all in."""
+async def _body(scope: Scope, receive: Receive) -> bytes | None:
+    """The request's body, or None if the connection closed before it was all in (its size
+    recorded for the access log either way: :data:`BYTES_IN`)."""
     message = await receive()
     if message["type"] != "http.request":
         return None
     body: bytes = message.get("body", b"")
+    scope[BYTES_IN] = len(body)
     if not message.get("more_body", False):
         return body
     chunks = [body]
@@ -164,6 +167,7 @@ async def _body(receive: Receive) -> bytes | None:
         if message["type"] != "http.request":
             return None
         chunks.append(message.get("body", b""))
+        scope[BYTES_IN] += len(chunks[-1])
     return b"".join(chunks)
 
 

@@ -7,6 +7,7 @@ from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from service.api.errors import body_too_large_response
+from service.server.observability import BYTES_IN
 
 
 class BodyGuard:
@@ -41,6 +42,7 @@ class BodyGuard:
             message = await receive()
             if not complete and message["type"] == "http.request":
                 received += len(message.get("body", b""))
+                scope[BYTES_IN] = received
                 if received > self.max_bytes:
                     scope["kinematics.refusal"] = "body_too_large"
                     raise HTTPException(status_code=413)

@@ -31,6 +31,10 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from service.server.log_writer import BufferedStderrHandler
 
+BYTES_IN = "kinematics.bytes_in"
+"""Scope key: the body bytes the app read (the access log's ``bytes_in``), recorded by what
+reads the body (the computing routes, the guard of a chunked one): receive is not wrapped
+to count them on every request."""
 REQUEST_ID = re.compile(r"[A-Za-z0-9._:\-]{1,128}")
 """A client's X-Request-ID is kept when it looks like this; otherwise one is generated."""
 
@@ -190,23 +194,15 @@ class Observability:
             await self.app(scope, receive, send)
             return
         start = time.perf_counter()
-        given, bodiless = b"", True
-        for name, value in scope["headers"]:  # one pass: the id, and whether a body comes
+        given = b""
+        for name, value in scope["headers"]:
             if name == b"x-request-id":
                 given = value
-            elif name in (b"content-length", b"transfer-encoding"):
-                bodiless = False
         text = given.decode("latin-1")
         request_id = text if text and REQUEST_ID.fullmatch(text) else \
             f"{_ID_PREFIX}{next(_ID_COUNTER):016x}"
         scope["kinematics.request_id"] = request_id
-        status, sent, received = 500, 0, 0
-
-        async def counting_receive() -> Message:
-            nonlocal received
-            message = await receive()
-            received += len(message.get("body", b""))
-            return message
+        status, sent = 500, 0
 
         async def tagging_send(message: Message) -> None:
             nonlocal status, sent
@@ -220,7 +216,7 @@ class Observability:
 
         METRICS.started()
         try:
-            await self.app(scope, receive if bodiless else counting_receive, tagging_send)
+            await self.app(scope, receive, tagging_send)
         finally:
             METRICS.finished()
             duration = time.perf_counter() - start
@@ -239,5 +235,5 @@ class Observability:
                     "route": path, "status": status, "duration_ms": round(duration * 1e3, 3),
                     "configurations": scope.get("kinematics.configurations", 0),
                     "work_bytes": scope.get("kinematics.work_bytes", 0),
-                    "bytes_in": received, "bytes_out": sent,
+                    "bytes_in": scope.get(BYTES_IN, 0), "bytes_out": sent,
                     **({"refusal": reason} if reason and status >= 400 else {})})

@@ -57,7 +57,7 @@ def test_every_request_is_one_json_line_with_its_request_id(logged_server):
                 if entry["request_id"] == "trace-42.a")
     assert line["method"] == "POST" and line["path"] == "/v1/jacobian"
     assert line["status"] == 200 and line["configurations"] == 3
-    assert line["bytes_out"] == len(r.content) and line["bytes_in"] > 0
+    assert line["bytes_out"] == len(r.content) and line["bytes_in"] == len(r.request.content)
     assert line["duration_ms"] > 0 and line["level"] == "info"
     assert any(entry["request_id"] == generated.headers["x-request-id"]
                for entry in access_lines(logged_server))
