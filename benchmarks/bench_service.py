@@ -183,6 +183,22 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _cpu_shares() -> list[int]:
+    """The machine's CPU time so far (ticks: user, nice, system, idle, iowait, irq, softirq,
+    steal), from ``/proc/stat``; empty where there is none."""
+    try:
+        return [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:9]]
+    except OSError:
+        return []
+
+
+def _steal(before: list[int], after: list[int]) -> float | None:
+    """The share of CPU time the hypervisor took between two :func:`_cpu_shares` (None if
+    unknown): a virtual machine's slow phases, which no ratio within a round escapes."""
+    spent = [b - a for a, b in zip(before, after, strict=False)]
+    return spent[7] / sum(spent) if len(spent) == 8 and sum(spent) else None
+
+
 def _wrk(url: str, body: bytes | None, pid: int, seconds: float = 5.0) -> tuple[float, float]:
     """Requests/s from wrk (1 thread, 8 connections) on ``url``, GET or POST ``body``, and
     the CPU time (µs) server process ``pid`` spent per request meanwhile."""
@@ -243,11 +259,13 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
             _wrk(url, body, server, seconds=1)
         rps: dict[str, list[float]] = {name: [] for name in cases}
         cpu: dict[str, list[float]] = {name: [] for name in cases}
+        shares = _cpu_shares()
         for _ in range(rounds):  # interleaved rounds: the machine's noise hits every case alike
             for name, (url, body, server) in cases.items():
                 served, per_request = _wrk(url, body, server, seconds=2)
                 rps[name].append(served)
                 cpu[name].append(per_request)
+        steal = _steal(shares, _cpu_shares())
         lines = len((Path(folder) / "service.log").read_text().splitlines())
     print(f"throughput, one worker, wrk -t1 -c8, {rounds} interleaved rounds of 2 s a case: "
           "median req/s and server CPU time per request (µs); each ratio is the median of the "
@@ -269,7 +287,9 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
                      f"(target {target:.2f})")
         print(f"  {name:<30} {statistics.median(rps[name]):7.0f} req/s "
               f"{statistics.median(cpu[name]):6.1f} µs{ratio}")
-    print(f"  ({lines:,} access log lines written meanwhile)")
+    print(f"  ({lines:,} access log lines written meanwhile"
+          + ("" if steal is None else f"; the hypervisor took {steal:.0%} of this machine's "
+             "CPU time meanwhile (steal): compare runs of similar steal") + ")")
 
 
 def single_requests(url: str, opts: dict, inline_chain: dict, q: list[float], where: str
