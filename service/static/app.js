@@ -497,11 +497,11 @@ function fillAnalysis(result) {
   }
 }
 
-let timer = null;
+let timer = null; // a refresh scheduled and not yet started
 function schedule() {
   document.body.dataset.pending = "true"; // cleared when the latest answer is shown
   clearTimeout(timer);
-  timer = setTimeout(refresh, 60);
+  timer = setTimeout(() => { timer = null; refresh(); }, 60);
 }
 
 async function refresh() {
@@ -539,7 +539,8 @@ async function refresh() {
     showError(error, "q-error");
     $("status").textContent = "";
   }
-  delete document.body.dataset.pending;
+  // an answer that came while a newer refresh waits to start is shown, but not the last
+  if (timer === null) delete document.body.dataset.pending;
 }
 
 // ---- wiring ----------------------------------------------------------------------------

@@ -387,3 +387,40 @@ def test_nothing_is_fetched_from_another_host(page, server, browser):
             assert other.requests and not off_server(other, server), path
         finally:
             other.close()
+
+
+def test_an_answer_that_arrives_while_a_newer_one_waits_is_not_the_last(page):
+    """The page's debounce: q changed while an answer is on its way schedules a newer
+    request, and the page stays pending until that one is shown (it was cleared by the
+    older answer, and a reader of the page, this suite's ``settle`` too, saw a stale pose:
+    CI once read the previous q's bTe)."""
+    page.evaluate("""() => {  // hold the next geometry answer until the test releases it
+        const real = window.fetch;
+        let release;
+        window.__held = new Promise(resolve => { release = resolve; });
+        window.__release = release;
+        let first = true;
+        window.fetch = async (...args) => {
+            const response = await real(...args);
+            if (first && String(args[0]).includes("/v1/geometry")) {
+                first = false;
+                await window.__held;
+            }
+            return response;
+        };
+    }""")
+    page.fill("#qn-0", "10")
+    page.dispatch_event("#qn-0", "change")
+    page.wait_for_function("!!window.__held && document.querySelector('#status')"
+                           ".textContent.startsWith('computing')", timeout=10_000)
+    page.evaluate("""() => {  // a newer q, then the older answer at once, in one turn
+        const box = document.querySelector("#qn-0");
+        box.value = "20";
+        box.dispatchEvent(new Event("change"));
+        window.__release();
+    }""")
+    settle(page)
+    shown = matrix(page, "#bTe")
+    q = ARM.q.copy()  # the page's robot at its own q, joint 1 turned to 20°
+    q[0] = np.radians(20)
+    np.testing.assert_allclose(shown, K.transform_wrt_base(ARM.chain, q, "e"), atol=TOL)
