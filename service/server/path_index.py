@@ -5,14 +5,20 @@ asked nine others first (a quarter of a microsecond each, in Python), and ``/hea
 answered ``GET`` only after its ``HEAD`` route had matched it in part. :class:`PathIndex`
 stands first in the list and answers for the routes of a fixed path: it looks the path and
 method up, and lets the route found match the request as it always did (its scope, its
-checks). Anything it does not hold (another method, a path with parameters, a mount, a
-``root_path``) it leaves to the walk along the list, which is unchanged behind it.
+checks). Anything it does not hold (a path with parameters, a mount, a ``root_path``) it
+leaves to the walk along the list, which is unchanged behind it.
+
+A method that a path it holds does not have is a partial match, as Starlette's routes answer
+it: the walk goes on, and answers with a route that matches in full if one does; if none does,
+the index answers 405 with every method of the path in ``Allow`` (the walk's first partial
+match, ``/healthz``'s HEAD route, named only its own: ``Allow: HEAD`` to a POST).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 
+from fastapi import HTTPException
 from fastapi.routing import APIRoute
 from starlette.routing import BaseRoute, Match
 from starlette.types import Receive, Scope, Send
@@ -28,7 +34,8 @@ class PathIndex(BaseRoute):
     def __init__(self, routes: Iterable[BaseRoute]) -> None:
         self._routes: dict[tuple[str, str], APIRoute] = {}
         before: list[BaseRoute] = []  # routes the index does not hold, in the list's order
-        for route in routes:
+        listed = list(routes)
+        for route in listed:
             if not isinstance(route, APIRoute) or "{" in route.path:
                 before.append(route)
                 continue
@@ -37,6 +44,14 @@ class PathIndex(BaseRoute):
                                                                        method):
                     continue
                 self._routes[route.path, method] = route
+        self._first = {path: route for (path, _), route in reversed(self._routes.items())}
+        """The first route of each path held: the one a 405 is counted under."""
+        self._allow = {path: ", ".join(sorted(_methods(listed, path)))
+                       for path in self._first}
+        """Each path's ``Allow`` header: the methods of every route of the path."""
+        self._partial: tuple[Match, Scope] = (Match.PARTIAL, {"route": self})
+        """A method the path has not: the walk goes on (and this index answers 405 if no
+        route matches in full)."""
         self.path_format: str | None = None
         """The path of the route last matched: FastAPI's router reads it (for its telemetry)
         right after :meth:`matches`, with no ``await`` between."""
@@ -49,7 +64,11 @@ class PathIndex(BaseRoute):
             return _NO_MATCH
         route = self._routes.get((scope["path"], scope["method"]))
         if route is None:
-            return _NO_MATCH
+            first = self._first.get(scope["path"])
+            if first is None:
+                return _NO_MATCH
+            self.path_format = first.path_format
+            return self._partial
         found = route.matches(scope)
         if found[0] is Match.FULL:
             self.path_format = route.path_format
@@ -57,11 +76,28 @@ class PathIndex(BaseRoute):
         return _NO_MATCH
 
     async def handle(self, scope: Scope, receive: Receive, send: Send) -> None:
-        """The matched route answers (``scope["route"]``, which its match set)."""
-        await scope["route"].handle(scope, receive, send)
+        """The matched route answers (``scope["route"]``, which its match set); for a method
+        the path has not, 405 with the path's methods (counted under its first route)."""
+        route = scope["route"]
+        if route is not self:
+            await route.handle(scope, receive, send)
+            return
+        path = scope["path"]
+        scope["route"] = self._first[path]
+        raise HTTPException(status_code=405, headers={"Allow": self._allow[path]})
 
 
 def _matched_by(routes: Iterable[BaseRoute], path: str, method: str) -> bool:
     """Whether one of ``routes`` matches a request for ``path`` with ``method`` (in full)."""
     scope = {"type": "http", "path": path, "method": method, "root_path": "", "headers": []}
     return any(route.matches(scope)[0] is Match.FULL for route in routes)
+
+
+def _methods(routes: Iterable[BaseRoute], path: str) -> set[str]:
+    """The methods of every route in ``routes`` that matches ``path`` (for some method)."""
+    scope = {"type": "http", "path": path, "method": "", "root_path": "", "headers": []}
+    methods: set[str] = set()
+    for route in routes:
+        if route.matches(scope)[0] is not Match.NONE:
+            methods |= getattr(route, "methods", None) or set()
+    return methods

@@ -54,7 +54,8 @@ def test_the_index_stands_first_and_holds_the_fixed_paths():
 @pytest.mark.parametrize(("path", "method"), _requests())
 def test_the_index_finds_the_route_the_walk_finds(path, method):
     """Held: the index's full match is the walk's route, with the same child scope. Not
-    held (another method, a path with parameters): no match, and the walk decides."""
+    held: a method the path has not is a partial match, as it is for the walk's routes (which
+    go on to look for a full one); a path with parameters is no match, and the walk decides."""
     scope = _scope(path, method)
     match, child = INDEX.matches(scope)
     walked = _walk(WALKED, scope)
@@ -62,6 +63,10 @@ def test_the_index_finds_the_route_the_walk_finds(path, method):
         assert child["route"] is walked
         assert child == walked.matches(scope)[1]
         assert INDEX.path_format == walked.path_format
+    elif match is Match.PARTIAL:
+        assert (path, method) not in INDEX._routes
+        assert any(route.matches(scope)[0] is Match.PARTIAL for route in WALKED)
+        assert walked is None or not isinstance(walked, APIRoute)
     else:
         assert match is Match.NONE
         assert (path, method) not in INDEX._routes
@@ -95,19 +100,58 @@ def test_a_fixed_path_that_a_route_with_parameters_before_it_matches_is_not_held
 
 
 def test_answers_through_the_index():
-    """Through the whole app: the route found answers, a method not held gets the 405 with
-    its Allow header, a path with parameters is still found."""
+    """Through the whole app: the route found answers, a method the path has not gets the 405
+    with all the path's methods in Allow, a path with parameters is still found."""
 
     async def run() -> list[httpx.Response]:
         transport = httpx.ASGITransport(app=APP)
         async with httpx.AsyncClient(transport=transport, base_url="http://x") as client:
             return [await client.get("/healthz"), await client.head("/healthz"),
-                    await client.post("/healthz"), await client.get("/v1/robots/panda"),
-                    await client.get("/nowhere")]
+                    await client.post("/healthz"), await client.get("/v1/jacobian"),
+                    await client.get("/v1/robots/panda"), await client.get("/nowhere"),
+                    await client.get("/metrics")]
 
-    healthz, head, post, panda, nowhere = asyncio.run(run())
+    healthz, head, post, get_jacobian, panda, nowhere, metrics = asyncio.run(run())
     assert healthz.status_code == 200 and healthz.json() == {"status": "ok"}
     assert head.status_code == 200 and head.content == b""
-    assert post.status_code == 405 and "HEAD" in post.headers["allow"]  # the walk's answer
+    # /healthz is declared with GET and HEAD (service/routes/health.py); /v1/jacobian POST
+    assert post.status_code == 405 and post.headers["allow"] == "GET, HEAD"
+    assert post.json()["detail"][0]["type"] == "method_not_allowed"  # the app's error form
+    assert get_jacobian.status_code == 405 and get_jacobian.headers["allow"] == "POST"
     assert panda.status_code == 200 and panda.json()["name"] == "panda"
     assert nowhere.status_code == 404
+    counted = 'method="POST",route="/healthz",status="405"'  # under its path, not "unmatched"
+    assert any(counted in line and line.split()[-1] != "0.0" for line in
+               metrics.text.splitlines() if line.startswith("kinematics_requests_total"))
+
+
+def test_a_method_the_path_has_not_still_reaches_a_later_route_that_has_it():
+    """``GET /things`` is held; ``POST /things`` is matched in full only by ``/{name}`` later
+    in the list: the walk goes on past the index's partial match, as past a route's."""
+    app = FastAPI()
+
+    @app.get("/things")
+    def things() -> dict[str, str]:
+        return {"things": "listed"}
+
+    @app.post("/{name}")
+    def made(name: str) -> dict[str, str]:
+        return {"made": name}
+
+    @app.delete("/other")
+    def gone() -> dict[str, str]:  # pragma: no cover (not asked)
+        return {"gone": "yes"}
+
+    app.router.routes.insert(0, PathIndex(app.router.routes))
+
+    async def run() -> list[httpx.Response]:
+        transport = httpx.ASGITransport(app=app)
+        async with httpx.AsyncClient(transport=transport, base_url="http://x") as client:
+            return [await client.post("/things"), await client.put("/things"),
+                    await client.put("/other")]
+
+    posted, put, other = asyncio.run(run())
+    assert posted.status_code == 200 and posted.json() == {"made": "things"}
+    # PUT: no route has it; /things is answered by GET /things and POST /{name}
+    assert put.status_code == 405 and put.headers["allow"] == "GET, POST"
+    assert other.status_code == 405 and other.headers["allow"] == "DELETE, POST"
