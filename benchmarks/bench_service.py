@@ -6,7 +6,9 @@
    JSON log line per request on, written to a file), and one-configuration Jacobians by
    robot name and with the chain inline; one worker, 8 connections, ``--rounds`` interleaved
    rounds of 2 s a case. Prints each one's req/s and CPU time per request in the server's
-   process, and each ratio as the median of the rounds' own ratios, against its target.
+   process, and each ratio as the median of the rounds' own ratios, against its target, with
+   its range and its median over the half of the rounds in which the hypervisor took least
+   of the CPU time (steal, read from ``/proc/stat`` around each case).
 1. Single requests of one configuration, against the framework floor (GET /healthz) of the
    same app, in the same run: the Jacobian of the assignment arm by robot name and with the
    chain inline (POST /v1/jacobian), and geometry plus the Jacobian (POST /v1/geometry).
@@ -38,6 +40,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import httpx
 import numpy as np
@@ -199,9 +202,9 @@ def _steal(before: list[int], after: list[int]) -> float | None:
     return spent[7] / sum(spent) if len(spent) == 8 and sum(spent) else None
 
 
-def _wrk(url: str, body: bytes | None, pid: int, seconds: float = 5.0) -> tuple[float, float]:
-    """Requests/s from wrk (1 thread, 8 connections) on ``url``, GET or POST ``body``, and
-    the CPU time (µs) server process ``pid`` spent per request meanwhile."""
+def _wrk(url: str, body: bytes | None, pid: int, seconds: float = 5.0) -> Measured:
+    """wrk (1 thread, 8 connections) on ``url``, GET or POST ``body``: its requests/s, the
+    CPU time (µs) server process ``pid`` spent per request meanwhile, and the steal."""
     script = None
     if body is not None:
         script = tempfile.NamedTemporaryFile("w", suffix=".lua", delete=False)  # noqa: SIM115
@@ -209,17 +212,26 @@ def _wrk(url: str, body: bytes | None, pid: int, seconds: float = 5.0) -> tuple[
                      f"\nwrk.body = {json.dumps(body.decode())}\n")
         script.close()
     try:
-        cpu = _cpu_seconds(pid)
+        cpu, shares = _cpu_seconds(pid), _cpu_shares()
         out = subprocess.run(["wrk", "-t1", "-c8", f"-d{seconds:g}s",
                               *(["-s", script.name] if script else []), url],
                              capture_output=True, text=True, timeout=seconds + 30, check=True)
-        cpu = _cpu_seconds(pid) - cpu
+        cpu, steal = _cpu_seconds(pid) - cpu, _steal(shares, _cpu_shares())
     finally:
         if script is not None:
             Path(script.name).unlink()
     served = int(re.search(r"(\d+) requests in", out.stdout).group(1))
     rps = float(re.search(r"Requests/sec:\s+([\d.]+)", out.stdout).group(1))
-    return rps, cpu / max(served, 1) * 1e6
+    return Measured(rps, cpu / max(served, 1) * 1e6, steal)
+
+
+class Measured(NamedTuple):
+    """One case's load in one round: requests/s, server CPU time per request (µs), and the
+    share of the machine's CPU time the hypervisor took meanwhile (None if unknown)."""
+
+    rps: float
+    cpu_us: float
+    steal: float | None
 
 
 def throughput(inline_chain: dict, q: list[float], rounds: int) -> None:
@@ -257,39 +269,53 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
         }
         for url, body, server in cases.values():  # warm
             _wrk(url, body, server, seconds=1)
-        rps: dict[str, list[float]] = {name: [] for name in cases}
-        cpu: dict[str, list[float]] = {name: [] for name in cases}
+        runs: dict[str, list[Measured]] = {name: [] for name in cases}
         shares = _cpu_shares()
         for _ in range(rounds):  # interleaved rounds: the machine's noise hits every case alike
             for name, (url, body, server) in cases.items():
-                served, per_request = _wrk(url, body, server, seconds=2)
-                rps[name].append(served)
-                cpu[name].append(per_request)
+                runs[name].append(_wrk(url, body, server, seconds=2))
         steal = _steal(shares, _cpu_shares())
         lines = len((Path(folder) / "service.log").read_text().splitlines())
     print(f"throughput, one worker, wrk -t1 -c8, {rounds} interleaved rounds of 2 s a case: "
           "median req/s and server CPU time per request (µs); each ratio is the median of the "
           "rounds' own (the cases of a round ran within seconds of each other: this machine's "
-          "speed drifts more than that between rounds)")
+          "speed drifts more than that between rounds), with its range, and its median over "
+          "the quieter half of the rounds: those where the hypervisor took least of the CPU "
+          "time (steal) while the two cases ran")
     for name, against, target in (
             ("minimal FastAPI GET /healthz", None, None),
             ("GET /healthz", "minimal FastAPI GET /healthz", 0.80),
             ("POST /v1/jacobian, robot", "GET /healthz", 0.85),
             ("POST /v1/jacobian, inline", "GET /healthz", 0.80)):
-        ratio = ""
+        print(f"  {name:<30} {statistics.median(m.rps for m in runs[name]):7.0f} req/s "
+              f"{statistics.median(m.cpu_us for m in runs[name]):6.1f} µs")
         if against is not None:
-            by_rps = statistics.median(a / b for a, b in zip(rps[name], rps[against],
-                                                             strict=True))
-            by_cpu = statistics.median(b / a for a, b in zip(cpu[name], cpu[against],
-                                                             strict=True))
             which = "the minimal app" if against.startswith("minimal") else "our /healthz"
-            ratio = (f"   {by_rps:.2f} by req/s, {by_cpu:.2f} by CPU, of {which} "
-                     f"(target {target:.2f})")
-        print(f"  {name:<30} {statistics.median(rps[name]):7.0f} req/s "
-              f"{statistics.median(cpu[name]):6.1f} µs{ratio}")
+            print(f"      of {which}: {_ratios(runs[name], runs[against], target)}")
     print(f"  ({lines:,} access log lines written meanwhile"
           + ("" if steal is None else f"; the hypervisor took {steal:.0%} of this machine's "
              "CPU time meanwhile (steal): compare runs of similar steal") + ")")
+
+
+def _ratios(case: list[Measured], base: list[Measured], target: float) -> str:
+    """A case's ratios to its base, round by round (req/s, and the inverse of CPU time per
+    request), summed up: the median and range over all rounds (the verdict is the median's),
+    and the median of the quieter half by steal (where the steal is known)."""
+    by_rps = [c.rps / b.rps for c, b in zip(case, base, strict=True)]
+    by_cpu = [b.cpu_us / c.cpu_us for c, b in zip(case, base, strict=True)]
+    median = statistics.median(by_rps)
+    text = (f"{median:.2f} by req/s ({min(by_rps):.2f}–{max(by_rps):.2f}), "
+            f"{statistics.median(by_cpu):.2f} by CPU; target {target:.2f}: "
+            + ("met" if median >= target else "MISSED"))
+    steals = [None if c.steal is None or b.steal is None else max(c.steal, b.steal)
+              for c, b in zip(case, base, strict=True)]
+    known = [steal for steal in steals if steal is not None]
+    if len(known) < len(steals) or len(known) < 2:
+        return text
+    quiet = sorted(range(len(known)), key=known.__getitem__)[:len(known) // 2]
+    return (text + f"; the quieter {len(quiet)} rounds (steal ≤ {known[quiet[-1]]:.0%}, "
+            f"the others up to {max(known):.0%}): "
+            f"{statistics.median(by_rps[i] for i in quiet):.2f} by req/s")
 
 
 def single_requests(url: str, opts: dict, inline_chain: dict, q: list[float], where: str
