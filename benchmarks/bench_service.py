@@ -5,7 +5,8 @@
    httptools and uvloop), our /healthz at the default log level (request ids, metrics and a
    JSON log line per request on, written to a file), and one-configuration Jacobians by
    robot name and with the chain inline; one worker, 8 connections, ``--rounds`` interleaved
-   rounds of 2 s a case. Prints each one's req/s and CPU time per request in the server's
+   rounds of 2 s a case (our /healthz runs between the two Jacobians, and every other round
+   runs backwards). Prints each one's req/s and CPU time per request in the server's
    process, and each ratio as the median of the rounds' own ratios, against its target, with
    its range and its median over the half of the rounds in which the hypervisor took least
    of the CPU time (steal, read from ``/proc/stat`` around each case).
@@ -271,12 +272,19 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
             _wrk(url, body, server, seconds=1)
         runs: dict[str, list[Measured]] = {name: [] for name in cases}
         shares = _cpu_shares()
-        for _ in range(rounds):  # interleaved rounds: the machine's noise hits every case alike
-            for name, (url, body, server) in cases.items():
+        # interleaved rounds, so that the machine's noise hits every case alike: our /healthz
+        # runs next to both Jacobians, and every other round runs backwards (a drift within
+        # a round favours no case)
+        order = ["minimal FastAPI GET /healthz", "POST /v1/jacobian, robot", "GET /healthz",
+                 "POST /v1/jacobian, inline"]
+        for round_number in range(rounds):
+            for name in order if round_number % 2 == 0 else order[::-1]:
+                url, body, server = cases[name]
                 runs[name].append(_wrk(url, body, server, seconds=2))
         steal = _steal(shares, _cpu_shares())
         lines = len((Path(folder) / "service.log").read_text().splitlines())
-    print(f"throughput, one worker, wrk -t1 -c8, {rounds} interleaved rounds of 2 s a case: "
+    print(f"throughput, one worker, wrk -t1 -c8, {rounds} interleaved rounds of 2 s a case (our "
+          "/healthz between the Jacobians, every other round backwards): "
           "median req/s and server CPU time per request (µs); each ratio is the median of the "
           "rounds' own (the cases of a round ran within seconds of each other: this machine's "
           "speed drifts more than that between rounds), with its range, and its median over "
