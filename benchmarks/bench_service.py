@@ -7,9 +7,10 @@
    robot name and with the chain inline; one worker, 8 connections, ``--rounds`` interleaved
    rounds of 2 s a case (our /healthz runs between the two Jacobians, and every other round
    runs backwards). Prints each one's req/s and CPU time per request in the server's
-   process, and each ratio as the median of the rounds' own ratios, against its target, with
-   its range and its median over the half of the rounds in which the hypervisor took least
-   of the CPU time (steal, read from ``/proc/stat`` around each case).
+   process, and each ratio as the median of the rounds' own ratios with its 95 % confidence
+   interval, against its target (met when the interval is all above it), and its median
+   over the half of the rounds in which the hypervisor took least of the CPU time (steal,
+   read from ``/proc/stat`` around each case).
 1. Single requests of one configuration, against the framework floor (GET /healthz) of the
    same app, in the same run: the Jacobian of the assignment arm by robot name and with the
    chain inline (POST /v1/jacobian), and geometry plus the Jacobian (POST /v1/geometry).
@@ -32,6 +33,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import math
 import os
 import re
 import shutil
@@ -125,7 +127,7 @@ def main() -> None:
     parser.add_argument("--batch-repeats", type=int, default=5)
     parser.add_argument("--soak", type=float, default=0.0,
                         help="seconds of mixed load after the rest (0: none; 300 for 5 min)")
-    parser.add_argument("--rounds", type=int, default=10,
+    parser.add_argument("--rounds", type=int, default=20,
                         help="interleaved rounds of the throughput comparison")
     parser.add_argument("--throughput", action="store_true",
                         help="only the wrk comparison with a minimal FastAPI app (section 0)")
@@ -287,9 +289,9 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
           "/healthz between the Jacobians, every other round backwards): "
           "median req/s and server CPU time per request (µs); each ratio is the median of the "
           "rounds' own (the cases of a round ran within seconds of each other: this machine's "
-          "speed drifts more than that between rounds), with its range, and its median over "
-          "the quieter half of the rounds: those where the hypervisor took least of the CPU "
-          "time (steal) while the two cases ran")
+          "speed drifts more than that between rounds), with the 95 % confidence interval of "
+          "that median, and its median over the quieter half of the rounds: those where the "
+          "hypervisor took least of the CPU time (steal) while the two cases ran")
     for name, against, target in (
             ("minimal FastAPI GET /healthz", None, None),
             ("GET /healthz", "minimal FastAPI GET /healthz", 0.80),
@@ -307,14 +309,17 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
 
 def _ratios(case: list[Measured], base: list[Measured], target: float) -> str:
     """A case's ratios to its base, round by round (req/s, and the inverse of CPU time per
-    request), summed up: the median and range over all rounds (the verdict is the median's),
-    and the median of the quieter half by steal (where the steal is known)."""
+    request), summed up: the median over all rounds with its 95 % confidence interval, the
+    verdict (met when the whole interval is at or above the target, missed when it is all
+    below, else within the noise), and the median of the quieter half by steal."""
     by_rps = [c.rps / b.rps for c, b in zip(case, base, strict=True)]
     by_cpu = [b.cpu_us / c.cpu_us for c, b in zip(case, base, strict=True)]
     median = statistics.median(by_rps)
-    text = (f"{median:.2f} by req/s ({min(by_rps):.2f}–{max(by_rps):.2f}), "
-            f"{statistics.median(by_cpu):.2f} by CPU; target {target:.2f}: "
-            + ("met" if median >= target else "MISSED"))
+    low, high = median_interval(by_rps)
+    verdict = ("met" if low >= target else "MISSED" if high < target
+               else "within the noise of it, " + ("above" if median >= target else "BELOW"))
+    text = (f"{median:.2f} by req/s (95 % interval {low:.2f}–{high:.2f}), "
+            f"{statistics.median(by_cpu):.2f} by CPU; target {target:.2f}: {verdict}")
     steals = [None if c.steal is None or b.steal is None else max(c.steal, b.steal)
               for c, b in zip(case, base, strict=True)]
     known = [steal for steal in steals if steal is not None]
@@ -324,6 +329,20 @@ def _ratios(case: list[Measured], base: list[Measured], target: float) -> str:
     return (text + f"; the quieter {len(quiet)} rounds (steal ≤ {known[quiet[-1]]:.0%}, "
             f"the others up to {max(known):.0%}): "
             f"{statistics.median(by_rps[i] for i in quiet):.2f} by req/s")
+
+
+def median_interval(values: list[float], confidence: float = 0.95) -> tuple[float, float]:
+    """A distribution-free interval that holds the median of what ``values`` were drawn from
+    with at least ``confidence`` (order statistics: the median is below a value's rank with
+    binomial odds); the extremes when there are too few values for that confidence."""
+    ordered, n = sorted(values), len(values)
+    outside, k = 0.0, 0  # P(fewer than k+1 of n values fall below the median), one side
+    while k < n // 2:
+        chance = math.comb(n, k) / 2 ** n
+        if 2 * (outside + chance) > 1 - confidence:
+            break
+        outside, k = outside + chance, k + 1
+    return ordered[max(k - 1, 0)], ordered[min(n - k, n - 1)]
 
 
 def single_requests(url: str, opts: dict, inline_chain: dict, q: list[float], where: str
