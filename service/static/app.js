@@ -505,7 +505,10 @@ function schedule() {
 }
 
 async function refresh() {
-  if (!state.info) return;
+  if (!state.info) { // no chain loaded (its load failed): nothing to compute, nothing pending
+    if (timer === null) delete document.body.dataset.pending;
+    return;
+  }
   const generation = ++state.generation;
   const base = { ...state.source, q: state.q };
   const last = state.info.frames.length - 1;
@@ -813,4 +816,5 @@ try {
   document.body.dataset.ready = "true";
 } catch (error) {
   showError(error, "robot-error");
+  delete document.body.dataset.pending;
 }

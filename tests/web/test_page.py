@@ -424,3 +424,41 @@ def test_an_answer_that_arrives_while_a_newer_one_waits_is_not_the_last(page):
     q = ARM.q.copy()  # the page's robot at its own q, joint 1 turned to 20°
     q[0] = np.radians(20)
     np.testing.assert_allclose(shown, K.transform_wrt_base(ARM.chain, q, "e"), atol=TOL)
+
+
+def test_a_first_load_that_fails_leaves_the_page_usable(browser, server):
+    """The first chain fails to load (the service answers 503): the error is shown, the page
+    is not left pending, a menu changed meanwhile does not leave it pending either, and
+    choosing a robot then shows that robot (its bTe, from the library)."""
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    failing = {"on": True}
+
+    def chain(route) -> None:
+        if failing["on"]:
+            route.fulfill(status=503, content_type="application/json", body=(
+                '{"detail":[{"loc":[],"msg":"busy","type":"overloaded"}]}'))
+        else:
+            route.continue_()
+
+    try:
+        page.route("**/v1/chain", chain)
+        page.goto(server.url + "/")
+        page.wait_for_selector("#robot-error:not([hidden])", timeout=30_000)
+        assert "busy" in page.text_content("#robot-error")
+        settle(page)
+        page.select_option("#jac-rows", index=1)  # a refresh with no chain loaded
+        settle(page)
+        failing["on"] = False
+        page.select_option("#robot", "panda")
+        page.wait_for_function("document.querySelector('#status').textContent"
+                               ".includes(' links')", timeout=30_000)
+        settle(page)
+        panda = K.get_robot("panda")
+        np.testing.assert_allclose(matrix(page, "#bTe"),
+                                   K.transform_wrt_base(panda.chain, panda.q, "e"), atol=TOL)
+    finally:
+        context.close()
+    assert not errors, errors
