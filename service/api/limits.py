@@ -6,17 +6,23 @@ context (``validate_python(data, context=settings)``: the app answering), else f
 :func:`current`; the OpenAPI document states the bound of the settings it was generated
 under (:func:`using`). So ``create_app(Settings(...))``
 governs what its schema accepts and documents, in every process that serves it.
+
+A Limit validates by a Python call per value, which for a batch's rows is a call per
+configuration (100,000 of them took 0.38 s of a request's 0.66 s parse). :func:`validator`
+gives a model's validator for given settings in which every Limit is the schema's own
+constraint at the settings' bound (``max_length``, ``le``): the same errors, checked natively.
 """
 
 from __future__ import annotations
 
 from contextvars import ContextVar, Token
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, Literal
 
-from pydantic import GetCoreSchemaHandler, GetJsonSchemaHandler
+from pydantic import BaseModel, GetCoreSchemaHandler, GetJsonSchemaHandler
 from pydantic.json_schema import JsonSchemaValue
-from pydantic_core import CoreSchema, PydanticKnownError, core_schema
+from pydantic_core import CoreSchema, PydanticKnownError, SchemaValidator, core_schema
 
 from ..settings import Settings, get_settings
 
@@ -65,6 +71,9 @@ class Limit:
     extra: int = 0
     floor: int = 0
 
+    def __post_init__(self) -> None:
+        _SETTINGS_READ.add(self.setting)
+
     def bound(self, settings: Settings | None = None) -> int:
         """The bound under ``settings`` (default: :func:`current`)."""
         value: int = getattr(settings or current(), self.setting)
@@ -94,3 +103,42 @@ class Limit:
         key = {"items": "maxItems", "length": "maxLength", "value": "maximum"}[self.kind]
         json_schema[key] = self.bound()
         return json_schema
+
+
+_SETTINGS_READ: set[str] = set()
+"""The settings some Limit reads (their values key :func:`validator`'s cache)."""
+
+_NATIVE = {"items": ("list", "max_length"), "length": ("str", "max_length"),
+           "value": ("int", "le")}
+"""A Limit's kind: the schema type it bounds and that type's own constraint."""
+
+
+def validator(model: type[BaseModel], settings: Settings) -> SchemaValidator:
+    """``model``'s validator with every :class:`Limit` as the bounded schema's own constraint
+    at ``settings``' bounds (a Limit on another schema stays a call); one per model and
+    distinct bounds."""
+    return _validator(model, tuple((name, getattr(settings, name))
+                                   for name in sorted(_SETTINGS_READ)))
+
+
+@lru_cache(maxsize=256)
+def _validator(model: type[BaseModel], values: tuple[tuple[str, int], ...]) -> SchemaValidator:
+    return SchemaValidator(_native(model.__pydantic_core_schema__, dict(values)))
+
+
+def _native(node: Any, values: dict[str, int]) -> Any:
+    """A copy of the core schema ``node`` with its Limit validators made native (``values``:
+    the settings they read)."""
+    if isinstance(node, list):
+        return [_native(item, values) for item in node]
+    if not isinstance(node, dict):
+        return node
+    copy = {key: _native(value, values) for key, value in node.items()}
+    check = copy["function"].get("function") if copy.get("type") == "function-after" else None
+    limit = getattr(check, "__self__", None)
+    if isinstance(limit, Limit) and getattr(check, "__func__", None) is Limit._check:
+        inner = copy["schema"]
+        kind, constraint = _NATIVE[limit.kind]
+        if inner.get("type") == kind and constraint not in inner:
+            return {**inner, constraint: max(values[limit.setting] + limit.extra, limit.floor)}
+    return copy

@@ -14,6 +14,7 @@ compute process as it is (nothing is parsed twice). Every client error becomes i
 
 from __future__ import annotations
 
+import gc
 import logging
 from typing import Any, NamedTuple
 
@@ -22,7 +23,7 @@ import orjson
 from pydantic import BaseModel, ValidationError
 
 from kinematics import KinematicsError
-from service.api import budget
+from service.api import budget, limits
 from service.api.answer import Answer, error_answer, internal_error
 from service.api.chains import ChainResolver, Resolved, chain_key
 from service.api.errors import (
@@ -58,9 +59,26 @@ class Plan(NamedTuple):
     resolved: Resolved | None = None
 
 
+GC_PAUSE_BYTES = 64 * 1024
+"""Bodies over this size are parsed and validated with the cyclic garbage collector paused:
+the parse makes a list per configuration, all of them live, and the collections they set off
+scan the whole heap again and again (100,000 configurations: 0.40 s of collections in a
+0.46 s parse). A parse makes no reference cycles, so pausing leaves no garbage behind."""
+
+
 def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
     """Step 1: the body of operation ``name`` parsed and validated (:class:`RequestError`
     for any client error; :class:`Invalid` for pydantic's errors, all of them)."""
+    if len(body) <= GC_PAUSE_BYTES or not gc.isenabled():
+        return _parse(name, body, resolver)
+    gc.disable()
+    try:
+        return _parse(name, body, resolver)
+    finally:
+        gc.enable()
+
+
+def _parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
     settings = resolver.settings
     budget.check_body(settings, body)
     data, key = _without_known_chain(body, resolver)
@@ -78,7 +96,7 @@ def parse(name: str, body: bytes, resolver: ChainResolver) -> Parsed:
         if known is not None:  # validated before, the very same content
             data = {**data, "chain": known}
     try:  # the schema's limits: the running settings' (service.api.limits)
-        request = OPERATIONS[name].model.__pydantic_validator__.validate_python(
+        request = limits.validator(OPERATIONS[name].model, settings).validate_python(
             data, context=settings)
     except ValidationError as exc:
         raise Invalid(validation_details(exc, ("body",))) from None
