@@ -116,9 +116,19 @@ _NATIVE = {"items": ("list", "max_length"), "length": ("str", "max_length"),
 def validator(model: type[BaseModel], settings: Settings) -> SchemaValidator:
     """``model``'s validator with every :class:`Limit` as the bounded schema's own constraint
     at ``settings``' bounds (a Limit on another schema stays a call); one per model and
-    distinct bounds."""
-    return _validator(model, tuple((name, getattr(settings, name))
-                                   for name in sorted(_SETTINGS_READ)))
+    distinct bounds, found by one lookup for settings asked before."""
+    found = _BY_SETTINGS.get((model, id(settings)))
+    if found is not None and found[0] is settings:
+        return found[1]
+    built = _validator(model, tuple((name, getattr(settings, name))
+                                    for name in sorted(_SETTINGS_READ)))
+    if len(_BY_SETTINGS) >= 256:
+        _BY_SETTINGS.clear()
+    _BY_SETTINGS[model, id(settings)] = (settings, built)  # the settings kept: no id reused
+    return built
+
+
+_BY_SETTINGS: dict[tuple[type[BaseModel], int], tuple[Settings, SchemaValidator]] = {}
 
 
 @lru_cache(maxsize=256)
