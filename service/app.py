@@ -11,7 +11,7 @@ from fastapi import FastAPI
 from prometheus_client import multiprocess
 
 import kinematics as K
-from service.api import errors, limits
+from service.api import errors, limits, pipeline
 from service.api.chains import ChainCache, ChainResolver
 from service.routes import answers, health, kinematics, reports, robots, web
 from service.server.guard import BodyGuard
@@ -49,6 +49,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         K.set_threads(1)  # the event loop answers small requests only
         K.warm_up()  # compiled (or loaded) before the first request is served
+        pipeline.warm(app.state.resolver)
         app.state.pool = ComputePool(settings)
         app.state.pool.start()
         try:

@@ -165,6 +165,13 @@ def finish(planned: Plan, resolver: ChainResolver) -> Answer:
         return refusal(exc, planned.parsed.name)
 
 
+def warm(resolver: ChainResolver) -> None:
+    """Build every operation's validator for the resolver's settings (about 1 ms each), so
+    that no first request of an operation waits for its own."""
+    for operation in OPERATIONS.values():
+        limits.validator(operation.model, resolver.settings)
+
+
 def answer(name: str, body: bytes, resolver: ChainResolver) -> Answer:
     """The three steps at once (a compute process answering a body it was sent)."""
     try:

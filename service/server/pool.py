@@ -265,6 +265,7 @@ def serve(conn: Connection, settings: dict[str, object], scratch: str
     K.set_threads(current.threads)
     K.warm_up(parallel=current.threads > 1)
     resolver = ChainResolver(current, ChainCache(current.chain_cache_size))
+    pipeline.warm(resolver)
     pipeline.answer("jacobian", b'{"robot": "assignment2"}', resolver)  # warm pydantic, orjson
     conn.send_bytes(b"ready")
     while True:

@@ -132,3 +132,18 @@ def test_a_large_body_is_parsed_without_collections_and_the_collector_resumes(mo
         assert state["during"] > 0  # what the pause spares
     finally:
         gc.callbacks.remove(count)
+
+
+def test_after_warming_no_request_builds_a_validator(monkeypatch):
+    """The app and each compute process warm their settings' validators at start: a request
+    of every operation then parses without building one."""
+    resolver = ChainResolver(Settings(max_links=5), ChainCache(8))
+    pipeline.warm(resolver)
+
+    def build(*args: object) -> None:
+        raise AssertionError("a validator was built for a request")
+
+    monkeypatch.setattr(limits, "_validator", build)
+    for name in OPERATIONS:
+        with pytest.raises(pipeline.Invalid):  # {} is no valid request of any operation
+            pipeline.parse(name, b"{}", resolver)
