@@ -21,6 +21,7 @@ from collections import OrderedDict
 
 _STRINGS = re.compile(rb'"[^"]*"')
 _KEY = b'"chain"'
+_FIRST = b'{"chain":'
 _SPACE = b" \t\r\n"
 _START = 32
 """Bytes of a text's start that index it (texts with the same start are told apart whole;
@@ -88,23 +89,27 @@ class ChainTexts:
 def _chain_value(body: bytes) -> tuple[int, int] | None:
     """Where the body's first ``"chain"`` key is and where its value starts, if that key is
     surely a member of the top-level object; else None."""
-    key_at = body.find(_KEY)
-    if key_at < 0:
-        return None
-    before = body[:key_at]
-    if before.strip(_SPACE) != b"{":  # not the first member (a client's usual order)
-        if b"\\" in before or before.count(b'"') % 2:
-            return None  # escapes, or inside a string: leave it to the parser
-        bare = _STRINGS.sub(b"", before)  # the structure: one object open, every array closed
-        if bare.lstrip(_SPACE)[:1] != b"{" or bare.count(b"{") - bare.count(b"}") != 1 \
-                or bare.count(b"[") != bare.count(b"]"):
+    if body.startswith(_FIRST):  # the first member, written tight: most clients' bodies
+        key_at, start = 1, len(_FIRST)
+    else:
+        key_at = body.find(_KEY)
+        if key_at < 0:
             return None
-    colon = key_at + len(_KEY)
-    while colon < len(body) and body[colon] in _SPACE:
-        colon += 1
-    if body[colon:colon + 1] != b":":
-        return None  # "chain" as a value, not a key
-    start = colon + 1
+        before = body[:key_at]
+        if before.strip(_SPACE) != b"{":  # not the first member (a client's usual order)
+            if b"\\" in before or before.count(b'"') % 2:
+                return None  # escapes, or inside a string: leave it to the parser
+            # the structure: one object open, every array closed
+            bare = _STRINGS.sub(b"", before)
+            if bare.lstrip(_SPACE)[:1] != b"{" or bare.count(b"{") - bare.count(b"}") != 1 \
+                    or bare.count(b"[") != bare.count(b"]"):
+                return None
+        colon = key_at + len(_KEY)
+        while colon < len(body) and body[colon] in _SPACE:
+            colon += 1
+        if body[colon:colon + 1] != b":":
+            return None  # "chain" as a value, not a key
+        start = colon + 1
     while start < len(body) and body[start] in _SPACE:
         start += 1
     return key_at, start
@@ -112,6 +117,8 @@ def _chain_value(body: bytes) -> tuple[int, int] | None:
 
 def _without(body: bytes, key_at: int, end: int) -> bytes | None:
     """The body without its member from ``key_at`` (the key) to ``end`` (after the value)."""
+    if key_at == 1 and body[end:end + 1] == b",":  # the first member, a comma right after
+        return b"{" + body[end + 1:]
     before, after = body[:key_at].rstrip(_SPACE), body[end:].lstrip(_SPACE)
     if after[:1] == b",":
         return before + b" " + after[1:] if before.endswith((b"{", b",")) else None

@@ -35,6 +35,8 @@ def _learned(body: bytes) -> ChainTexts:
 
 @pytest.mark.parametrize("body", [
     b'{"chain": CHAIN, "q": Q}',
+    b'{"chain":CHAIN,"q":Q}',  # as orjson and most clients write it
+    b'{"chain":CHAIN ,"q":Q}',
     b'{"q": Q, "chain": CHAIN}',
     b'{"q": [Q], "chain" :\n CHAIN\t, "frame": "e", "rows": "linear_first"}',
     b'  {"frame": {"x": "}"}, "chain":CHAIN}',
