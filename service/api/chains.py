@@ -37,10 +37,11 @@ class Resolved(NamedTuple):
 
 
 class CachedChain(NamedTuple):
-    """A chain built from an inline definition, and that definition, validated."""
+    """A chain built from an inline definition (as a request's :class:`Resolved`), and that
+    definition, validated."""
 
     spec: ChainSpec
-    chain: K.Chain
+    resolved: Resolved
 
 
 class ChainCache:
@@ -78,11 +79,12 @@ class ChainCache:
         """The entry for ``key``, if kept (not counted)."""
         return None if key is None else self._entries.get(key)
 
-    def keep(self, key: bytes | None, spec: ChainSpec, chain: K.Chain) -> None:
-        """Remember ``chain``, built from ``spec``, under ``key`` (the oldest goes first)."""
+    def keep(self, key: bytes | None, spec: ChainSpec, resolved: Resolved) -> None:
+        """Remember ``resolved``, built from ``spec``, under ``key`` (the oldest goes
+        first)."""
         if key is None or not self._usable(key):
             return
-        self._entries[key] = CachedChain(spec, chain)
+        self._entries[key] = CachedChain(spec, resolved)
         if len(self._entries) > self.size:
             self._entries.popitem(last=False)
 
@@ -133,8 +135,7 @@ class ChainResolver:
             found = self._robots.get(request.robot)
             return self._robot(request.robot) if found is None else found
         kept = self.cache.peek(key)
-        return None if kept is None else Resolved(kept.chain, kept.chain.name, None,
-                                                  self.settings)
+        return None if kept is None else kept.resolved
 
     def _robot(self, name: str) -> Resolved:
         """The built-in robot ``name``, kept once found (the names are few and fixed)."""
@@ -171,8 +172,9 @@ class ChainResolver:
             raise RequestError(("body", "chain"), f"a chain may have at most "
                                f"{self.settings.max_links} links, got {chain.n_links} "
                                "(setting KINEMATICS_MAX_LINKS)", "too_many_links")
-        self.cache.keep(key, request.chain, chain)
-        return Resolved(chain, chain.name, None, self.settings)
+        resolved = Resolved(chain, chain.name, None, self.settings)
+        self.cache.keep(key, request.chain, resolved)
+        return resolved
 
 
 def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:

@@ -113,8 +113,9 @@ def test_readiness_before_and_after_warm_up_and_head_probes():
 
 
 def test_the_cache_stays_within_its_bound():
-    from service.api.chains import ChainCache
+    from service.api.chains import ChainCache, Resolved
     from service.api.schemas import ChainSpec
+    from service.settings import Settings
 
     built = []
     cache = ChainCache(3)
@@ -123,7 +124,8 @@ def test_the_cache_stays_within_its_bound():
         key = str(i).encode()
         if cache.find(key) is None:
             built.append(i)
-            cache.keep(key, spec, K.assignment_arm().chain)
+            chain = K.assignment_arm().chain
+            cache.keep(key, spec, Resolved(chain, chain.name, None, Settings()))
         assert len(cache) <= 3
     assert built == [1, 2, 3, 4, 5, 2]  # 1 stayed (recently used); 2 was pushed out
 
