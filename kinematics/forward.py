@@ -222,6 +222,10 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
             bounded = q.ndim == 1 and sum(map(abs, values)) <= MAX_LENGTH
         except (TypeError, ValueError, OverflowError):
             pass  # check_configuration says why (or the array's own check below)
+        else:  # a new array of a list: float64, C-contiguous and writable as made
+            if bounded and q.shape == (chain.dof,) and chain.dof:
+                q.setflags(write=False)
+                return q
     if type(q) is np.ndarray and q.dtype is _FLOAT64 and 0 < q.ndim < 3 \
             and q.shape[-1] == chain.dof and q.size:
         flags = q.flags  # the common case: one pass over q (NaN and ±inf fail it too)
