@@ -118,10 +118,11 @@ def validation_details(exc: ValidationError | RequestValidationError,
     details = []
     errors = _one_member_per_union(exc.errors())
     for error in errors:
-        # q's union tags ('one', 'batch') and union members' names ('PoseSpec',
-        # 'list[list[float]]') name no field of the request: leave them out
+        # the union tags of q, qdot and q0 ('one', 'batch') and union members' names
+        # ('PoseSpec', 'list[list[float]]') name no field of the request: leave them out
         loc = (*prefix, *(p for i, p in enumerate(error["loc"])
-                          if not (i == 1 and error["loc"][0] == "q" and p in ("one", "batch"))
+                          if not (i == 1 and error["loc"][0] in _Q_FIELDS
+                                  and p in ("one", "batch"))
                           and not _is_member_tag(p)))
         msg, kind = str(error["msg"]), error["type"]
         if kind == "too_long":
@@ -136,6 +137,9 @@ def validation_details(exc: ValidationError | RequestValidationError,
         details.append({"loc": list(loc), "msg": msg, "type": kind})
     return details
 
+
+_Q_FIELDS = ("q", "qdot", "q0")
+"""Fields of q's type: one configuration or a batch, told apart by a tagged union."""
 
 _TYPE_MISMATCH = {"list_type", "dict_type", "model_type", "model_attributes_type",
                   "float_type", "int_type", "string_type"}

@@ -116,6 +116,22 @@ def test_ragged_batch(client):
     assert error["loc"] == ["body", "q"]
 
 
+@pytest.mark.parametrize(("endpoint", "body", "loc"), [
+    ("/v1/jacobian", {"robot": "panda", "q": [[0.1] * 7, [0.1] * 6 + ["x"]]},
+     ["body", "q", 1, 6]),
+    ("/v1/velocity", {"robot": "panda", "q": [[0.1] * 7] * 2,
+                      "qdot": [[0.1] * 7, [0.1] * 6 + ["x"]]}, ["body", "qdot", 1, 6]),
+    ("/v1/ik", {"robot": "panda", "goals": [{"position": [0.3, 0, 0.5]}] * 2,
+                "q0": [[0.1] * 7, [0.1] * 6 + ["x"]]}, ["body", "q0", 1, 6]),
+])
+def test_a_batch_value_is_located_by_row_and_column_in_every_q_like_field(client, endpoint,
+                                                                          body, loc):
+    """q, qdot and q0 take one configuration or a batch: the union's tag is no field, and
+    the location names the row and the joint (qdot and q0 said ``qdot.batch.1.6``)."""
+    error = only_error(client.post(endpoint, json=body))
+    assert error["loc"] == loc and error["type"] == "float_type"
+
+
 @pytest.mark.parametrize("q", [[], "abc", [[]], 3])
 def test_q_that_is_not_numbers(client, q):
     error = only_error(client.post("/v1/jacobian", json={"robot": "assignment2", "q": q}))
