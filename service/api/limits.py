@@ -8,9 +8,10 @@ under (:func:`using`). So ``create_app(Settings(...))``
 governs what its schema accepts and documents, in every process that serves it.
 
 A Limit validates by a Python call per value, which for a batch's rows is a call per
-configuration (100,000 of them took 0.38 s of a request's 0.66 s parse). :func:`validator`
-gives a model's validator for given settings in which every Limit is the schema's own
-constraint at the settings' bound (``max_length``, ``le``): the same errors, checked natively.
+configuration (100,000 rows: 0.12-0.22 s of validation, 0.03 s with native bounds).
+:func:`validator` gives a model's validator for given settings in which every Limit is the
+schema's own constraint at the settings' bound (``max_length``, ``le``): the same errors,
+but that a list both too long and with invalid items is refused for its length at once.
 """
 
 from __future__ import annotations
@@ -129,6 +130,7 @@ def validator(model: type[BaseModel], settings: Settings) -> SchemaValidator:
 
 
 _BY_SETTINGS: dict[tuple[type[BaseModel], int], tuple[Settings, SchemaValidator]] = {}
+"""The validator last given for a model and a settings object (by identity)."""
 
 
 @lru_cache(maxsize=256)
