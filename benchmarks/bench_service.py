@@ -262,11 +262,11 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
             running_server(env={"KINEMATICS_LOG_LEVEL": "info"},
                            log=Path(folder) / "service.log") as ours:
         pid = ours.process.pid  # one worker: uvicorn serves in this process
-        cases = {
+        cases = {  # in the order they run: our /healthz next to both Jacobians
             "minimal FastAPI GET /healthz": (floor_url + "/healthz", None, floor_pid),
-            "GET /healthz": (ours.url + "/healthz", None, pid),
             "POST /v1/jacobian, robot": (ours.url + "/v1/jacobian",
                                          orjson.dumps({"robot": "assignment2"}), pid),
+            "GET /healthz": (ours.url + "/healthz", None, pid),
             "POST /v1/jacobian, inline": (ours.url + "/v1/jacobian",
                                           orjson.dumps({"chain": inline_chain, "q": q}), pid),
         }
@@ -274,11 +274,9 @@ def _compare(floor_url: str, floor_pid: int, inline_chain: dict, q: list[float],
             _wrk(url, body, server, seconds=1)
         runs: dict[str, list[Measured]] = {name: [] for name in cases}
         shares = _cpu_shares()
-        # interleaved rounds, so that the machine's noise hits every case alike: our /healthz
-        # runs next to both Jacobians, and every other round runs backwards (a drift within
-        # a round favours no case)
-        order = ["minimal FastAPI GET /healthz", "POST /v1/jacobian, robot", "GET /healthz",
-                 "POST /v1/jacobian, inline"]
+        # interleaved rounds, so that the machine's noise hits every case alike; every other
+        # round runs backwards (a drift within a round favours no case)
+        order = list(cases)
         for round_number in range(rounds):
             for name in order if round_number % 2 == 0 else order[::-1]:
                 url, body, server = cases[name]
@@ -323,7 +321,7 @@ def _ratios(case: list[Measured], base: list[Measured], target: float) -> str:
     steals = [None if c.steal is None or b.steal is None else max(c.steal, b.steal)
               for c, b in zip(case, base, strict=True)]
     known = [steal for steal in steals if steal is not None]
-    if len(known) < len(steals) or len(known) < 2:
+    if len(known) < max(len(steals), 2):  # some unknown, or too few to halve
         return text
     quiet = sorted(range(len(known)), key=known.__getitem__)[:len(known) // 2]
     return (text + f"; the quieter {len(quiet)} rounds (steal ≤ {known[quiet[-1]]:.0%}, "

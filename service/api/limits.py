@@ -77,7 +77,10 @@ class Limit:
 
     def bound(self, settings: Settings | None = None) -> int:
         """The bound under ``settings`` (default: :func:`current`)."""
-        value: int = getattr(settings or current(), self.setting)
+        return self.bound_of(getattr(settings or current(), self.setting))
+
+    def bound_of(self, value: int) -> int:
+        """The bound when the setting is ``value``."""
         return max(value + self.extra, self.floor)
 
     def _check(self, value: Any, info: core_schema.ValidationInfo) -> Any:
@@ -152,5 +155,5 @@ def _native(node: Any, values: dict[str, int]) -> Any:
         inner = copy["schema"]
         kind, constraint = _NATIVE[limit.kind]
         if inner.get("type") == kind and constraint not in inner:
-            return {**inner, constraint: max(values[limit.setting] + limit.extra, limit.floor)}
+            return {**inner, constraint: limit.bound_of(values[limit.setting])}
     return copy

@@ -87,15 +87,20 @@ class PathIndex(BaseRoute):
         raise HTTPException(status_code=405, headers={"Allow": self._allow[path]})
 
 
+def _probe(path: str, method: str) -> Scope:
+    """The scope of a request for ``path`` with ``method``, to ask routes whether they match."""
+    return {"type": "http", "path": path, "method": method, "root_path": "", "headers": []}
+
+
 def _matched_by(routes: Iterable[BaseRoute], path: str, method: str) -> bool:
     """Whether one of ``routes`` matches a request for ``path`` with ``method`` (in full)."""
-    scope = {"type": "http", "path": path, "method": method, "root_path": "", "headers": []}
+    scope = _probe(path, method)
     return any(route.matches(scope)[0] is Match.FULL for route in routes)
 
 
 def _methods(routes: Iterable[BaseRoute], path: str) -> set[str]:
     """The methods of every route in ``routes`` that matches ``path`` (for some method)."""
-    scope = {"type": "http", "path": path, "method": "", "root_path": "", "headers": []}
+    scope = _probe(path, "")  # a method no route has: a route of the path matches in part
     methods: set[str] = set()
     for route in routes:
         if route.matches(scope)[0] is not Match.NONE:

@@ -498,6 +498,9 @@ function fillAnalysis(result) {
 }
 
 let timer = null; // a refresh scheduled and not yet started
+function settledUnlessScheduled() { // "pending" ends with the last refresh, not an older one
+  if (timer === null) delete document.body.dataset.pending;
+}
 function schedule() {
   document.body.dataset.pending = "true"; // cleared when the latest answer is shown
   clearTimeout(timer);
@@ -505,8 +508,8 @@ function schedule() {
 }
 
 async function refresh() {
-  if (!state.info) { // no chain loaded (its load failed): nothing to compute, nothing pending
-    if (timer === null) delete document.body.dataset.pending;
+  if (!state.info) { // no chain loaded (its load failed): nothing to compute
+    settledUnlessScheduled();
     return;
   }
   const generation = ++state.generation;
@@ -542,8 +545,7 @@ async function refresh() {
     showError(error, "q-error");
     $("status").textContent = "";
   }
-  // an answer that came while a newer refresh waits to start is shown, but not the last
-  if (timer === null) delete document.body.dataset.pending;
+  settledUnlessScheduled(); // an answer shown while a newer refresh waits is not the last
 }
 
 // ---- wiring ----------------------------------------------------------------------------
