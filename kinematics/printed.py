@@ -24,6 +24,7 @@ import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -127,26 +128,13 @@ def _stack(blocks: list[list[list[float]]], line: int | None) -> np.ndarray:
     return np.hstack([np.array(block, dtype=np.float64) for block in blocks])
 
 
-def parse_matrix_text(text: str) -> PrintedMatrix:
-    """The matrix MATLAB or Octave printed in ``text`` (see the module's docstring). Raises
-    :class:`MatrixTextError` naming the first line that is not part of a printed matrix.
-
-    Parameters
-    ----------
-    text : str
-        What MATLAB or Octave printed.
-
-    Returns
-    -------
-    PrintedMatrix
-        The values and the precision each was printed with.
-    """
-    if "[" in text:
-        return _literal(text)
+def _rows(lines: Sequence[str]) -> PrintedMatrix:
+    """A displayed matrix from its lines (rows, column blocks, a scale line, prompts);
+    errors name the line, 1-based within ``lines``."""
     blocks: list[list[list[float]]] = []
     decimals: list[int | None] = []
     scale, width, last = 1.0, None, None
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for number, raw in enumerate(lines, start=1):
         line = raw.strip()
         if not line or _NAME.match(line) or _COMMAND.match(line):
             continue
@@ -175,13 +163,147 @@ def parse_matrix_text(text: str) -> PrintedMatrix:
                          _resolution(decimals, scale, floor=False))
 
 
-_ASSIGNED = re.compile(r"^\s*(?:>>\s*)?([A-Za-z_]\w*)\s*=\s*$")
+_ASSIGNED = re.compile(r"^(?:>>|octave:\d+>)?\s*(?P<name>[A-Za-z_]\w*(?:\(:,\s*:,\s*\d+\))?)"
+                       r"\s*=\s*(?P<rest>.*?)\s*$")
+_PROMPT = re.compile(r"^(?:>>|octave:\d+>)\s*")
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """One matrix of a session: its name, the 0-based index of its first line, how it was
+    shown (a ``display`` ``name =`` with rows below, a ``literal`` ``name = [...]``, or a
+    ``scalar`` ``name = 0.5``), and its lines (a display's rows, without the header)."""
+
+    name: str
+    start: int
+    kind: Literal["display", "literal", "scalar"]
+    lines: tuple[str, ...]
+    body: int
+    """0-based index of the first of ``lines``."""
+
+
+def _literal_end(lines: Sequence[str], start: int) -> int:
+    """Index of the line that closes the literal opened at ``start`` (raises if none)."""
+    for end in range(start, len(lines)):
+        if "]" in lines[end]:
+            return end
+    raise MatrixTextError("'[' without ']'", line=start + 1)
+
+
+def _segments(lines: Sequence[str]) -> list[_Segment]:
+    """The matrices of a session, in order: each way MATLAB and Octave print or echo an
+    assignment starts one (``name =`` and its rows, ``name = [a b; c d]``, ``name = 0.5``,
+    Octave's pages ``name(:,:,k) =``); a prompt or a statement that is not a matrix ends the
+    display before it."""
+    segments: list[_Segment] = []
+    current: tuple[str, int] | None = None
+    rows: list[str] = []
+
+    def close(end: int) -> None:
+        nonlocal current
+        if current is not None:
+            segments.append(_Segment(current[0], current[1], "display", tuple(rows),
+                                     current[1] + 1))
+        current = None
+        rows.clear()
+
+    k = 0
+    while k < len(lines):
+        line = lines[k]
+        match = _ASSIGNED.match(line.strip())
+        if match is None:
+            if _PROMPT.match(line.strip()):
+                close(k)
+            elif current is not None:
+                rows.append(line)
+            k += 1
+            continue
+        close(k)
+        name, rest = match.group("name"), match.group("rest")
+        if not rest:
+            current = (name, k)
+        elif rest.startswith("["):
+            end = _literal_end(lines, k)
+            text = "\n".join(lines[k:end + 1])
+            segments.append(_Segment(name, k, "literal", (text[text.index("["):],), k))
+            k = end
+        elif _NUMBER.fullmatch(rest.rstrip(";").strip()):
+            segments.append(_Segment(name, k, "scalar", (rest.rstrip(";").strip(),), k))
+        # else: a statement such as ``bTe = gm.getTransformWrtBase(7)``: not a matrix
+        k += 1
+    close(len(lines))
+    return _without_echoes(segments)
+
+
+def _without_echoes(segments: list[_Segment]) -> list[_Segment]:
+    """Drop what is shown twice: a literal or scalar echoed by MATLAB as the display that
+    follows it (``>> A = [1 2]`` then ``A =``), and Octave's empty ``name =`` before the pages
+    ``name(:,:,k) =`` of a 3-D array."""
+    kept = []
+    for k, segment in enumerate(segments):
+        following = segments[k + 1] if k + 1 < len(segments) else None
+        if following is not None and following.kind == "display":
+            if segment.kind != "display" and following.name == segment.name:
+                continue
+            if (segment.kind == "display" and not any(r.strip() for r in segment.lines)
+                    and following.name.startswith(segment.name + "(")):
+                continue
+        kept.append(segment)
+    return kept
+
+
+def _parse_segment(segment: _Segment, *, prefix: bool) -> PrintedMatrix:
+    """The matrix of one segment; errors name the line in the whole text (and, with
+    ``prefix``, the matrix)."""
+    try:
+        if segment.kind == "literal":
+            return _literal(segment.lines[0])
+        return _rows(segment.lines)
+    except MatrixTextError as exc:
+        where = None if exc.line is None else exc.line + segment.body
+        message = str(exc).split(": ", 1)[1] if exc.line is not None else str(exc)
+        if exc.line is None and segment.kind == "literal":
+            where = segment.start + 1
+        shown = f"{segment.name}: {message}" if prefix else message
+        raise MatrixTextError(shown, line=where) from None
+
+
+def parse_matrix_text(text: str) -> PrintedMatrix:
+    """The one matrix MATLAB or Octave printed in ``text`` (see the module's docstring).
+    Raises :class:`MatrixTextError` naming the first line that is not part of a printed
+    matrix, or the names where the text holds more than one matrix.
+
+    Parameters
+    ----------
+    text : str
+        What MATLAB or Octave printed.
+
+    Returns
+    -------
+    PrintedMatrix
+        The values and the precision each was printed with.
+    """
+    lines = text.splitlines()
+    segments = _segments(lines)
+    if not segments:
+        return _literal(text) if "[" in text else _rows(lines)
+    if len(segments) > 1:
+        names = ", ".join(f"{s.name} (line {s.start + 1})" for s in segments)
+        raise MatrixTextError(f"{len(segments)} matrices here: {names}; one answer is one "
+                              "matrix", line=segments[1].start + 1)
+    for number, line in enumerate(lines[:segments[0].start], start=1):
+        if line.strip() and not _COMMAND.match(line.strip()):
+            raise MatrixTextError(f"{line.strip()[:60]!r} is not a row of numbers",
+                                  line=number)
+    return _parse_segment(segments[0], prefix=False)
 
 
 def parse_named_matrices(text: str) -> list[tuple[str, int, PrintedMatrix]]:
-    """Every matrix of a MATLAB/Octave session's text, as ``(name, line, matrix)``: each
-    display ``name =`` starts one (``line`` is that line, 1-based). Errors name the line in
-    the whole text.
+    """Every matrix of a MATLAB/Octave session's text, as ``(name, line, matrix)``: each way
+    MATLAB and Octave print or echo an assignment is one matrix (``name =`` and its rows,
+    ``name = [a b; c d]``, ``name = 0.5``, Octave's pages ``name(:,:,k) =``), ``line`` its
+    first line (1-based). A literal echoed as the display that follows it counts once. Errors
+    name the line in the whole text.
 
     Parameters
     ----------
@@ -193,20 +315,9 @@ def parse_named_matrices(text: str) -> list[tuple[str, int, PrintedMatrix]]:
     list of (str, int, PrintedMatrix)
         Each matrix's name, first line (1-based) and values.
     """
-    lines = text.splitlines()
-    starts = [(number, match.group(1)) for number, line in enumerate(lines, start=1)
-              if (match := _ASSIGNED.match(line))]
-    if not starts:
+    segments = _segments(text.splitlines())
+    if not segments:
         raise MatrixTextError("no 'name =' display found: paste what MATLAB printed, "
                               "e.g. 'bTe =' and its rows")
-    found = []
-    for k, (number, name) in enumerate(starts):
-        end = starts[k + 1][0] - 1 if k + 1 < len(starts) else len(lines)
-        block = "\n".join(lines[number:end])
-        try:
-            found.append((name, number, parse_matrix_text(block)))
-        except MatrixTextError as exc:
-            where = None if exc.line is None else exc.line + number
-            message = str(exc).split(": ", 1)[1] if exc.line is not None else str(exc)
-            raise MatrixTextError(f"{name}: {message}", line=where) from None
-    return found
+    return [(s.name, s.start + 1, _parse_segment(s, prefix=True))
+            for s in segments]

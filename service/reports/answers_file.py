@@ -9,9 +9,14 @@
   ``T_5_3``                  the same with any frame names: 5T3
   ``T_1_2_0``, ``1T2_0``     a link transform at the zero configuration
   ``J``, ``J_e``, ``J3``     the Jacobian of the last frame, of e, of 3
+  ``iTj(:,:,3)``             link 3's transform iTj(q) (``iTj_0``: at zero)
   ========================  =============================================
 
-  A transform between consecutive frames at q is also that link's iTj(q).
+  A transform between consecutive frames at q is also that link's iTj(q). ``ans =`` (MATLAB's
+  name for an unnamed result) is read from the expression echoed on the line before it:
+  ``gm.getTransformWrtBase(3)`` is bT3, ``gm.getToolTransformWrtBase()`` bTt, ``km.J`` J,
+  ``km.getJacobianOfLinkWrtBase(3)`` J3, ``gm.iTj(:,:,3)`` link 3's iTj(q), a name of the
+  table that name.
 """
 
 from __future__ import annotations
@@ -26,6 +31,16 @@ import kinematics as K
 _JACOBIAN = re.compile(r"^J(?:_?(?P<frame>[A-Za-z0-9]+))?$")
 _TRANSFORM = re.compile(r"^(?:T_(?P<a>[^_]+)_(?P<c>[^_]+)|(?P<a1>[A-Za-z0-9])T(?P<c1>[A-Za-z0-9]+?)"
                         r"|T(?P<a2>[A-Za-z0-9])(?P<c2>[A-Za-z0-9]))(?P<zero>_0)?$")
+_PAGE = re.compile(r"^(?P<name>iTj(?P<zero>_0)?)\(:,\s*:,\s*(?P<link>\d+)\)$")
+_PROMPT = re.compile(r"^(?:>>|octave:\d+>)\s*")
+_EXPRESSIONS = (  # what MATLAB echoes before ``ans =``, and the name it stands for
+    (re.compile(r"getTransformWrtBase\(\s*(?:\w+\s*,\s*)?(?P<k>\w+)\s*\)"), "T_b_{k}"),
+    (re.compile(r"getToolTransformWrtBase\(\s*(?:\w+\s*)?\)"), "T_b_t"),
+    (re.compile(r"getJacobianOfLinkWrtBase\(\s*(?:\w+\s*,\s*)?(?P<k>\w+)\s*\)"), "J_{k}"),
+    (re.compile(r"^\w+\.J$"), "J"),
+    (re.compile(r"^(?:\w+\.)?(?P<page>iTj(?:_0)?\(:,\s*:,\s*\d+\))$"), "{page}"),
+    (re.compile(r"^(?P<bare>[A-Za-z_]\w*)$"), "{bare}"),
+)
 NAMING = ("name matrices bTe (aTc), T_5_3 (5T3), T_1_2_0 (1T2 at the zero configuration) or "
           "J (J_e, J3: the Jacobian of that frame)")
 
@@ -37,6 +52,11 @@ class AnswersFileError(ValueError):
 def answer_from_name(name: str, value: K.PrintedMatrix, chain: K.Chain, line: int
                      ) -> K.Answer:
     """What a matrix named ``name`` answers (see the module's table)."""
+    page = _PAGE.match(name)
+    if page:
+        link = int(page.group("link"))
+        return K.Answer(name, "link_transform", value, link=link,
+                        at="zero" if page.group("zero") else "q")
     jacobian = _JACOBIAN.match(name)
     if jacobian:
         return K.Answer(name, "jacobian", value, frame=jacobian.group("frame"))
@@ -94,4 +114,22 @@ def load_answers(path: str, chain: K.Chain) -> list[K.Answer]:
         named = K.parse_named_matrices(text)
     except K.MatrixTextError as exc:
         raise AnswersFileError(f"{path}: {exc}") from exc
-    return [answer_from_name(name, value, chain, line) for name, line, value in named]
+    lines = text.splitlines()
+    return [answer_from_name(_ans_named(lines, line) if name == "ans" else name, value,
+                             chain, line)
+            for name, line, value in named]
+
+
+def _ans_named(lines: list[str], line: int) -> str:
+    """The name ``ans =`` at ``line`` (1-based) stands for: that of the expression MATLAB
+    echoed on the line before it (see the module's docstring)."""
+    before = next((text.strip() for text in reversed(lines[:line - 1]) if text.strip()), "")
+    expression = _PROMPT.sub("", before).rstrip(";").strip()
+    for pattern, name in _EXPRESSIONS:
+        match = pattern.search(expression)
+        if match and (name != "{bare}" or match.group("bare") != "ans"):
+            return name.format(**match.groupdict())
+    shown = f"the line before is {expression[:60]!r}" if expression else "no line before it"
+    raise AnswersFileError(f"line {line}: 'ans' is MATLAB's name for an unnamed result and "
+                           f"{shown}, not an expression this check reads: assign the result "
+                           f"a name ({NAMING})")

@@ -692,6 +692,7 @@ function checkValue(text) {
 async function checkAnswer() {
   $("check-error").hidden = true;
   $("check-error").textContent = "";
+  $("check-result").replaceChildren();  // a verdict belongs to the answer it judged only
   const kind = $("check-kind").value;
   const answer = { name: kind === "jacobian" ? "J" : "T", kind, value: checkValue($("check-text").value) };
   if (kind === "link_transform") {
@@ -705,7 +706,6 @@ async function checkAnswer() {
     const reply = await post("/v1/check", { ...state.source, q: state.q, answers: [answer] });
     const verdict = reply.answers[0];
     const out = $("check-result");
-    out.replaceChildren();
     const head = document.createElement("p");
     head.className = `verdict ${verdict.verdict}`;
     head.textContent = verdict.verdict === "correct"

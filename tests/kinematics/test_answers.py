@@ -326,3 +326,57 @@ def test_every_built_in_robot_checks_its_own_matrices(robot):
     verdict = K.check_answer(chain, q, K.Answer("J", "jacobian",
                                                 printed(np.vstack([right_J[3:], right_J[:3]]))))
     assert verdict.diagnosis is not None and verdict.diagnosis.code == "rows_swapped"
+
+
+# ---- a session: every way MATLAB and Octave print or echo an assignment is one matrix --------
+
+DISPLAY_THEN_LITERAL = """T_5_3 =
+
+         0    0.7071   -0.7071    0.2298
+   -1.0000         0         0         0
+         0    0.7071    0.7071   -0.3248
+         0         0         0    1.0000
+
+T_1_2_0 = [0 1 0 0; 0 0 1 0; 1 0 0 0.11; 0 0 0 1]
+"""
+
+
+def test_a_literal_after_a_display_is_a_matrix_of_its_own():
+    """The newcomer's case: the literal was read into T_5_3 (judged wrong) and T_1_2_0
+    vanished. Values by hand from the assignment's 5T3 and 1T2_0 (section 2.1.2)."""
+    named = K.parse_named_matrices(DISPLAY_THEN_LITERAL)
+    assert [(name, line) for name, line, _ in named] == [("T_5_3", 1), ("T_1_2_0", 8)]
+    np.testing.assert_array_equal(named[0][2].values, PRINTED_5T3)
+    np.testing.assert_array_equal(named[1][2].values,
+                                  [[0, 1, 0, 0], [0, 0, 1, 0], [1, 0, 0, 0.11], [0, 0, 0, 1]])
+    assert named[1][2].resolution == pytest.approx(0.005)  # 0.11: two decimals
+    assert K.check_answer(CHAIN, Q, K.Answer("T_5_3", "transform", named[0][2],
+                                             frame="3", wrt="5")).correct
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("A = [1 2; 3 4]\n", [("A", 1, [[1, 2], [3, 4]])]),
+    ("A = [1, 2\n     3, 4];\n", [("A", 1, [[1, 2], [3, 4]])]),
+    (">> A = [1 2; 3 4]\nA =\n\n   1   2\n   3   4\n\n", [("A", 2, [[1, 2], [3, 4]])]),
+    ("x = 0.5000\ny =\n\n   2\n", [("x", 1, [[0.5]]), ("y", 2, [[2]])]),
+    ("octave:1> B = [5 6]\nB =\n\n   5   6\n\noctave:2> C = [7]\n",
+     [("B", 2, [[5, 6]]), ("C", 6, [[7]])]),
+    (">> bTe = gm.getTransformWrtBase(7);\n>> D =\n 1 2\n>> disp(1)\nE =\n 3\n",
+     [("D", 2, [[1, 2]]), ("E", 5, [[3]])]),
+    ("ans =\n\nans(:,:,1) =\n\n   1   0\n\nans(:,:,2) =\n\n   0   1\n\n",
+     [("ans(:,:,1)", 3, [[1, 0]]), ("ans(:,:,2)", 7, [[0, 1]])]),
+], ids=["literal", "literal-over-lines", "echoed-once", "scalar", "octave-prompts",
+        "statements-end-a-display", "octave-pages"])
+def test_each_form_of_an_assignment_is_one_matrix(text, expected):
+    named = K.parse_named_matrices(text)
+    assert [(n, line, m.values.tolist()) for n, line, m in named] == expected
+
+
+def test_a_text_of_two_matrices_is_not_one_answer():
+    with pytest.raises(K.MatrixTextError, match=r"2 matrices here: T_5_3 \(line 1\), "
+                                                r"T_1_2_0 \(line 8\)") as caught:
+        K.parse_matrix_text(DISPLAY_THEN_LITERAL)
+    assert caught.value.line == 8
+    with pytest.raises(K.MatrixTextError, match="'\\[' without '\\]'") as open_:
+        K.parse_named_matrices("bTe =\n 1 2\nA = [1 2\n")
+    assert open_.value.line == 3

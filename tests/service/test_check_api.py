@@ -129,6 +129,28 @@ def test_the_report_checks_a_json_file_and_names_a_bad_line(tmp_path):
         result.stderr
 
 
+
+def test_the_report_reads_a_literal_after_a_display_and_ans_from_its_expression(tmp_path):
+    """The newcomer's session: T_5_3 then a T_1_2_0 literal (the literal was read into T_5_3,
+    judged wrong, and T_1_2_0 vanished), and ``ans =`` under the expression MATLAB echoed."""
+    printed = "\n".join(" ".join(f"{v:9.4f}" for v in row) for row in PRINTED_5T3)
+    bte = BTE_TEXT.replace(">> bTe = getTransformWrtBase(7)", ">> gm.getTransformWrtBase(7)")
+    session = tmp_path / "answers.txt"
+    session.write_text("T_5_3 =\n\n" + printed + "\n\nT_1_2_0 = [0 1 0 0; 0 0 1 0; "
+                       "1 0 0 0.11; 0 0 0 1]\n" + bte.replace("bTe =", "ans ="))
+    result = run_cli("--check", str(session))
+    assert result.returncode == 0, result.stderr
+    section = result.stdout.split("## 5. Checked against your answers")[1]
+    for name in ("T\\_5\\_3", "T\\_1\\_2\\_0", "T\\_b\\_7"):
+        assert f"**{name}.** Correct" in section, section
+    unnamed = tmp_path / "unnamed.txt"
+    unnamed.write_text(">> inv(bT5) * bT3\nans =\n 1 2\n")
+    result = run_cli("--check", str(unnamed))
+    assert result.returncode == 2
+    assert ("line 2: 'ans' is MATLAB's name for an unnamed result and the line before is "
+            "'inv(bT5) * bT3'") in result.stderr and "assign the result a name" in result.stderr
+
+
 @pytest.mark.parametrize("engine", ["typst", "pdflatex"])
 def test_the_checked_section_prints(engine):
     arm = K.assignment_arm()

@@ -358,6 +358,8 @@ def test_check_my_answers_with_pasted_matlab_output(page):
     page.click("#check-answer")
     page.wait_for_selector("#check-error:not([hidden])")
     assert "answers.0.value: line 3" in page.text_content("#check-error")
+    # the error stands alone: the previous answer's verdict is gone with it
+    assert page.text_content("#check-result") == ""
 
 
 def test_keyboard_operates_the_sliders_and_every_control_is_labelled(page):
