@@ -6,15 +6,18 @@ import argparse
 import os
 import shutil
 import sys
-import tempfile
 from collections.abc import Sequence
 from typing import Any
 
 import uvicorn
 from pydantic import ValidationError
 
+from service.server import scratch
 from service.server.protocol import GuardedHttpToolsProtocol
 from service.settings import Settings
+
+METRICS_PREFIX = "kinematics-metrics"
+"""The workers' metrics folder: ``/tmp/kinematics-metrics-<server pid>-…``."""
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -41,7 +44,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         os.environ[f"KINEMATICS_{name.upper()}"] = str(getattr(settings, name))
     metrics_folder = None
     if settings.workers > 1:  # the workers' metrics in files, summed by /metrics
-        metrics_folder = tempfile.mkdtemp(prefix="kinematics-metrics-")
+        scratch.sweep(METRICS_PREFIX)
+        metrics_folder = scratch.make(METRICS_PREFIX)
         os.environ["PROMETHEUS_MULTIPROC_DIR"] = metrics_folder
     try:
         _run(settings)

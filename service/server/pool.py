@@ -35,6 +35,7 @@ import orjson
 from service.api.answer import Answer
 from service.api.errors import RequestError
 from service.api.pipeline import Plan
+from service.server import scratch
 from service.settings import Settings
 
 log = logging.getLogger("kinematics.service")
@@ -43,6 +44,8 @@ _SPAWN = multiprocessing.get_context("spawn")
 CLOSE_WAIT = 30.0
 """Seconds :meth:`ComputePool.close` waits for processes still being made (spawning one
 takes well under a second)."""
+SCRATCH_PREFIX = "kinematics-compute"
+"""Each compute process's temporary folder: ``/tmp/kinematics-compute-<server pid>-…``."""
 COMPUTE_NICENESS = 10
 """How much lower the compute processes' CPU priority is than the event loop's."""
 
@@ -53,7 +56,7 @@ class _Worker:
     def __init__(self, settings: Settings) -> None:
         parent, child = _SPAWN.Pipe()
         self.conn: Connection = parent
-        self.scratch = tempfile.mkdtemp(prefix="kinematics-compute-")
+        self.scratch = scratch.make(SCRATCH_PREFIX)
         self.process: BaseProcess = _SPAWN.Process(
             target=serve, args=(child, settings.model_dump(mode="json"), self.scratch),
             daemon=True, name="kinematics-compute")
@@ -129,7 +132,10 @@ class ComputePool:
         return self._in_flight
 
     def start(self) -> None:
-        """Start every process (returns at once; :attr:`ready` tells when they are warm)."""
+        """Start every process (returns at once; :attr:`ready` tells when they are warm), after
+        removing the folders left by servers that were killed."""
+        for path in scratch.sweep(SCRATCH_PREFIX):
+            log.info("removed %s, left by a server that no longer runs", path)
         for _ in range(self.settings.compute_processes):
             self._replace()
 
@@ -245,13 +251,13 @@ class ComputePool:
             await asyncio.wait(set(self._starts), timeout=CLOSE_WAIT)
 
 
-def serve(conn: Connection, settings: dict[str, object], scratch: str
+def serve(conn: Connection, settings: dict[str, object], folder: str
           ) -> None:  # pragma: no cover (child)
-    """The compute process: lead a process group, keep temporary files in ``scratch``, limit
+    """The compute process: lead a process group, keep temporary files in ``folder``, limit
     memory, yield the CPU to the event loop (so that small requests and probes stay fast
     while large ones compute), warm up, then answer requests until the pipe ends."""
     os.setpgid(0, 0)
-    os.environ["TMPDIR"] = tempfile.tempdir = scratch
+    os.environ["TMPDIR"] = tempfile.tempdir = folder
     limit = int(settings["compute_memory_bytes"])  # type: ignore[call-overload]
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     os.nice(COMPUTE_NICENESS)

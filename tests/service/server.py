@@ -106,8 +106,8 @@ def running_server(
         yield Server(url=url, process=process, port=port, log=log)
     finally:
         process.terminate()
-        try:
-            process.wait(timeout=15)
+        try:  # a graceful stop may wait for compute processes still warming (pool.CLOSE_WAIT)
+            process.wait(timeout=45)
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()

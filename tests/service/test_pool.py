@@ -54,3 +54,28 @@ def test_a_process_that_cannot_be_started_leaves_no_folder(monkeypatch: pytest.M
     left = {name for name in set(os.listdir(tempfile.gettempdir())) - before
             if name.startswith("kinematics-compute-")}
     assert left == set()
+
+
+def test_a_killed_servers_folders_are_swept_at_the_next_start():
+    """A server killed with SIGKILL removes nothing: the next pool removes the compute folders
+    of pids that no longer run, and keeps those of live ones (this process's)."""
+    import subprocess
+    import sys
+
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)
+    dead = tempfile.mkdtemp(prefix=f"kinematics-compute-{int(gone.stdout)}-")
+    live = tempfile.mkdtemp(prefix=f"kinematics-compute-{os.getpid()}-")
+    try:
+        async def start_then_close() -> None:
+            pool = ComputePool(Settings(compute_processes=1))
+            pool.start()
+            await pool.close()
+
+        asyncio.run(start_then_close())
+        assert not os.path.exists(dead)
+        assert os.path.isdir(live)
+    finally:
+        for path in (dead, live):
+            if os.path.exists(path):
+                os.rmdir(path)
