@@ -155,13 +155,14 @@ function buildJointControls() {
     row.dataset.frame = String(state.info.frames.indexOf(name));
     const label = document.createElement("label");
     label.htmlFor = `q-${k}`;
-    label.textContent = `q${k + 1} ${name} (${unit})`;
+    const named = name === String(k + 1) ? "" : ` ${name}`;  // "q1 (°)", not "q1 1 (°)"
+    label.textContent = `q${k + 1}${named} (${unit})`;
     const slider = document.createElement("input");
     Object.assign(slider, { type: "range", id: `q-${k}`, min: shown(k, lower),
       max: shown(k, upper), step: prismatic || state.units === "rad" ? 0.0001 : 0.01 });
     const number = document.createElement("input");
     Object.assign(number, { type: "number", id: `qn-${k}`, step: "any" });
-    number.setAttribute("aria-label", `q${k + 1} ${name} value (${unit})`);
+    number.setAttribute("aria-label", `q${k + 1}${named} value (${unit})`);
     const set = (value, from) => {
       if (!Number.isFinite(value)) return;
       state.q[k] = fromShown(k, value);
@@ -554,9 +555,17 @@ async function loadRobots() {
   const robots = await (await fetch("/v1/robots")).json();
   const menu = $("robot");
   for (const robot of robots) {
-    menu.add(new Option(`${robot.name}: ${robot.description}`, robot.name));
+    const option = new Option(robot.name, robot.name);  // the menu fits; the whole text below
+    option.title = robot.description;
+    menu.add(option);
   }
   menu.value = "assignment2";
+  describeRobot();
+}
+
+function describeRobot() {
+  const chosen = $("robot").selectedOptions[0];
+  $("robot-description").textContent = chosen ? chosen.title : "";
 }
 
 async function download() {
@@ -734,6 +743,7 @@ function onHover(event) {
 }
 
 $("robot").addEventListener("change", async () => {
+  describeRobot();
   const name = $("robot").value;
   if (!name) return;
   try {
@@ -755,6 +765,7 @@ $("use-chain").addEventListener("click", async () => {
   try {
     await useSource({ chain });
     $("robot").value = "";
+    describeRobot();
   } catch (error) {
     showError(error, "chain-error");
     delete document.body.dataset.pending;

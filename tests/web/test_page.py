@@ -464,3 +464,55 @@ def test_a_first_load_that_fails_leaves_the_page_usable(browser, server):
     finally:
         context.close()
     assert not errors, errors
+
+
+def test_at_1400_px_every_panel_fits_and_says_what_it_waits_for(browser, server):
+    """The newcomer's screen: no panel scrolls sideways (the Jacobian's 7th column was cut),
+    the robot menu's text is not cut (its description is a line of its own), slider labels
+    read "q1 (°)" (not "q1 1 (°)"), "Rows" stays beside its menu, and until the first answer
+    the panels say "loading…" rather than stand blank."""
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    page = context.new_page()
+    held: list = []
+    release = {"on": False}
+
+    def chain(route) -> None:
+        if release["on"]:
+            route.continue_()
+        else:
+            held.append(route)
+
+    try:
+        page.route("**/v1/chain", chain)
+        page.goto(server.url + "/")
+        loading = page.evaluate("""() => getComputedStyle(document.querySelector('#bTe'),
+                                   '::before').content""")
+        assert loading == '"loading…"'
+        assert page.text_content("#status") == "Loading the robot…"
+        for _ in range(500):  # bounded: until the page asked for its chain
+            if held:
+                break
+            page.wait_for_timeout(20)
+        release["on"] = True
+        for route in held:
+            route.continue_()
+        page.wait_for_selector("body[data-ready=true]", timeout=30_000)
+        settle(page)
+        sideways = page.evaluate("""() => [...document.querySelectorAll('*')]
+            .filter(e => e.scrollWidth > e.clientWidth + 1
+                    && getComputedStyle(e).overflowX !== 'visible').map(e => e.id)""")
+        assert sideways == []
+        menu = page.evaluate("""() => { const m = document.querySelector('#robot');
+            const c = document.createElement('canvas').getContext('2d');
+            c.font = getComputedStyle(m).font;
+            return [c.measureText(m.selectedOptions[0].text).width, m.clientWidth]; }""")
+        assert menu[0] < menu[1] - 20, menu  # the chosen robot's text fits, arrow beside
+        assert "prismatic" in page.text_content("#robot-description")
+        assert page.text_content("label[for=q-0]") == "q1 (°)"
+        top = page.evaluate("""() => [document.querySelector('label[for=jac-rows]'),
+            document.querySelector('#jac-rows')].map(e => e.getBoundingClientRect().top)""")
+        assert abs(top[0] - top[1]) < 12, top  # on one line
+        assert page.evaluate("getComputedStyle(document.querySelector('#bTe'), "
+                             "'::before').content") == "none"
+    finally:
+        context.close()
