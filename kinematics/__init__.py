@@ -6,7 +6,9 @@ Modules by topic: :mod:`~kinematics.chain` (the model; tool, limits, base), its 
 :mod:`~kinematics.forward` (poses and the geometric Jacobian), :mod:`~kinematics.jacobians`
 (point, analytic, J-dot, twists), :mod:`~kinematics.analysis` (singularities),
 :mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`, and
-:mod:`~kinematics.answers` (checking a student's matrices). Every public name is here.
+:mod:`~kinematics.answers` (checking a student's matrices). Every public name of these modules is
+here; the workspace map's files and pictures are in :mod:`~kinematics.workspace_files` and
+:mod:`~kinematics.workspace_pictures`.
 
 Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
 j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian rows are
@@ -14,8 +16,8 @@ angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is as
 """
 
 from . import _docs
-from .analysis import Analysis, analyze, reach
-from .answers import Answer, Diagnosis, Verdict, check_answer, check_answers
+from .analysis import RANK_RTOL, Analysis, analyze, rank_tolerance, reach
+from .answers import MISTAKES, Answer, Diagnosis, Verdict, check_answer, check_answers
 from .chain import (
     END_EFFECTOR_ALIAS,
     Chain,
@@ -51,6 +53,8 @@ from .exceptions import (
     TransformShapeError,
     TranslationRangeError,
     UnknownFrameError,
+    listed,
+    shown,
 )
 from .formats import chain_from_dict, chain_to_dict
 from .forward import (
@@ -64,8 +68,10 @@ from .forward import (
     transform,
     transform_wrt_base,
 )
-from .ik import IKResult, inverse_kinematics
+from .ik import DISTINCT, IK_ITERATIONS, IK_RESTARTS, LM_BIAS, IKResult, inverse_kinematics
 from .jacobians import (
+    ANGLE_ROWS,
+    SINGULAR_PITCH,
     AngleSet,
     analytic_jacobian,
     jacobian_derivative,
@@ -73,7 +79,7 @@ from .jacobians import (
     radians,
     twist,
 )
-from .mjcf import chain_from_mjcf, chain_to_mjcf
+from .mjcf import MAX_MJCF_BYTES, MAX_MJCF_ELEMENTS, chain_from_mjcf, chain_to_mjcf
 from .numerical import numerical_jacobian
 from .printed import (
     PrintedMatrix,
@@ -81,8 +87,18 @@ from .printed import (
     parse_named_matrices,
     printed_matrix,
 )
-from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
-from .runtime import set_threads, warm_up
+from .robots import (
+    ROBOTS,
+    Robot,
+    UnknownRobotError,
+    assignment_arm,
+    franka_panda,
+    get_robot,
+    puma560,
+    stanford_arm,
+    ur5,
+)
+from .runtime import set_threads, threads, warm_up
 from .simulation import Simulation, simulate
 from .transforms import (
     invert_transform,
@@ -90,6 +106,7 @@ from .transforms import (
     rotation_from_quaternion,
     rotation_from_rotation_vector,
     rotation_from_ypr,
+    rotation_onto_z,
     rotation_vector,
     rotation_x,
     rotation_y,
@@ -99,14 +116,41 @@ from .transforms import (
     vee,
     ypr_from_rotation,
 )
-from .urdf import UnsupportedJointError, URDFError, chain_from_urdf, chain_to_urdf
-from .validation import ROTATION_TOLERANCE, check_configuration, check_transform
-from .workspace import Workspace, workspace, workspace_grid
+from .urdf import (
+    MAX_URDF_BYTES,
+    MAX_URDF_ELEMENTS,
+    UnsupportedJointError,
+    URDFError,
+    chain_from_urdf,
+    chain_to_urdf,
+)
+from .validation import (
+    MAX_LENGTH,
+    ROTATION_TOLERANCE,
+    check_configuration,
+    check_transform,
+    check_transforms,
+)
+from .workspace import MAX_VOXELS, Workspace, workspace, workspace_grid
 
 __all__ = [
+    "ANGLE_ROWS",
+    "DISTINCT",
     "END_EFFECTOR_ALIAS",
+    "IK_ITERATIONS",
+    "IK_RESTARTS",
+    "LM_BIAS",
+    "MAX_LENGTH",
+    "MAX_MJCF_BYTES",
+    "MAX_MJCF_ELEMENTS",
+    "MAX_URDF_BYTES",
+    "MAX_URDF_ELEMENTS",
+    "MAX_VOXELS",
+    "MISTAKES",
+    "RANK_RTOL",
     "ROBOTS",
     "ROTATION_TOLERANCE",
+    "SINGULAR_PITCH",
     "Analysis",
     "AngleSet",
     "Answer",
@@ -167,10 +211,12 @@ __all__ = [
     "check_chain_configuration",
     "check_configuration",
     "check_transform",
+    "check_transforms",
     "dh_transform",
     "express_jacobian",
     "forward_kinematics",
     "frame_poses",
+    "franka_panda",
     "get_robot",
     "inverse_kinematics",
     "invert_transform",
@@ -180,31 +226,39 @@ __all__ = [
     "joint_velocities",
     "joint_velocity_limits",
     "link_transforms",
+    "listed",
     "numerical_jacobian",
     "parse_matrix_text",
     "parse_named_matrices",
     "point_jacobian",
     "pose_error",
     "printed_matrix",
+    "puma560",
     "quaternion_from_rotation",
     "radians",
+    "rank_tolerance",
     "reach",
     "reference_twist",
     "rotation_from_quaternion",
     "rotation_from_rotation_vector",
     "rotation_from_ypr",
+    "rotation_onto_z",
     "rotation_vector",
     "rotation_x",
     "rotation_y",
     "rotation_z",
     "row_labels",
     "set_threads",
+    "shown",
     "simulate",
     "skew",
+    "stanford_arm",
+    "threads",
     "transform",
     "transform_from",
     "transform_wrt_base",
     "twist",
+    "ur5",
     "vee",
     "warm_up",
     "with_tool",

@@ -86,7 +86,20 @@ def reach(chain: Chain, q: ArrayLike) -> float:
 def rank_tolerance(J: FloatArray, reach: float) -> float:
     """The rank tolerance of a Jacobian: ``1e-9 · max(σ_max, reach)`` — relative to the
     largest singular value and to the chain's reach (its summed translations, metres), so
-    that it means the same for a small and a large arm."""
+    that it means the same for a small and a large arm.
+
+    Parameters
+    ----------
+    J : ndarray, shape (6, dof)
+        A geometric Jacobian (angular rows in rad/s, linear in m/s, per unit joint speed).
+    reach : float
+        The chain's summed translations, metres.
+
+    Returns
+    -------
+    float
+        Singular values below it count as zero.
+    """
     top = float(np.linalg.norm(J, 2)) if J.size else 0.0
     return RANK_RTOL * max(top, reach, 1e-300)
 

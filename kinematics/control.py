@@ -1,12 +1,5 @@
 """The course's cartesian control law, one configuration or a batch (batch axis first).
 
-__all__ = [
-    "joint_velocities",
-    "pose_error",
-    "reference_twist",
-]
-
-
 The pose error of a frame at pose ``T`` towards ``T_goal`` is ``(ρ, e)`` with ``e = p_goal − p``
 (metres, base axes) and ``ρ = θ h`` the rotation vector of ``R_goal Rᵀ`` (radians, base axes;
 the course's "vector lemma"): turning the frame by ρ brings it onto the goal. The reference
@@ -19,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from ._types import ArrayLike, FloatArray, Jacobian
-from .transforms import (
-    rotation_vector,
-)
+from .transforms import rotation_vector
+
+__all__ = ["joint_velocities", "pose_error", "reference_twist"]
 
 
 def pose_error(T: ArrayLike, T_goal: ArrayLike) -> tuple[FloatArray, FloatArray]:

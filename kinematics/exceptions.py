@@ -77,13 +77,37 @@ SHOWN_CHARACTERS = 64
 
 
 def shown(value: object) -> str:
-    """``repr(value)``, cut to :data:`SHOWN_CHARACTERS` characters: names echoed in messages."""
+    """``repr(value)``, cut to :data:`SHOWN_CHARACTERS` characters: names echoed in messages.
+
+    Parameters
+    ----------
+    value : object
+        What a message quotes (a name, a key).
+
+    Returns
+    -------
+    str
+        Its ``repr``, with ``…`` where it was cut.
+    """
     text = repr(value)
     return text if len(text) <= SHOWN_CHARACTERS else text[:SHOWN_CHARACTERS - 1] + "…"
 
 
 def listed(names: Sequence[str], most: int = 40) -> str:
-    """``names`` joined by commas, the middle left out past ``most`` of them."""
+    """``names`` joined by commas, the middle left out past ``most`` of them.
+
+    Parameters
+    ----------
+    names : sequence of str
+        What a message lists (frames, robots).
+    most : int
+        How many to show at most.
+
+    Returns
+    -------
+    str
+        The list, with ``… (k more)`` where names were left out.
+    """
     if len(names) <= most:
         return ", ".join(names)
     return ", ".join([*names[:most - 10], f"… ({len(names) - most + 1} more)", *names[-9:]])

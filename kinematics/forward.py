@@ -70,11 +70,6 @@ class Kinematics:
         self._links: Transform | None = None
 
     @property
-    def is_batch(self) -> bool:
-        """True when q was a batch ``(N, dof)``."""
-        return self.q.ndim == 2
-
-    @property
     def link_transforms(self) -> Transform:
         """``iTj(q)`` of every link j = 1..n, shape ``(..., n, 4, 4)``."""
         if self._links is None:

@@ -102,7 +102,13 @@ _PI = np.pi
 
 
 def puma560() -> Robot:
-    """Unimation Puma 560, standard DH (metres)."""
+    """Unimation Puma 560, standard DH (metres).
+
+    Returns
+    -------
+    Robot
+        Its chain (with its joint limits), default q, description and source.
+    """
     return _dh_robot("puma560", [
         (0.0, _PI / 2, 0.0, 0.0, "revolute"),
         (0.4318, 0.0, 0.0, 0.0, "revolute"),
@@ -122,7 +128,13 @@ def puma560() -> Robot:
 
 
 def stanford_arm() -> Robot:
-    """The Stanford arm (RRPRRR), standard DH (metres)."""
+    """The Stanford arm (RRPRRR), standard DH (metres).
+
+    Returns
+    -------
+    Robot
+        Its chain (with its joint limits), default q, description and source.
+    """
     return _dh_robot("stanford", [
         (0.0, -_PI / 2, 0.0, 0.0, "revolute"),
         (0.0, _PI / 2, 0.154, 0.0, "revolute"),
@@ -142,7 +154,13 @@ def stanford_arm() -> Robot:
 
 
 def ur5() -> Robot:
-    """Universal Robots UR5, standard DH (metres)."""
+    """Universal Robots UR5, standard DH (metres).
+
+    Returns
+    -------
+    Robot
+        Its chain (with its joint limits), default q, description and source.
+    """
     return _dh_robot("ur5", [
         (0.0, _PI / 2, 0.089159, 0.0, "revolute"),
         (-0.425, 0.0, 0.0, 0.0, "revolute"),
@@ -159,7 +177,13 @@ def ur5() -> Robot:
 
 
 def franka_panda() -> Robot:
-    """Franka Emika Panda, modified (Craig) DH (metres), with the flange as tool frame."""
+    """Franka Emika Panda, modified (Craig) DH (metres), with the flange as tool frame.
+
+    Returns
+    -------
+    Robot
+        Its chain (with its joint limits), default q, description and source.
+    """
     flange = np.eye(4)
     flange[2, 3] = 0.107
     return _dh_robot("panda", [

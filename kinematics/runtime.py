@@ -49,5 +49,11 @@ def set_threads(count: int) -> None:
 
 
 def threads() -> int:
-    """The threads a large batch uses (:func:`set_threads`)."""
+    """The threads a large batch uses (:func:`set_threads`).
+
+    Returns
+    -------
+    int
+        The count.
+    """
     return _kernel.threads()

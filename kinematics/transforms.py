@@ -151,7 +151,18 @@ def rotation_from_quaternion(quaternion: ArrayLike) -> Rotation:
 
 def rotation_onto_z(axis: ArrayLike) -> Rotation:
     """The smallest rotation whose z column is the unit vector ``axis`` (a joint's frame:
-    z along the joint axis)."""
+    z along the joint axis).
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,)
+        A unit vector.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        R with ``R[:, 2] = axis``, turning about ``z × axis`` (Rx(π) when axis is −z).
+    """
     axis = np.asarray(axis, dtype=np.float64)
     z = np.array([0.0, 0.0, 1.0])
     c = float(axis @ z)

@@ -16,6 +16,9 @@ from .exceptions import (
     TranslationRangeError,
 )
 
+__all__ = ["MAX_LENGTH", "ROTATION_TOLERANCE", "check_configuration", "check_transform",
+           "check_transforms"]
+
 ROTATION_TOLERANCE = 1e-6
 """How far ``R Rᵀ`` may be from ``I`` (max abs entry) and ``det R`` from +1."""
 
@@ -85,7 +88,18 @@ def check_transform(T: ArrayLike, *, link: int | None = None) -> Transform:
 def check_transforms(transforms: list[ArrayLike]) -> Transform:
     """The zero-configuration transforms of a chain checked at once: float64 ``(n, 4, 4)``,
     read-only. Raises what :func:`check_transform` raises, for the first bad link (1-based),
-    and :class:`TranslationRangeError` when the translations add up beyond MAX_LENGTH."""
+    and :class:`TranslationRangeError` when the translations add up beyond MAX_LENGTH.
+
+    Parameters
+    ----------
+    transforms : list of array_like, each (4, 4)
+        ``iTj_0`` of links 1..n (metres).
+
+    Returns
+    -------
+    ndarray, shape (n, 4, 4)
+        The transforms, float64 and read-only.
+    """
     try:
         stack = np.array(transforms, dtype=np.float64)
     except (TypeError, ValueError):

@@ -10,6 +10,8 @@ from xml.parsers import expat
 
 from .exceptions import ChainError, shown
 
+__all__: list[str] = []  # the readers' own helpers (urdf, mjcf): no public name
+
 LINE = "_line"
 """Attribute under which each parsed element keeps its line number."""
 

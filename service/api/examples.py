@@ -5,8 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import kinematics as K
-from kinematics import assignment_arm
-from kinematics.formats import chain_to_dict
+from kinematics import assignment_arm, chain_to_dict
 
 _ROBOT = assignment_arm()
 ASSIGNMENT_CHAIN: dict[str, Any] = chain_to_dict(_ROBOT.chain)

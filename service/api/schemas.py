@@ -25,11 +25,15 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from kinematics import ROBOTS, get_robot
-from kinematics.exceptions import shown
-from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
-from kinematics.mjcf import MAX_MJCF_BYTES
-from kinematics.urdf import MAX_URDF_BYTES
+from kinematics import (
+    IK_ITERATIONS,
+    IK_RESTARTS,
+    MAX_MJCF_BYTES,
+    MAX_URDF_BYTES,
+    ROBOTS,
+    get_robot,
+    shown,
+)
 from service.api.examples import (
     ANALYSIS_EXAMPLE,
     ASSIGNMENT_CHAIN,

@@ -65,28 +65,8 @@ def test_the_revolute_mask_of_the_assignment_arm():
     assert not mask.flags.writeable
 
 
-@pytest.mark.parametrize(("old", "name", "new"), [
-    ("differential", "point_jacobian", "jacobians"),
-    ("differential", "analyze", "analysis"),
-    ("differential", "quaternion_from_rotation", "transforms"),
-    ("motion", "simulate", "simulation"),
-    ("motion", "inverse_kinematics", "ik"),
-    ("motion", "pose_error", "control"),
-    ("motion", "with_tool", "chain"),
-    ("motion", "rotation_vector", "transforms"),
-])
-def test_a_moved_name_still_works_with_a_deprecation_warning(old, name, new):
-    module = importlib.import_module(f"kinematics.{old}")
-    with pytest.warns(DeprecationWarning, match=f"kinematics.{new}.{name}"):
-        value = getattr(module, name)
-    assert value is getattr(importlib.import_module(f"kinematics.{new}"), name)
-    assert value is getattr(K, name)
-    with pytest.raises(AttributeError):
-        module.no_such_name  # noqa: B018
-
-
 def test_new_modules_import_without_warnings():
-    """In a fresh interpreter, warnings as errors: only the old module paths warn."""
+    """In a fresh interpreter, warnings as errors: every module imports quietly."""
     code = ("import kinematics, kinematics.jacobians, kinematics.analysis, kinematics.control, "
             "kinematics.simulation, kinematics.ik, kinematics.transforms, kinematics.runtime")
     subprocess.run([sys.executable, "-W", "error", "-c", code], check=True, timeout=120)
@@ -185,3 +165,37 @@ def test_every_public_function_has_numpydoc_sections_naming_each_parameter():
             section = doc.split("\nParameters\n----------\n", 1)[1].split("\nReturns\n")[0]
             for name in names:
                 assert f"\n{name} : " in f"\n{section}", (function.__name__, name)
+
+
+# The workspace command's own modules (files: h5py; pictures: PNG) stay out of ``import
+# kinematics``, which every user pays for; their names are reached through their modules.
+APPLICATION_MODULES = {"workspace_cli", "workspace_files", "workspace_pictures"}
+
+
+def test_every_public_name_of_every_module_is_at_the_front_door():
+    """Each public module's ``__all__`` (read from the code) is in ``kinematics.__all__``, and
+    each of those names is the module's own object."""
+    import pkgutil
+
+    for info in pkgutil.iter_modules(K.__path__):
+        if info.name.startswith("_") or info.name in APPLICATION_MODULES:
+            continue
+        module = importlib.import_module(f"kinematics.{info.name}")
+        assert hasattr(module, "__all__"), f"kinematics.{info.name} has no __all__"
+        for name in module.__all__:
+            assert name in K.__all__, f"kinematics.{info.name}.{name}"
+            assert getattr(K, name) is getattr(module, name)
+
+
+def test_the_service_imports_only_the_front_door():
+    """``service`` names ``kinematics`` and nothing below it (read from every import)."""
+    import ast
+    from pathlib import Path
+
+    below = []
+    for path in Path("service").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = ([node.module or ""] if isinstance(node, ast.ImportFrom)
+                     else [a.name for a in node.names] if isinstance(node, ast.Import) else [])
+            below += [f"{path}: {n}" for n in names if n.startswith("kinematics.")]
+    assert below == []
