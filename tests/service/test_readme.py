@@ -79,20 +79,31 @@ def same_json(got, expected) -> bool:
 
 
 def test_readme_has_curl_examples_for_every_endpoint():
-    paths = " ".join(command for command, _ in examples())
-    for path in ("/healthz", "/v1/robots", "/v1/robots/assignment2", "/v1/robots/ur5/urdf",
-                 "/v1/geometry",
-                 "/v1/transform", "/v1/jacobian", "/v1/report"):
-        assert path in paths
+    """Every path of the OpenAPI document (read from the app, not typed here) has a curl."""
+    from service.app import create_app
+
+    commands = [command.split("#")[0].split("|")[0] for command, _ in examples()]
+    urls = [next(w for w in shlex.split(c) if w.startswith("localhost:8000")) for c in commands]
+    served = {url.removeprefix("localhost:8000") for url in urls}
+    pattern = {path: re.compile("^" + re.sub(r"\\{[^}]+\\}", "[^/]+", re.escape(path)) + "$")
+               for path in create_app().openapi()["paths"]}
+    missing = [path for path, regex in pattern.items()
+               if not any(regex.match(url) for url in served)]
+    assert missing == []
 
 
 def test_readme_curl_outputs_are_real(server):
+    """Each printed answer is the answer; where ``...`` trims it, each piece between them
+    stands in the answer, in order."""
     for command, printed in examples():
         answer = run_curl(command, server.url)
         text = "\n".join(printed)
-        if "..." in text:  # trimmed: the printed part must open the answer
-            head = text.split("...")[0].rstrip(", ")
-            assert answer.startswith(head.split(",\"chain\"")[0]), command
+        if "..." in text:
+            at = 0
+            for piece in (p.strip(", ") for p in text.split("...")):
+                found = answer.find(piece, at)
+                assert found >= 0, (command, piece)
+                at = found + len(piece)
         elif text.startswith(("{", "[")):
             assert same_json(json.loads(answer), json.loads(text)), command
         else:
