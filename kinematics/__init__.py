@@ -15,7 +15,6 @@ j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian r
 angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is asked for.
 """
 
-from . import _docs
 from .analysis import RANK_RTOL, Analysis, analyze, rank_tolerance, reach
 from .answers import MISTAKES, Answer, Diagnosis, Verdict, check_answer, check_answers
 from .chain import (
@@ -267,4 +266,3 @@ __all__ = [
     "ypr_from_rotation",
 ]
 
-_docs.fill(value for name, value in list(globals().items()) if name in __all__ and callable(value))

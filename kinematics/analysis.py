@@ -71,7 +71,10 @@ def reach(chain: Chain, q: ArrayLike) -> float:
 
     Parameters
     ----------
-    {chain} {q1}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,)
+        One configuration: radians (revolute), metres (prismatic).
 
     Returns
     -------
@@ -117,10 +120,19 @@ def analyze(
 
     Parameters
     ----------
-    {chain} {q} {frame} {point}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
+    point : array_like, shape (3,), optional
+        A point fixed to ``frame``, metres on its axes (default: its origin).
     rows : sequence of str, optional
         The task-space rows analysed, among ``wx wy wz vx vy vz`` (default: all six).
-    {deg}
+    degrees : bool
+        Read revolute q (and q̇) in degrees (and degrees per second).
 
     Returns
     -------

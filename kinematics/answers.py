@@ -371,7 +371,10 @@ def check_answer(chain: Chain, q: np.ndarray, answer: Answer) -> Verdict:
 
     Parameters
     ----------
-    {chain} {q1}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,)
+        One configuration: radians (revolute), metres (prismatic).
     answer : Answer
         What the student gave, and which matrix it claims to be.
 
@@ -411,7 +414,10 @@ def check_answers(chain: Chain, q: np.ndarray, answers: list[Answer]) -> list[Ve
 
     Parameters
     ----------
-    {chain} {q1}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,)
+        One configuration: radians (revolute), metres (prismatic).
     answers : list of Answer
         The answers to check.
 

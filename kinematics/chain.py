@@ -380,7 +380,8 @@ def with_tool(chain: Chain, eTt: ArrayLike | None = None, *, ypr: ArrayLike | No
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
     eTt : array_like, shape (4, 4), optional
         The tool's pose in the last frame, metres.
     ypr : array_like, shape (3,), optional
@@ -411,7 +412,8 @@ def joint_limits(chain: Chain) -> tuple[FloatArray, FloatArray]:
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
 
     Returns
     -------
@@ -433,7 +435,8 @@ def joint_velocity_limits(chain: Chain) -> FloatArray | None:
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
 
     Returns
     -------

@@ -41,7 +41,8 @@ def row_labels(rows: RowOrder | str = RowOrder.ANGULAR_FIRST) -> tuple[str, ...]
 
     Parameters
     ----------
-    {rows}
+    rows : {'angular_first', 'linear_first'}
+        Row order: ``wx wy wz vx vy vz`` (default) or linear first.
 
     Returns
     -------
@@ -71,7 +72,10 @@ def express_jacobian(
         Base axes, angular rows first.
     T_b_k : ndarray, shape (..., 4, 4)
         The pose of the Jacobian's frame in the base.
-    {ref} {rows}
+    reference : {'base', 'frame'}
+        The axes the rows are expressed on: the base's (default) or the frame's own.
+    rows : {'angular_first', 'linear_first'}
+        Row order: ``wx wy wz vx vy vz`` (default) or linear first.
 
     Returns
     -------

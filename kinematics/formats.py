@@ -21,7 +21,8 @@ def chain_to_dict(chain: Chain) -> dict[str, Any]:
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
 
     Returns
     -------

@@ -202,7 +202,11 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
 
     Parameters
     ----------
-    {chain} {q}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
 
     Returns
     -------
@@ -248,7 +252,11 @@ def link_transforms(chain: Chain, q: ArrayLike) -> Transform:
 
     Parameters
     ----------
-    {chain} {q}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
 
     Returns
     -------
@@ -263,7 +271,11 @@ def base_transforms(chain: Chain, q: ArrayLike) -> Transform:
 
     Parameters
     ----------
-    {chain} {q}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
 
     Returns
     -------
@@ -279,7 +291,11 @@ def frame_poses(chain: Chain, q: ArrayLike, frames: Sequence[Frame]) -> Transfor
 
     Parameters
     ----------
-    {chain} {q}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
     frames : sequence of str or int
         The frames, by name or index 0..n.
 
@@ -302,7 +318,13 @@ def transform_wrt_base(chain: Chain, q: ArrayLike, frame: Frame) -> Transform:
 
     Parameters
     ----------
-    {chain} {q} {frame_req}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    frame : str or int
+        A frame name or index 0..n.
 
     Returns
     -------
@@ -319,7 +341,13 @@ def transform(chain: Chain, q: ArrayLike, frame: Frame, *, wrt: Frame = 0) -> Tr
 
     Parameters
     ----------
-    {chain} {q} {frame_req}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    frame : str or int
+        A frame name or index 0..n.
     wrt : str or int
         The frame it is expressed in (default: the base).
 
@@ -350,13 +378,24 @@ def jacobian(
 
     Parameters
     ----------
-    {chain} {q} {frame} {ref} {rows}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
+    reference : {'base', 'frame'}
+        The axes the rows are expressed on: the base's (default) or the frame's own.
+    rows : {'angular_first', 'linear_first'}
+        Row order: ``wx wy wz vx vy vz`` (default) or linear first.
     out : ndarray, shape (..., 6, dof), optional
         Where to write it: float64 or float32, C-contiguous (default layout only).
 
     Returns
     -------
-    {j_out}
+    ndarray, shape (..., 6, dof)
+        Angular rows in rad/s and linear rows in m/s per unit q̇.
     """
     k = chain.n_links if frame is None else chain.frame_index(frame)
     default = reference == Reference.BASE and rows == RowOrder.ANGULAR_FIRST

@@ -120,10 +120,12 @@ def inverse_kinematics(
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
     goal : array_like, shape (4, 4) or (N, 4, 4)
         The goal pose(s) of ``frame`` in the base, metres.
-    {frame}
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
     q0 : array_like, shape (dof,) or (N, dof), optional
         Where the first attempt starts (default: the middle of the limits).
     mask : array_like, shape (6,), optional

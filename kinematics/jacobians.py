@@ -78,7 +78,8 @@ def radians(chain: Chain, q: ArrayLike) -> FloatArray:
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
     q : array_like, shape (dof,) or (N, dof)
         Degrees (revolute) and metres (prismatic).
 
@@ -139,11 +140,26 @@ def point_jacobian(
 
     Parameters
     ----------
-    {chain} {q} {frame} {point} {ref} {rows} {deg}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
+    point : array_like, shape (3,), optional
+        A point fixed to ``frame``, metres on its axes (default: its origin).
+    reference : {'base', 'frame'}
+        The axes the rows are expressed on: the base's (default) or the frame's own.
+    rows : {'angular_first', 'linear_first'}
+        Row order: ``wx wy wz vx vy vz`` (default) or linear first.
+    degrees : bool
+        Read revolute q (and q̇) in degrees (and degrees per second).
 
     Returns
     -------
-    {j_out}
+    ndarray, shape (..., 6, dof)
+        Angular rows in rad/s and linear rows in m/s per unit q̇.
     """
     q_arr, _ = _checked(chain, q, None, degrees)
     return _point_jacobian(chain, q_arr, frame, _offset(point), reference, rows)[0]
@@ -174,7 +190,23 @@ def twist(
 
     Parameters
     ----------
-    {chain} {q} {qdot} {frame} {point} {ref} {rows} {deg}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    qdot : array_like, shape like q
+        Joint velocities: rad/s (revolute), m/s (prismatic).
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
+    point : array_like, shape (3,), optional
+        A point fixed to ``frame``, metres on its axes (default: its origin).
+    reference : {'base', 'frame'}
+        The axes the rows are expressed on: the base's (default) or the frame's own.
+    rows : {'angular_first', 'linear_first'}
+        Row order: ``wx wy wz vx vy vz`` (default) or linear first.
+    degrees : bool
+        Read revolute q (and q̇) in degrees (and degrees per second).
 
     Returns
     -------
@@ -205,7 +237,23 @@ def jacobian_derivative(
 
     Parameters
     ----------
-    {chain} {q} {qdot} {frame} {point} {ref} {rows} {deg}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    qdot : array_like, shape like q
+        Joint velocities: rad/s (revolute), m/s (prismatic).
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
+    point : array_like, shape (3,), optional
+        A point fixed to ``frame``, metres on its axes (default: its origin).
+    reference : {'base', 'frame'}
+        The axes the rows are expressed on: the base's (default) or the frame's own.
+    rows : {'angular_first', 'linear_first'}
+        Row order: ``wx wy wz vx vy vz`` (default) or linear first.
+    degrees : bool
+        Read revolute q (and q̇) in degrees (and degrees per second).
 
     Returns
     -------
@@ -254,11 +302,20 @@ def analytic_jacobian(
 
     Parameters
     ----------
-    {chain} {q} {frame}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
     representation : {'zyx', 'rpy', 'quaternion'}
         The orientation's rates: ZYX yaw-pitch-roll (default), URDF roll-pitch-yaw, or a unit
         quaternion.
-    {point} {deg}
+    point : array_like, shape (3,), optional
+        A point fixed to ``frame``, metres on its axes (default: its origin).
+    degrees : bool
+        Read revolute q (and q̇) in degrees (and degrees per second).
 
     Returns
     -------

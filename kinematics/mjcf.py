@@ -271,7 +271,16 @@ def chain_from_mjcf(
     ----------
     text : str or bytes
         The MJCF model (XML).
-    {base} {tip} {maxb} {maxe} {maxl}
+    base : str, optional
+        The first body or link of the chain (default: the root).
+    tip : str, optional
+        The last body or link (default: the only leaf below ``base``).
+    max_bytes : int
+        Largest document accepted, bytes.
+    max_elements : int
+        Most elements accepted.
+    max_links : int, optional
+        Most links the chain may have.
 
     Returns
     -------
@@ -381,7 +390,8 @@ def chain_to_mjcf(chain: Chain, *, model: str | None = None) -> str:
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
     model : str, optional
         The model's name (default: the chain's).
 

@@ -24,7 +24,12 @@ def numerical_jacobian(
 
     Parameters
     ----------
-    {chain} {q1} {frame}
+    chain : Chain
+        The serial chain.
+    q : array_like, shape (dof,)
+        One configuration: radians (revolute), metres (prismatic).
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
     step : float
         The difference step, rad or m.
 

@@ -63,12 +63,14 @@ def simulate(
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
     q0 : array_like, shape (dof,) or (N, dof)
         The start: rad, m.
     goal : array_like, shape (4, 4) or (N, 4, 4)
         The goal pose(s) of ``frame``, base frame, metres.
-    {frame}
+    frame : str or int, optional
+        A frame name or index 0..n (default: the last frame, the end-effector or the tool).
     dt : float
         The Euler step, s.
     duration : float

@@ -87,7 +87,15 @@ def _axis_rotation(angle: float, i: int, j: int) -> Rotation:
 def rotation_x(angle: float) -> Rotation:
     """Rotation by ``angle`` radians about x.
 
-    {angle_to_rotation}
+    Parameters
+    ----------
+    angle : float
+        Radians.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Rotation matrix.
     """
     return _axis_rotation(angle, 1, 2)
 
@@ -95,7 +103,15 @@ def rotation_x(angle: float) -> Rotation:
 def rotation_y(angle: float) -> Rotation:
     """Rotation by ``angle`` radians about y.
 
-    {angle_to_rotation}
+    Parameters
+    ----------
+    angle : float
+        Radians.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Rotation matrix.
     """
     return _axis_rotation(angle, 2, 0)
 
@@ -103,7 +119,15 @@ def rotation_y(angle: float) -> Rotation:
 def rotation_z(angle: float) -> Rotation:
     """Rotation by ``angle`` radians about z.
 
-    {angle_to_rotation}
+    Parameters
+    ----------
+    angle : float
+        Radians.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Rotation matrix.
     """
     return _axis_rotation(angle, 0, 1)
 
@@ -122,7 +146,8 @@ def rotation_from_ypr(yaw: float, pitch: float, roll: float) -> Rotation:
 
     Returns
     -------
-    {r_out}
+    ndarray, shape (3, 3)
+        Rotation matrix.
     """
     return rotation_z(yaw) @ rotation_y(pitch) @ rotation_x(roll)
 
@@ -138,7 +163,8 @@ def rotation_from_quaternion(quaternion: ArrayLike) -> Rotation:
 
     Returns
     -------
-    {r_out}
+    ndarray, shape (3, 3)
+        Rotation matrix.
     """
     w, x, y, z = np.asarray(quaternion, dtype=np.float64)
     norm = float(np.sqrt(w * w + x * x + y * y + z * z))
@@ -275,7 +301,8 @@ def quaternion_from_rotation(R: ArrayLike) -> FloatArray:
 
     Parameters
     ----------
-    {rotations}
+    R : array_like, shape (..., 3, 3)
+        Rotation matrices.
 
     Returns
     -------
@@ -312,7 +339,8 @@ def rotation_vector(R: ArrayLike) -> FloatArray:
 
     Parameters
     ----------
-    {rotations}
+    R : array_like, shape (..., 3, 3)
+        Rotation matrices.
 
     Returns
     -------

@@ -148,7 +148,16 @@ def chain_from_urdf(
     ----------
     text : str or bytes
         The URDF document (XML).
-    {base} {tip} {maxb} {maxe} {maxl}
+    base : str, optional
+        The first body or link of the chain (default: the root).
+    tip : str, optional
+        The last body or link (default: the only leaf below ``base``).
+    max_bytes : int
+        Largest document accepted, bytes.
+    max_elements : int
+        Most elements accepted.
+    max_links : int, optional
+        Most links the chain may have.
 
     Returns
     -------
@@ -240,7 +249,8 @@ def chain_to_urdf(chain: Chain, *, robot_name: str | None = None) -> str:
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
     robot_name : str, optional
         The robot's name (default: the chain's).
 

@@ -161,7 +161,9 @@ def check_configuration(q: ArrayLike, dof: int) -> FloatArray:
 
     Parameters
     ----------
-    {q}
+    q : array_like, shape (dof,) or (N, dof)
+        Joint values: radians (revolute), metres (prismatic); a batch has its configuration axis
+        first.
     dof : int
         The number of joint values a configuration has.
 

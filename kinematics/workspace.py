@@ -154,7 +154,8 @@ def workspace_grid(chain: Chain, voxel: float, frame: Frame = "e") -> tuple[Floa
 
     Parameters
     ----------
-    {chain}
+    chain : Chain
+        The serial chain.
     voxel : float
         The voxel's side, metres.
     frame : str or int
