@@ -121,3 +121,19 @@ def test_readme_library_examples_run(capsys):
     printed = capsys.readouterr().out
     assert "-0.7039" in printed and "0.5155" in printed
     assert namespace["result"].rank == 4
+
+
+def test_readme_is_for_users_and_its_links_resolve():
+    """Under 400 lines (design notes and benchmark logs live in docs/ and benchmarks/), and
+    every relative link names a file of the repository (and a heading there, with #)."""
+    text = README.read_text()
+    assert len(text.splitlines()) < 400
+    root = README.parent
+    for target in re.findall(r"\]\(((?!https?:)[^)]+)\)", text):
+        path, _, anchor = target.partition("#")
+        assert (root / path).is_file(), target
+        if anchor:
+            headings = re.findall(r"^#+ (.+)$", (root / path).read_text(), flags=re.M)
+            slugs = {re.sub(r"[^\w\- ]", "", h).strip().lower().replace(" ", "-")
+                     for h in headings}
+            assert anchor in slugs, target
