@@ -108,21 +108,25 @@ def _frame(chain: K.Chain, text: str | None) -> str | int | None:
     return int(text)
 
 
-def _check_outputs(output: Path, figures: list[Path], force: bool) -> None:
-    """Refuse an output that is a folder, and an existing figure file (``<stem>-<name>.svg``
-    beside the report) that the user did not name (without ``--force``)."""
+def _check_output(output: Path) -> None:
+    """Refuse an output that is a folder. Every file a command writes (the report, and beside
+    a Markdown report its figures ``<stem>-<name>.svg``) is overwritten, as TeX and pandoc
+    overwrite theirs, so the same command runs twice."""
     if output.is_dir():
         raise UsageError(f"--output {output}: is a folder; give a file name, e.g. report.md")
-    for figure in figures:
-        if figure.exists() and not force:
-            raise UsageError(f"{figure} exists (a figure of {output.name} would replace it); "
-                             "use --force to overwrite it")
 
 
 def _write_pdf(pdf: bytes, output: Path | None, default: str) -> None:
     target = output or Path(default)
     target.write_bytes(pdf)
     print(f"wrote {target}", file=sys.stderr)
+
+
+def _write_files(files: dict[Path, str]) -> None:
+    """Write each file (text, UTF-8) and say so on stderr."""
+    for path, text in files.items():
+        path.write_text(text, encoding="utf-8")
+        print(f"wrote {path}", file=sys.stderr)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -152,8 +156,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--pandoc-filter", action="store_true",
                         help="print the path of the pandoc Lua filter that reads the Markdown "
                         "report's math with pandoc older than 3.1, and exit")
-    parser.add_argument("--force", action="store_true",
-                        help="overwrite an existing figure file beside a Markdown --output")
     parser.add_argument("--assignment", choices=["geometry", "motion"], default="geometry",
                         help="geometry: direct kinematics (assignment 2); motion: tool frame, "
                         "cartesian control and its simulation (the next assignment)")
@@ -173,8 +175,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         figures = {name: output.with_name(f"{output.stem}-{name}.svg")
                    for name in FIGURES} if output is not None else {}
         if output is not None:
-            _check_outputs(output, list(figures.values()) if args.format == "markdown" else [],
-                           args.force)
+            _check_output(output)
         request = report_request(args)
         context = build_context(request)
         if args.format == "pdf":
@@ -183,8 +184,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.format == "latex":
             _write(render("latex", context), output)
         elif output is not None:
-            for name, svg in figure_svgs(context).items():
-                figures[name].write_text(svg, encoding="utf-8")
+            _write_files({figures[name]: svg for name, svg in figure_svgs(context).items()})
             _write(render("markdown", context,
                           figure_hrefs={name: path.name for name, path in figures.items()}),
                    output)
@@ -220,8 +220,8 @@ def _motion(args: argparse.Namespace) -> int:
                                                    k_a=gains[0], k_l=gains[1],
                                                    duration=args.duration, title=args.title))
         output = Path(args.output) if args.output else None
-        if args.format in ("pdf", "latex") and output is not None:
-            _check_outputs(output, [], args.force)
+        if output is not None:
+            _check_output(output)
         if args.format == "pdf":
             _write_pdf(motion_pdf(context, engine=args.pdf_engine), output, "motion.pdf")
         elif args.format == "latex":
@@ -231,9 +231,7 @@ def _motion(args: argparse.Namespace) -> int:
         else:
             images = {plot.name: output.with_name(f"{output.stem}-{plot.name}.svg")
                       for plot in context["plots"]}
-            _check_outputs(output, list(images.values()), args.force)
-            for plot in context["plots"]:
-                images[plot.name].write_text(plot.svg(), encoding="utf-8")
+            _write_files({images[plot.name]: plot.svg() for plot in context["plots"]})
             _write(render_motion("markdown", context,
                                  {name: path.name for name, path in images.items()}), output)
     except (UsageError, ValueError, K.KinematicsError, PdfError, OSError) as exc:
@@ -246,7 +244,7 @@ def _write(text: str, output: Path | None) -> None:
     if output is None:
         sys.stdout.write(text)
     else:
-        output.write_text(text, encoding="utf-8")
+        _write_files({output: text})
 
 
 

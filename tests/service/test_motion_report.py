@@ -102,8 +102,11 @@ def test_markdown_with_output_writes_each_plot(tmp_path):
         root = ET.parse(tmp_path / name).getroot()
         lines = root.findall("{http://www.w3.org/2000/svg}polyline")
         assert lines and all(len(line.get("points").split()) >= 2 for line in lines)
-    again = run_cli("--output", str(out))
-    assert again.returncode == 2 and "--force" in again.stderr
+    (tmp_path / names[0]).write_text("stale")
+    again = run_cli("--output", str(out))  # the same command again: every file rewritten
+    assert again.returncode == 0, again.stderr
+    assert again.stderr.count("wrote ") == 7
+    assert (tmp_path / names[0]).read_text().startswith("<svg")
 
 
 @pytest.mark.parametrize("engine", ENGINES)

@@ -404,13 +404,26 @@ def test_cli_frames_by_index_as_over_http(tmp_path, client):
     assert result.stdout == over_http.text
 
 
-def test_cli_refuses_outputs_it_cannot_write_well(tmp_path):
+def test_cli_refuses_a_folder_as_output(tmp_path):
     result = run_cli("--output", str(tmp_path))
     assert result.returncode == 2 and "is a folder" in result.stderr
-    notes = tmp_path / "notes.md"
-    (tmp_path / "notes-q.svg").write_text("my own drawing")
-    result = run_cli("--output", str(notes))
-    assert result.returncode == 2 and "use --force" in result.stderr
-    assert (tmp_path / "notes-q.svg").read_text() == "my own drawing" and not notes.exists()
-    result = run_cli("--output", str(notes), "--force")
-    assert result.returncode == 0 and (tmp_path / "notes-q.svg").read_text().startswith("<svg")
+
+
+@pytest.mark.parametrize("fmt, written", [
+    ("markdown", ["notes.md", "notes-zero.svg", "notes-q.svg"]),
+    ("latex", ["notes.tex"]),
+    ("pdf", ["notes.pdf"]),
+])
+def test_cli_runs_twice_overwriting_every_file_it_writes(tmp_path, fmt, written):
+    """One rule for every file a command writes: it is overwritten (the README's command
+    runs twice), and each one is named on stderr."""
+    notes = tmp_path / written[0]
+    for path in written:
+        (tmp_path / path).write_text("stale")
+    for _ in range(2):
+        result = run_cli("--format", fmt, "--output", str(notes))
+        assert result.returncode == 0, result.stderr
+        assert sorted(result.stderr.split()) == sorted(["wrote"] * len(written)
+                                                       + [str(tmp_path / p) for p in written])
+    assert all((tmp_path / path).read_bytes() != b"stale" for path in written)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(written)
