@@ -36,8 +36,11 @@ def vector_text(vector: Iterable[float] | np.ndarray) -> str:
 
 
 def position_text(vector: Iterable[float] | np.ndarray) -> str:
-    """A position as math with a length's decimals, then its unit: ``(0, 0.095, 0.1) m``."""
-    return math(f"({', '.join(length(float(c)) for c in vector)})") + " m"
+    """A position as math, one precision for all its coordinates (a length's: 3 decimals, or
+    4 where one needs the 4th), then its unit: ``(0.000, 0.095, 0.100) m``."""
+    values = [float(c) for c in vector]
+    decimals = 4 if any(len(length(v).rpartition(".")[2]) == 4 for v in values) else 3
+    return math(f"({', '.join(number(v, decimals) for v in values)})") + " m"
 
 
 def axis_name(index: int) -> str:
@@ -170,10 +173,13 @@ def column_sentences(chain: K.Chain, J: np.ndarray) -> list[str]:
                 f"(angular part {vector_text(w)}) and its origin moves at 1 m/s along the "
                 f"joint axis {vector_text(v)}.")
         else:
+            speed = number(float(np.linalg.norm(v)))
+            moves = ("its origin does not move (zero linear velocity: the joint axis passes "
+                     "through it)" if float(speed) == 0 else
+                     f"its origin moves at {math(speed)} m/s along {vector_text(v)} m/s")
             sentences.append(
                 f"{q} (joint {name}, revolute): at 1 rad/s the end-effector turns about "
-                f"the joint axis {vector_text(w)} and its origin moves at "
-                f"{math(number(float(np.linalg.norm(v))))} m/s along {vector_text(v)} m/s.")
+                f"the joint axis {vector_text(w)} and {moves}.")
     return sentences
 
 
@@ -196,6 +202,13 @@ def lost_direction(direction: np.ndarray) -> str:
     if turning:
         return f"cannot turn about {_base_axis(w)}"
     return f"cannot translate along {_base_axis(v)}"
+
+
+def _any_of(vectors: list[str]) -> str:
+    """'(…)', or 'any combination of (…) and (…)'."""
+    if len(vectors) == 1:
+        return vectors[0]
+    return f"any combination of {', '.join(vectors[:-1])} and {vectors[-1]}"
 
 
 def analysis_sentences(analysis: K.Analysis, where: str) -> list[str]:
@@ -222,7 +235,7 @@ def analysis_sentences(analysis: K.Analysis, where: str) -> list[str]:
             f"{J} is rank-deficient {where} (rank {analysis.rank}, less than "
             f"{min(rows, analysis.joint_count)}): the arm is at a singular configuration. "
             f"The end-effector {lost}: no joint velocity gives a twist along "
-            f"{'; '.join(vector_text(d) for d in analysis.lost_directions)} (rows "
+            f"{_any_of([vector_text(d) for d in analysis.lost_directions])} (rows "
             f"{rows_text}), and near it some joint velocities grow without bound for a "
             "finite end-effector velocity.")
     elif analysis.joint_count > analysis.rank:

@@ -24,19 +24,39 @@ MARGIN = 0.6  # cm around the drawing (labels may use it)
 FONT_PT = 7.0  # frame labels
 _CM_PER_PT = 2.54 / 72.27
 _CHAR_WIDTH = 0.65  # of the font size: an upper bound for digits, letters and ", "
-_TRIAD_CM = 0.7
+_TRIAD_CM = 0.6
+_TRIAD_PAD = 0.12  # cm between the triad and the panel's border
 _SAME_POINT_CM = 0.05
 
 # name: (camera right, camera up) in world coordinates; the camera looks along
-# -(right x up). The isometric camera sits on the (1, 1, 1) diagonal.
-_ISO_RIGHT = np.array([-1.0, 1.0, 0.0]) / math.sqrt(2)
-_ISO_UP = np.array([-1.0, -1.0, 2.0]) / math.sqrt(6)
+# -(right x up).
 VIEWS: dict[str, tuple[np.ndarray, np.ndarray]] = {
     "front": (np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])),  # looking along +y
     "side": (np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])),  # looking along -x
     "top": (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])),  # looking along -z
-    "isometric": (_ISO_RIGHT, _ISO_UP),  # from (1, 1, 1) towards the origin
 }
+# The isometric camera sits on one of the four diagonals from above, the one from which the
+# frame origins spread most (:func:`isometric_diagonal`); the first of equals.
+DIAGONALS = ((1, 1, 1), (-1, 1, 1), (-1, -1, 1), (1, -1, 1))
+
+
+def isometric_camera(diagonal: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(camera right, camera up) of the camera on ``diagonal``, looking at the origin, z up."""
+    towards_camera = np.array(diagonal, dtype=np.float64) / math.sqrt(3)
+    up = np.array([0.0, 0.0, 1.0]) - towards_camera[2] * towards_camera
+    up /= np.linalg.norm(up)
+    return np.cross(up, towards_camera), up
+
+
+def isometric_diagonal(origins: np.ndarray) -> tuple[int, int, int]:
+    """The diagonal of :data:`DIAGONALS` in whose view the points ``origins`` (n, 3) spread
+    most: the largest sum of squared distances from their centroid, projected (m^2)."""
+    centred = origins - origins.mean(axis=0)
+
+    def spread(diagonal: tuple[int, int, int]) -> float:
+        return round(float(np.square(centred @ np.vstack(isometric_camera(diagonal)).T).sum()),
+                     9)
+    return max(DIAGONALS, key=spread)
 
 
 @dataclass(frozen=True)
@@ -48,6 +68,16 @@ class Segment:
     colour: str = "link"
     frame: int | None = None  # the frame whose axis this is
     axis: int | None = None  # 0, 1, 2: x, y, z
+
+
+@dataclass(frozen=True)
+class TriadAxis:
+    """One base axis of the triad: its arrow and its name, centred at (label_x, label_y)."""
+
+    arrow: Segment
+    name: str
+    label_x: float
+    label_y: float
 
 
 @dataclass(frozen=True)
@@ -71,7 +101,8 @@ class Label:
 
 @dataclass(frozen=True)
 class Panel:
-    """One view, in cm, inside ``[0, width] x [0, height]`` (y up)."""
+    """One view, in cm, inside ``[0, width] x [0, height]`` (y up); an isometric view names
+    its ``diagonal`` (the camera's side of each base axis)."""
 
     view: str
     width: float
@@ -80,10 +111,17 @@ class Panel:
     axes: list[Segment]
     origins: list[tuple[float, float]]
     labels: list[Label]
-    triad: list[tuple[Segment, str]]  # world axes that the view does not look along
+    triad: list[TriadAxis]  # world axes that the view does not look along
     scale_bar: Segment
     scale_text: str
+    diagonal: tuple[int, int, int] | None = None
     font_pt: float = FONT_PT
+
+    @property
+    def diagonal_text(self) -> str:
+        """The isometric camera's diagonal, e.g. '(1, −1, 1)' with real minus signs."""
+        assert self.diagonal is not None
+        return "(" + ", ".join(str(v).replace("-", "\u2212") for v in self.diagonal) + ")"
 
     def svg_y(self, y: float) -> float:
         """SVG's y grows downwards."""
@@ -129,18 +167,41 @@ def _groups(points: np.ndarray) -> list[list[int]]:
     return groups
 
 
+def _crosses(box: tuple[float, float, float, float], s: Segment) -> bool:
+    """Whether segment ``s`` passes through ``box`` (Liang-Barsky clipping)."""
+    dx, dy = s.x1 - s.x0, s.y1 - s.y0
+    low, high = 0.0, 1.0
+    for p, q in ((-dx, s.x0 - box[0]), (dx, box[2] - s.x0),
+                 (-dy, s.y0 - box[1]), (dy, box[3] - s.y0)):
+        if p == 0:
+            if q < 0:
+                return False
+        elif p < 0:
+            low = max(low, q / p)
+        else:
+            high = min(high, q / p)
+    return low <= high
+
+
+_LINE_CLEARANCE = 0.04  # cm between a label's box and an arrow or link (arrowheads included)
+_NEAR_RINGS = 3  # rings in which a label looks for room clear of every line
+
+
 def _place_labels(points: np.ndarray, names: list[str], width: float, height: float,
-                  avoid: list[tuple[float, float, float, float]]) -> list[Label]:
+                  avoid: list[tuple[float, float, float, float]],
+                  lines: list[Segment]) -> list[Label]:
     """Greedy placement: for each group of meeting origins, the first candidate position
-    around it (nearest first) whose box stays in the panel and clears the labels placed and
-    the boxes in ``avoid``; beyond the nearest ring, a leader line joins label and origin."""
+    around it (nearest first) whose box stays in the panel and clears the labels placed, the
+    boxes in ``avoid`` and (within :data:`_NEAR_RINGS` rings) the ``lines``, else the first
+    that clears all but the lines; beyond the nearest ring, a leader line joins label and
+    origin."""
     placed: list[Label] = []
     directions = [(1, 1), (-1, 1), (1, -1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
     for group in _groups(points):
         text = ", ".join(names[k] for k in group)
         w, h = text_size(text)
         ox, oy = points[group[0]]
-        chosen = None
+        chosen = fallback = None
         for ring in itertools.count():
             radius = 0.12 + 0.35 * ring
             for dx, dy in directions:
@@ -148,12 +209,19 @@ def _place_labels(points: np.ndarray, names: list[str], width: float, height: fl
                 y = oy + dy * (radius + h / 2)
                 box = (x - w / 2, y - h / 2, x + w / 2, y + h / 2)
                 inside = box[0] >= 0 and box[1] >= 0 and box[2] <= width and box[3] <= height
-                if inside and not any(_overlaps(box, other.box()) for other in placed) \
-                        and not any(_overlaps(box, a) for a in avoid):
+                if not inside or any(_overlaps(box, other.box()) for other in placed) \
+                        or any(_overlaps(box, a) for a in avoid):
+                    continue
+                padded = (box[0] - _LINE_CLEARANCE, box[1] - _LINE_CLEARANCE,
+                          box[2] + _LINE_CLEARANCE, box[3] + _LINE_CLEARANCE)
+                if ring < _NEAR_RINGS and not any(_crosses(padded, s) for s in lines):
                     chosen = (x, y, ring > 0)
                     break
-            if chosen is not None or radius > width + height:
+                fallback = fallback or (x, y, ring > 0)
+            if chosen is not None or radius > width + height \
+                    or (fallback is not None and ring >= _NEAR_RINGS):
                 break
+        chosen = chosen or fallback
         if chosen is None:  # no room anywhere: stack under the drawing, joined by a leader
             y = -h * (len(placed) + 1)
             chosen = (w / 2, y, True)
@@ -163,12 +231,38 @@ def _place_labels(points: np.ndarray, names: list[str], width: float, height: fl
     return placed
 
 
+def _triad(P: np.ndarray) -> tuple[list[TriadAxis], float]:
+    """The base axes seen through the projection ``P`` (2, 3), drawn from a corner placed so
+    that every arrow and name stays inside the panel by :data:`_TRIAD_PAD`; and the height
+    of the strip it takes (cm)."""
+    w, h = text_size("x")
+    half = np.array([w, h]) / 2
+    arrows = []
+    for axis, name in enumerate("xyz"):
+        direction = P[:, axis]
+        norm = float(np.hypot(*direction))
+        if norm > 1e-9:
+            end = _TRIAD_CM * direction
+            label = end + direction / norm * (0.08 + half.max())
+            arrows.append((axis, name, end, label))
+    corners = [np.zeros(2)] + [p for _, _, end, label in arrows
+                               for p in (end, label - half, label + half)]
+    low, high = np.min(corners, axis=0), np.max(corners, axis=0)
+    x0, y0 = _TRIAD_PAD - low[0], _TRIAD_PAD - low[1]
+    triad = [TriadAxis(Segment(round(x0, 3), round(y0, 3), round(x0 + float(end[0]), 3),
+                               round(y0 + float(end[1]), 3), AXIS_COLOURS[axis]), name,
+                       round(x0 + float(label[0]), 3), round(y0 + float(label[1]), 3))
+             for axis, name, end, label in arrows]
+    return triad, float(y0 + high[1] + _TRIAD_PAD)
+
+
 def build_panel(poses: np.ndarray, names: list[str], view: str) -> Panel:
     """The frames with base poses ``poses`` (n + 1, 4, 4), labelled ``names``, seen in
-    ``view`` (a key of :data:`VIEWS`)."""
-    right, up = VIEWS[view]
-    P = np.vstack([right, up])
+    ``view`` (a key of :data:`VIEWS`, or "isometric": from :func:`isometric_diagonal`)."""
     origins3 = poses[:, :3, 3]
+    diagonal = isometric_diagonal(origins3) if view == "isometric" else None
+    right, up = VIEWS[view] if diagonal is None else isometric_camera(diagonal)
+    P = np.vstack([right, up])
     extent = float(np.ptp(origins3, axis=0).max()) if len(origins3) > 1 else 0.0
     extent = max(extent, 0.1)
     # shorter axes as frames crowd: 15 % of the drawing up to 8 frames, then less
@@ -179,7 +273,8 @@ def build_panel(poses: np.ndarray, names: list[str], view: str) -> Panel:
     everything = np.vstack([origins2, ends2.reshape(-1, 2)])
     low, high = everything.min(axis=0), everything.max(axis=0)
     span = np.maximum(high - low, 1e-9)
-    bottom = 1.2  # room for the triad and the scale bar
+    triad, bottom = _triad(P)  # the strip of the triad and the scale bar
+    bottom = max(bottom, 1.2)
     scale = min((PANEL_WIDTH - 2 * MARGIN) / span[0],
                 (MAX_HEIGHT - 2 * MARGIN - bottom) / span[1])
     height = float(span[1] * scale + 2 * MARGIN + bottom)
@@ -197,20 +292,13 @@ def build_panel(poses: np.ndarray, names: list[str], view: str) -> Panel:
     bar_length = _nice_length(float(span.max()))
     bar = Segment(round(PANEL_WIDTH - MARGIN - bar_length * scale, 3), 0.45,
                   round(PANEL_WIDTH - MARGIN, 3), 0.45, "black")
-    triad = []
-    for axis, name in enumerate("xyz"):
-        direction = P[:, axis]
-        if np.hypot(*direction) > 1e-9:
-            end = np.array([0.75, 0.45]) + _TRIAD_CM * direction
-            triad.append((Segment(0.75, 0.45, round(float(end[0]), 3), round(float(end[1]), 3),
-                                  AXIS_COLOURS[axis]), name))
     avoid = [(0.0, 0.0, PANEL_WIDTH, bottom)]  # the triad and scale-bar strip
-    labels = _place_labels(points, names, PANEL_WIDTH, height, avoid)
+    labels = _place_labels(points, names, PANEL_WIDTH, height, avoid, links + axes)
     return Panel(view=view, width=PANEL_WIDTH, height=round(height, 3), links=links, axes=axes,
                  origins=[(float(x), float(y)) for x, y in points], labels=labels, triad=triad,
-                 scale_bar=bar, scale_text=_metres(bar_length))
+                 scale_bar=bar, scale_text=_metres(bar_length), diagonal=diagonal)
 
 
 def build_figure(poses: np.ndarray, names: list[str]) -> list[Panel]:
     """The four views of one configuration."""
-    return [build_panel(poses, names, view) for view in VIEWS]
+    return [build_panel(poses, names, view) for view in (*VIEWS, "isometric")]

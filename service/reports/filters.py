@@ -141,3 +141,18 @@ def breakable_latex(text: object, longest: int = 12) -> str:
                         if len(word) > longest else _latex_words(word)
                         for word in part.split(" "))
     return prose.render(str(text), words, _latex_formula)
+
+
+def decimal_aligned(M: list[list[float]], fmt: str = "num") -> list[list[tuple[str, str]]]:
+    """A matrix's entries as text (``fmt``: "num" or "exact"), each with the digits that it
+    lacks of its column's most decimals (``".000"`` after an exact ``1`` above ``0.105``):
+    set invisibly after the entry in a right-aligned column, they line up the decimal
+    points."""
+    texts = [[(exact if fmt == "exact" else number)(v) for v in row] for row in M]
+
+    def decimals(text: str) -> int:
+        return 0 if "e" in text or "." not in text else len(text.partition(".")[2])
+    most = [max(decimals(row[k]) for row in texts) for k in range(len(texts[0]))]
+    return [[(text, ("" if "." in text or "e" in text else ".") + "0" * (most[k] - decimals(text))
+              if most[k] > decimals(text) else "") for k, text in enumerate(row)]
+            for row in texts]

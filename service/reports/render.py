@@ -13,6 +13,7 @@ from markupsafe import escape
 from service.reports.figure import COLOURS, Panel
 from service.reports.filters import (
     breakable_latex,
+    decimal_aligned,
     escape_latex,
     escape_markdown,
     escape_typst,
@@ -36,9 +37,9 @@ def templates_dir() -> Path:
 
 
 def _filters(env: Environment) -> Environment:
-    env.filters.update(num=number, exact=exact, length=length, tex=escape_latex,
-                       texbreak=breakable_latex, md=escape_markdown, typ=escape_typst,
-                       typm=typst_label, typstr=typst_string,
+    env.filters.update(num=number, exact=exact, length=length, aligned=decimal_aligned,
+                       tex=escape_latex, texbreak=breakable_latex, md=escape_markdown,
+                       typ=escape_typst, typm=typst_label, typstr=typst_string,
                        minus=lambda text: str(text).replace("-", "\u2212"),
                        xml=lambda text: str(escape(str(text))))
     env.globals.update(colours=COLOURS, typst_text_rule=TEXT_RULE)

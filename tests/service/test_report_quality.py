@@ -24,12 +24,12 @@ from service.reports.comments import angle
 from service.reports.context import ReportInput, build_context, user_text
 from service.reports.engines import MissingCharacterError, PdfError
 from service.reports.figure import text_size
-from service.reports.filters import number
+from service.reports.filters import decimal_aligned, number
 from service.reports.prose import plain
 from service.reports.render import figure_svgs, render, templates_dir
 
 from ..npm import npm_install
-from ..reference import PRINTED_bTe
+from ..reference import PRINTED_5T3, PRINTED_bTe
 from .server import running_server
 from .test_reports import needs_pdftotext, needs_tex, pdf_bytes_text, tool_chain, visible
 
@@ -210,6 +210,164 @@ def test_scale_bar_is_to_scale():
             expected = 0.105 * bar / metres * (np.sqrt(2 / 3) if panel.view == "isometric"
                                                else 1.0)
             assert drawn == pytest.approx(expected, abs=2e-3), panel.view
+
+
+def projected_spread(points: np.ndarray, diagonal) -> float:
+    """Sum of squared distances from the centroid of ``points`` seen along ``diagonal``:
+    each distance less its part along the line of sight (no camera basis needed)."""
+    d = np.array(diagonal, dtype=float) / np.linalg.norm(diagonal)
+    centred = points - points.mean(axis=0)
+    return float((centred ** 2).sum() - ((centred @ d) ** 2).sum())
+
+
+def test_the_isometric_view_is_the_diagonal_from_which_the_arm_spreads():
+    """At the assignment's q the arm's horizontal part runs along (-1, -1, 0): from (1, 1, 1)
+    it collapses onto one vertical line. The view taken is the diagonal from above with the
+    largest spread, and the panel draws the origins as seen from it (distances to scale)."""
+    diagonals = [(1, 1, 1), (-1, 1, 1), (-1, -1, 1), (1, -1, 1)]
+    origins = K.forward_kinematics(ARM.chain, ARM.q).base_transforms[:, :3, 3]
+    spreads = {d: projected_spread(origins, d) for d in diagonals}
+    context = build_context(ReportInput(chain=ARM.chain, q=ARM.q))
+    iso = next(p for p in context["figures"]["q"] if p.view == "isometric")
+    assert spreads[iso.diagonal] == pytest.approx(max(spreads.values()))
+    assert spreads[iso.diagonal] > 1.2 * spreads[(1, 1, 1)]
+    drawn = np.array(iso.origins)
+    assert np.ptp(drawn[:, 0]) > 0.5 * iso.width  # not one vertical line
+    d = np.array(iso.diagonal) / np.sqrt(3)
+    for i, j in [(0, 7), (2, 5), (3, 6)]:
+        delta = origins[j] - origins[i]
+        seen = np.sqrt(delta @ delta - (delta @ d) ** 2)  # metres, across the line of sight
+        metres = float(iso.scale_text.split()[0])
+        cm_per_m = (iso.scale_bar.x1 - iso.scale_bar.x0) / metres
+        assert np.hypot(*(drawn[j] - drawn[i])) == pytest.approx(seen * cm_per_m, abs=2e-3)
+    svg = figure_svgs(context)["q"]
+    assert f"(d) Isometric: from the {iso.diagonal_text} diagonal" in svg
+
+
+def segment_meets_box(segment, box, samples: int = 400) -> bool:
+    """Whether any of ``samples`` points along the segment lies inside ``box``."""
+    t = np.linspace(0.0, 1.0, samples)
+    x = segment.x0 + t * (segment.x1 - segment.x0)
+    y = segment.y0 + t * (segment.y1 - segment.y0)
+    return bool(((x > box[0]) & (x < box[2]) & (y > box[1]) & (y < box[3])).any())
+
+
+@pytest.mark.parametrize("q", [ARM.q, np.zeros(7)], ids=["q", "zero"])
+def test_labels_clear_every_arrow_and_the_triad_stays_inside(q):
+    context = build_context(ReportInput(chain=ARM.chain, q=q))
+    for panel in context["figures"]["q"]:
+        for label in panel.labels:
+            w, h = text_size(label.text)
+            box = (label.x - w / 2, label.y - h / 2, label.x + w / 2, label.y + h / 2)
+            for segment in panel.axes:
+                assert not segment_meets_box(segment, box), (panel.view, label.text)
+        assert len(panel.triad) == (2 if panel.view != "isometric" else 3)
+        for axis in panel.triad:
+            w, h = text_size(axis.name)
+            assert w / 2 < axis.label_x < panel.width - w / 2, (panel.view, axis.name)
+            assert h / 2 < axis.label_y < panel.height - h / 2, (panel.view, axis.name)
+            for x, y in ((axis.arrow.x0, axis.arrow.y0), (axis.arrow.x1, axis.arrow.y1)):
+                assert 0 < x < panel.width and 0 < y < panel.height
+
+
+@needs_pdftotext
+def test_typst_figures_follow_their_text_with_typeset_titles_and_whole_captions():
+    """Each figure stands where the text puts it (after the joint table; after 5T3's
+    bullets), never inside a list; the panel titles have real minus signs; the caption keeps
+    its ';' after the colour legend."""
+    data = pdf.report_pdf(build_context(ReportInput(chain=ARM.chain, q=ARM.q)))
+    text = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
+                          check=True).stdout.decode()
+    assert text.index("Course codes") < text.index("Figure 1:") \
+        < text.index("Frame 1 relative to frame b")
+    assert text.index("holds to") < text.index("Figure 2:") \
+        < text.index("The end-effector Jacobian")
+    assert "(b) Side: looking along \u2212x" in text and "looking along -" not in text
+    assert " ".join(pdf_bytes_text(data).split()).count("z blue; grey lines") == 2
+
+
+@pytest.fixture(scope="module")
+def context():
+    return build_context(ReportInput(chain=ARM.chain, q=ARM.q))
+
+
+def word_boxes(data: bytes) -> list[tuple[str, float, float, float]]:
+    """(word, xMin, xMax, yMin) of every word of the PDF's pages, from ``pdftotext -bbox``
+    (points; pages one below the other)."""
+    result = subprocess.run(["pdftotext", "-bbox", "-", "-"], input=data, capture_output=True,
+                            check=True, timeout=60)
+    words, page_top = [], 0.0
+    for line in result.stdout.decode().splitlines():
+        if "<page " in line:
+            page_top += 1000.0
+        found = re.search(r'xMin="([\d.]+)" yMin="([\d.]+)" xMax="([\d.]+)" yMax="[\d.]+">(.*)<',
+                          line)
+        if found:
+            x0, y0, x1, word = found.groups()
+            words.append((word.replace("\u2212", "-"), float(x0), float(x1),
+                          page_top + float(y0)))
+    return words
+
+
+@needs_pdftotext
+def test_typst_matrices_line_up_their_decimal_points_with_room_between_columns():
+    """The printed 5T3 and bTe: each column's entries end at one x (right-aligned, same
+    decimals: the decimal points line up), 0.8 em at least between columns and from the
+    bracket, i.e. no entry touches its neighbour."""
+    data = pdf.report_pdf(build_context(ReportInput(chain=ARM.chain, q=ARM.q)))
+    lines: dict[float, list[tuple[str, float, float, float]]] = {}
+    for word in word_boxes(data):  # a matrix row's entries share one baseline
+        lines.setdefault(round(word[3], 1), []).append(word)
+    ordered = [sorted(lines[y], key=lambda w: w[1]) for y in sorted(lines)]
+
+    def run_of(line, row):
+        texts = [w[0] for w in line]
+        starts = [k for k in range(len(texts) - 3) if texts[k:k + 4] == row]
+        return line[starts[0]:starts[0] + 4] if starts else None
+    for printed_matrix in (PRINTED_5T3, PRINTED_bTe):
+        rows = [[number(v) for v in row] for row in printed_matrix]
+        found, k = [], 0
+        for row in rows:  # each row on the first line after the row above that holds it
+            k = next(i for i in range(k, len(ordered)) if run_of(ordered[i], row))
+            found.append(run_of(ordered[k], row))
+            k += 1
+        assert all(run[0][3] - found[0][0][3] < 60 for run in found)  # one matrix
+        for column in range(4):
+            ends = [run[column][2] for run in found]
+            assert max(ends) - min(ends) < 0.1, (printed_matrix, column, ends)
+            if column:
+                gaps = [run[column][1] - run[column - 1][2] for run in found]
+                assert min(gaps) > 0.8 * 11, (printed_matrix, column, gaps)
+
+
+def test_exact_matrices_pad_each_entry_to_its_columns_decimals():
+    assert decimal_aligned([[1, 0.105], [0, 0.1055], [-1, 2.5]], "exact") == [
+        [("1", ""), ("0.105", "0")], [("0", ""), ("0.1055", "")], [("-1", ""), ("2.500", "0")]]
+    assert decimal_aligned([[1.0, 0.0], [0.0, 0.11]], "exact") == [
+        [("1", ""), ("0", ".000")], [("0", ""), ("0.110", "")]]
+
+
+def test_positions_have_one_precision_and_still_joints_say_so(context):
+    every = [*context["bTe_sentences"], *context["pair"]["sentences"],
+             *(s for link in context["links"] for s in link["sentences"]),
+             *(link["motion"] for link in context["links"])]
+    for sentence in every:
+        for vector in re.findall(r"\(([^()]*)\) m\b", plain(sentence)):
+            decimals = {len(c.strip().partition(".")[2]) for c in vector.split(",")}
+            assert len(decimals) == 1, sentence
+    assert "(0.2298, 0.0000, \u22120.3248) m in frame 5" in plain(context["pair"]["sentences"][0])
+    J = K.jacobian(ARM.chain, ARM.q)
+    for k, sentence in enumerate(context["jacobian"]["column_sentences"]):
+        still = np.linalg.norm(J[3:, k]) < 5e-5  # prints as 0.0000 m/s
+        assert ("its origin does not move" in sentence) == still, sentence
+        assert "0.0000 m/s" not in plain(sentence)
+    assert sum("does not move" in s for s in context["jacobian"]["column_sentences"]) == 2
+
+
+def test_lost_directions_are_said_as_one_phrase(context):
+    rank_drop = next(s for s in context["jacobian"]["zero_sentences"] if "rank-deficient" in s)
+    text = plain(rank_drop)
+    assert "any combination of (" in text and "); (" not in text
 
 
 # ---- comments from the numbers ------------------------------------------------------------
