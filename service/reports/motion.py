@@ -7,6 +7,7 @@ what the templates show and draws the SVG plots (LaTeX draws the same series wit
 
 from __future__ import annotations
 
+import math as _m
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,12 +16,16 @@ import numpy as np
 import kinematics as K
 from service.reports.comments import scientific
 from service.reports.filters import number
+from service.reports.prose import math, plain
 
 COURSE_TOOL_YPR = (0.0, 0.0, np.pi / 10)
 COURSE_TOOL_ORIGIN = (0.2, 0.0, 0.0)
 """The next assignment's tool: YPR (rad) and origin (m, in the end-effector's axes)."""
 PLOT_POINTS = 200
 """Most points a plotted series keeps (evenly spaced in time, the last one always kept)."""
+COINCIDE = 0.005
+"""Two series closer than this fraction of the plot's y range at every sample coincide."""
+_MINUS = "\u2212"
 COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
            "#7f7f7f", "#bcbd22", "#17becf")
 
@@ -42,9 +47,45 @@ class MotionInput:
     limits: tuple[np.ndarray, np.ndarray] | None = field(default=None)
 
 
+def nice_step(span: float, count: int = 5) -> float:
+    """The 1-2-5 step (1, 2 or 5 times a power of ten) that cuts ``span`` into at most
+    about ``count`` parts."""
+    raw = max(span, 1e-12) / count
+    power = 10.0 ** _m.floor(_m.log10(raw))
+    return next(m * power for m in (1, 2, 5, 10) if m * power >= raw * (1 - 1e-9))
+
+
+def nice_ticks(low: float, high: float, step: float) -> list[float]:
+    """The multiples of ``step`` in [low, high]."""
+    first, last = _m.ceil(low / step - 1e-9), _m.floor(high / step + 1e-9)
+    return [k * step for k in range(first, last + 1)]
+
+
+def tick_label(value: float, step: float) -> str:
+    """``value`` with the decimals of ``step`` and a real minus sign."""
+    return number(value, max(0, -_m.floor(_m.log10(step) + 1e-9))).replace("-", _MINUS)
+
+
+def coinciding(series: list[list[float]]) -> dict[int, int]:
+    """Series drawn on an earlier one (within :data:`COINCIDE` of the y range at every
+    sample): index -> the index of the first series it lies on."""
+    values = [np.asarray(ys) for ys in series]
+    span = max((float(np.ptp(np.concatenate(values))) if values else 0.0), 1e-12)
+    on: dict[int, int] = {}
+    for j, ys in enumerate(values):
+        for i in range(j):
+            if i not in on and len(values[i]) == len(ys) and \
+                    float(np.abs(values[i] - ys).max()) <= COINCIDE * span:
+                on[j] = i
+                break
+    return on
+
+
 @dataclass(frozen=True)
 class Plot:
-    """One plot: named series of (x, y) points, axis labels, a log y axis or not."""
+    """One plot: named series of (x, y) points, axis labels, a log y axis or not. Labels
+    are prose (:mod:`.prose`: math marked), set as Unicode text in the SVG. A series that
+    lies on an earlier one is dashed and said so in the caption (:func:`coinciding`)."""
 
     name: str
     caption: str
@@ -53,20 +94,49 @@ class Plot:
     series: list[tuple[str, list[tuple[float, float]]]]
     log_y: bool = False
     equal: bool = False  # the same scale on both axes (paths)
+    on: dict[int, int] = field(default_factory=dict)  # series -> the series it lies on
 
-    def svg(self, width: float = 560, height: float = 300) -> str:
-        """The plot as a standalone SVG document (axes, ticks, legend, polylines)."""
-        left, right, top, bottom = 64.0, 110.0, 16.0, 44.0
+    @staticmethod
+    def of(name: str, caption: str, xlabel: str, ylabel: str,
+           series: list[tuple[str, list[tuple[float, float]]]], **options: bool) -> Plot:
+        """A plot whose caption ends by naming the series that lie on others."""
+        on = coinciding([[y for _, y in points] for _, points in series])
+        notes = [f"{series[j][0]} lies on {series[i][0]} (dashed)" for j, i in on.items()]
+        if notes:
+            caption += " " + "; ".join(notes).capitalize() + "."
+        return Plot(name, caption, xlabel, ylabel, series, on=on, **options)
+
+    def axis_ranges(self, w: float, h: float) -> tuple[tuple[float, float, float],
+                                                       tuple[float, float, float]]:
+        """(low, high, step) of x and of y (log10 for a log axis) in a plot area of w x h
+        px: a time axis from 0, others out to the next 1-2-5 tick, a log axis to whole
+        decades; equal scales keep their span and take the ticks inside."""
         xs = [x for _, pts in self.series for x, _ in pts]
         ys = [self._y(y) for _, pts in self.series for _, y in pts]
         x0, x1 = _span(xs)
         y0, y1 = _span(ys)
         if self.equal:  # same metres per pixel on both axes
-            w, h = width - left - right, height - top - bottom
             scale = max((x1 - x0) / w, (y1 - y0) / h)
             cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
             x0, x1 = cx - scale * w / 2, cx + scale * w / 2
             y0, y1 = cy - scale * h / 2, cy + scale * h / 2
+            # no room to round out to a tick: a finer step keeps three ticks at least
+            return (x0, x1, nice_step(x1 - x0, 8)), (y0, y1, nice_step(y1 - y0, 8))
+        xstep = nice_step(x1 - x0)
+        x = (_m.floor(x0 / xstep + 1e-9) * xstep, _m.ceil(x1 / xstep - 1e-9) * xstep, xstep)
+        if self.log_y:
+            low, high = _m.floor(y0 + 1e-9), _m.ceil(y1 - 1e-9)
+            high = max(high, low + 1)
+            return x, (low, high, float(max(1, _m.ceil((high - low) / 8))))
+        ystep = nice_step(y1 - y0)
+        return x, (_m.floor(y0 / ystep + 1e-9) * ystep, _m.ceil(y1 / ystep - 1e-9) * ystep,
+                   ystep)
+
+    def svg(self, width: float = 560, height: float = 300) -> str:
+        """The plot as a standalone SVG document (axes, ticks, legend, polylines)."""
+        left, right, top, bottom = 64.0, 110.0, 16.0, 44.0
+        (x0, x1, xstep), (y0, y1, ystep) = self.axis_ranges(width - left - right,
+                                                             height - top - bottom)
 
         def px(x: float) -> float:
             return left + (x - x0) / (x1 - x0) * (width - left - right)
@@ -79,27 +149,30 @@ class Plot:
                'font-size="11">', '<rect width="100%" height="100%" fill="white"/>',
                f'<rect x="{left}" y="{top}" width="{width - left - right}" '
                f'height="{height - top - bottom}" fill="none" stroke="black"/>']
-        for tick in np.linspace(x0, x1, 5):
+        for tick in nice_ticks(x0, x1, xstep):
             out.append(f'<text x="{px(tick):.1f}" y="{height - bottom + 14}" '
-                       f'text-anchor="middle">{number(tick, 3)}</text>')
-        for tick in np.linspace(y0, y1, 5):
-            label = f"1e{tick:.1f}" if self.log_y else number(tick, 3)
+                       f'text-anchor="middle">{tick_label(tick, xstep)}</text>')
+        for tick in nice_ticks(y0, y1, ystep):
+            exponent = str(round(tick)).replace("-", _MINUS)
+            label = (f'10<tspan dy="-5" font-size="8">{exponent}</tspan>' if self.log_y
+                     else tick_label(tick, ystep))
             out.append(f'<text x="{left - 4}" y="{py(tick) + 4:.1f}" '
                        f'text-anchor="end">{label}</text>')
         out.append(f'<text x="{(left + width - right) / 2:.1f}" y="{height - 8}" '
-                   f'text-anchor="middle">{_xml(self.xlabel)}</text>')
+                   f'text-anchor="middle">{_xml(plain(self.xlabel))}</text>')
         out.append(f'<text x="14" y="{(top + height - bottom) / 2:.1f}" text-anchor="middle" '
                    f'transform="rotate(-90 14 {(top + height - bottom) / 2:.1f})">'
-                   f'{_xml(self.ylabel)}</text>')
+                   f'{_xml(plain(self.ylabel))}</text>')
         for i, (label, pts) in enumerate(self.series):
             colour = COLOURS[i % len(COLOURS)]
+            dash = ' stroke-dasharray="6 4"' if i in self.on else ""
             line = " ".join(f"{px(x):.1f},{py(self._y(y)):.1f}" for x, y in pts)
-            out.append(f'<polyline fill="none" stroke="{colour}" stroke-width="1.5" '
+            out.append(f'<polyline fill="none" stroke="{colour}" stroke-width="1.5"{dash} '
                        f'points="{line}"/>')
             ly = top + 12 + 14 * i
             out.append(f'<line x1="{width - right + 8}" y1="{ly - 4}" x2="{width - right + 24}" '
-                       f'y2="{ly - 4}" stroke="{colour}" stroke-width="2"/>')
-            out.append(f'<text x="{width - right + 28}" y="{ly}">{_xml(label)}</text>')
+                       f'y2="{ly - 4}" stroke="{colour}" stroke-width="2"{dash}/>')
+            out.append(f'<text x="{width - right + 28}" y="{ly}">{_xml(plain(label))}</text>')
         out.append("</svg>")
         return "\n".join(out) + "\n"
 
@@ -111,8 +184,7 @@ def _span(values: list[float]) -> tuple[float, float]:
     low, high = min(values), max(values)
     if high - low < 1e-12:
         low, high = low - 0.5, high + 0.5
-    pad = 0.04 * (high - low)
-    return low - pad, high + pad
+    return low, high
 
 
 def _xml(text: str) -> str:
@@ -138,27 +210,31 @@ def build_motion_context(spec: MotionInput) -> dict[str, Any]:
     steps = int(run.steps)
     converged = bool(run.converged)
     position = run.poses[:, :3, 3]
+    t_label = f"{math('t')} (s)"
     plots = [
-        Plot("joints", "Joint positions q(t) (rad; m for prismatic joints).", "t (s)",
-             "q", [(f"q{n}", list(zip(t, run.q[picks, i], strict=True)))
-                   for i, n in enumerate(names)]),
-        Plot("velocities", "Commanded joint velocities (rad/s; m/s for prismatic joints).",
-             "t (s)", "qdot", [(f"q{n}", list(zip(run.t[:-1][_sampled(len(run.qdot))],
-                                                   run.qdot[_sampled(len(run.qdot)), i],
-                                                   strict=True)))
-                               for i, n in enumerate(names)]) if len(run.qdot) else None,
-        Plot("errors", "Norms of the linear (m) and angular (rad) errors, log scale.",
-             "t (s)", "error", [("|e| (m)", list(zip(t, run.linear_error[picks],
-                                                           strict=True))),
-                                      ("|rho| (rad)", list(zip(t, run.angular_error[picks],
-                                                               strict=True)))], log_y=True),
+        Plot.of("joints", "Joint positions q(t) (rad; m for prismatic joints).", t_label,
+                f"{math('q')} (rad; m)", [(math(f"q_{{{n}}}"),
+                                           list(zip(t, run.q[picks, i], strict=True)))
+                                          for i, n in enumerate(names)]),
+        Plot.of("velocities", "Commanded joint velocities (rad/s; m/s for prismatic joints).",
+                t_label, math(r"\dot{q}") + " (rad/s; m/s)",
+                [(math(f"q_{{{n}}}"), list(zip(run.t[:-1][_sampled(len(run.qdot))],
+                                               run.qdot[_sampled(len(run.qdot)), i],
+                                               strict=True)))
+                 for i, n in enumerate(names)]) if len(run.qdot) else None,
+        Plot.of("errors", "Norms of the linear (m) and angular (rad) errors, log scale.",
+                t_label, "error", [(f"{math('|e|')} (m)",
+                                    list(zip(t, run.linear_error[picks], strict=True))),
+                                   (math(r"|\rho|") + " (rad)",
+                                    list(zip(t, run.angular_error[picks], strict=True)))],
+                log_y=True),
     ]
     for a, b, view in ((0, 1, "top (x, y)"), (0, 2, "front (x, z)"), (1, 2, "side (y, z)")):
         plots.append(Plot(f"path_{'xyz'[a]}{'xyz'[b]}", f"Path of the tool, {view} view (m); "
-                          "the goal's position is the last point.", f"{'xyz'[a]} (m)",
-                          f"{'xyz'[b]} (m)", [("path", list(zip(position[picks, a],
-                                                                 position[picks, b],
-                                                                 strict=True)))],
+                          "the goal's position is the last point.", f"{math('xyz'[a])} (m)",
+                          f"{math('xyz'[b])} (m)", [("path", list(zip(position[picks, a],
+                                                                       position[picks, b],
+                                                                       strict=True)))],
                           equal=True))
     clamped = [names[j] for j in np.flatnonzero(run.clamped)]
     speeds = np.abs(run.qdot).max(axis=0) if len(run.qdot) else np.zeros(chain.dof)

@@ -58,8 +58,10 @@ def typst_math(latex: str) -> str:
 
 
 def plain_math(latex: str) -> str:
-    """The formula as plain text: ``q_{3}`` -> ``q3``, ``^\\circ`` -> ``°``, minus as U+2212."""
+    """The formula as plain text: ``q_{3}`` -> ``q3``, ``^\\circ`` -> ``°``, ``\\dot{q}`` ->
+    ``q̇``, minus as U+2212."""
     text = latex.replace(r"^\circ", "°").replace(r"\,", " ").replace(r"\times", "×")
+    text = re.sub(r"\\dot\{(\w)\}", "\\1\u0307", text)  # q̇: q, combining dot above
     text = re.sub(r"\\([A-Za-z]+)", lambda m: {"omega": "ω", "rho": "ρ", "top": "ᵀ",
                                                 "sqrt": "√", "cdot": "·"}.get(m.group(1),
                                                                              m.group(1)), text)

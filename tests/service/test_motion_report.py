@@ -4,6 +4,7 @@ the run, plots in SVG (Markdown) and pgfplots (LaTeX, compiled)."""
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -14,10 +15,11 @@ import pytest
 import kinematics as K
 from service.reports.motion import MotionInput, build_motion_context
 from service.reports.pdf import motion_pdf
+from service.reports.prose import plain
 from service.reports.render import render_motion
 
 from ..kinematics.numpy_reference import reference
-from .test_reports import ENGINES, pdf_bytes_text
+from .test_reports import ENGINES, needs_pdftotext, pdf_bytes_text
 
 ARM = K.assignment_arm()
 OFFSET = np.array([0.3, -0.2, 0.1, 0.2, 0.3, 0.02, -0.2])
@@ -131,3 +133,82 @@ def test_the_pdf_report_shows_its_plots(engine):
 def test_bad_arguments(bad):
     result = run_cli(*bad)
     assert result.returncode == 2 and "error" in result.stderr
+
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+@pytest.fixture(scope="module")
+def course_run():
+    goal = K.transform_wrt_base(tool_chain(), ARM.q + OFFSET, "t")
+    return build_motion_context(MotionInput(chain=ARM.chain, q0=ARM.q, goal=goal, duration=20))
+
+
+def tick_labels(svg: str) -> tuple[list[str], list[str]]:
+    """(x tick labels, y tick labels) of a plot: the texts under and left of its frame."""
+    root = ET.fromstring(svg)
+    frame = root.findall(f"{SVG}rect")[1]
+    left = float(frame.get("x"))
+    bottom = float(frame.get("y")) + float(frame.get("height"))
+    xs, ys = [], []
+    for text in root.findall(f"{SVG}text"):
+        words = "".join(text.itertext())
+        if float(text.get("y")) == bottom + 14:
+            xs.append(words)
+        elif float(text.get("x")) == left - 4:
+            ys.append(words)
+    return xs, ys
+
+
+def is_nice_run(labels: list[str]) -> bool:
+    """Evenly spaced ticks whose step is 1, 2 or 5 times a power of ten."""
+    values = [float(label.replace("\u2212", "-")) for label in labels]
+    steps = np.diff(values)
+    step = float(steps[0])
+    mantissa = step / 10 ** math.floor(math.log10(step))
+    return len(values) >= 3 and np.allclose(steps, step) and \
+        any(abs(mantissa - m) < 1e-6 for m in (1, 2, 5))
+
+
+def test_plot_axes_have_round_ticks_time_from_zero_decades_and_real_symbols(course_run):
+    for plot in course_run["plots"]:
+        svg = plot.svg()
+        xs, ys = tick_labels(svg)
+        assert is_nice_run(xs), (plot.name, xs)
+        if plot.name in ("joints", "velocities", "errors"):
+            assert xs[0] == "0", (plot.name, xs)  # time starts at 0 s
+        if plot.log_y:  # decades only: 10 with a whole exponent
+            assert ys and all(re.fullmatch("10(\u2212?\\d+)", y) for y in ys), ys
+        else:
+            assert is_nice_run(ys), (plot.name, ys)
+        text = " ".join(ET.fromstring(svg).itertext())
+        assert "-" not in text and "qdot" not in text and "rho" not in text, text
+    labels = {plot.name: plot.ylabel for plot in course_run["plots"]}
+    assert "q\u0307" in plain(labels["velocities"])
+    errors = next(p for p in course_run["plots"] if p.name == "errors")
+    assert [plain(label) for label, _ in errors.series] == ["|e| (m)", "|\u03c1| (rad)"]
+
+
+def test_a_curve_on_another_is_dashed_and_said(course_run):
+    """At the course's run joints 5 and 7 are commanded the same velocity throughout (their
+    axes are one line at q): q7's curve lies on q5's."""
+    velocities = next(p for p in course_run["plots"] if p.name == "velocities")
+    q5, q7 = (np.array([y for _, y in velocities.series[k][1]]) for k in (4, 6))
+    spread = np.ptp([y for _, points in velocities.series for _, y in points])
+    assert np.abs(q5 - q7).max() < 0.005 * spread  # the reference: the run's own numbers
+    assert velocities.on == {6: 4}
+    assert "q7 lies on q5 (dashed)" in plain(velocities.caption)
+    root = ET.fromstring(velocities.svg())
+    dashed = [line for line in root.findall(f"{SVG}polyline") if line.get("stroke-dasharray")]
+    assert len(dashed) == 1
+    assert "dashed" in render_motion("latex", course_run)
+    joints = next(p for p in course_run["plots"] if p.name == "joints")
+    assert joints.on == {} and "lies on" not in joints.caption
+
+
+@needs_pdftotext
+def test_the_typst_motion_report_fills_its_pages(course_run):
+    """Six plots and the text on three pages (floats left pages 2-4 mostly empty)."""
+    data = motion_pdf(course_run)
+    pages = subprocess.run(["pdfinfo", "-"], input=data, capture_output=True, check=True)
+    assert re.search(rb"Pages:\s+3\n", pages.stdout), pages.stdout
