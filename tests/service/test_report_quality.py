@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -527,22 +528,44 @@ def test_pandoc_reads_the_math_and_writes_html(markdown_report):
     assert 'src="report-zero.svg"' in html and 'src="report-q.svg"' in html
 
 
+needs_rsvg = pytest.mark.skipif(
+    shutil.which("rsvg-convert") is None and os.environ.get("CI") != "true",
+    reason="rsvg-convert not installed (Debian: librsvg2-bin), pandoc's SVG converter")
+
+
 @needs_tex
-@pytest.mark.skipif(shutil.which("pandoc") is None, reason="pandoc missing")
-def test_pandoc_writes_a_pdf_with_its_default_engine(markdown_report, tmp_path):
-    """pandoc's default engine is pdflatex: the Markdown's text is plain enough for it (no
-    U+2212 and the like); its SVG figures need rsvg, so a copy without them is converted."""
-    text = re.sub(r"!\[[^\]]*\]\([^)]*\.svg\)", "", markdown_report.read_text())
-    source = tmp_path / "report.md"
-    source.write_text(text)
-    lua = templates_dir() / "gfm-math.lua"
+@needs_rsvg
+@pytest.mark.skipif(shutil.which("pandoc") is None and os.environ.get("CI") != "true",
+                    reason="pandoc missing")
+def test_pandoc_writes_a_pdf_as_the_readme_says(markdown_report, tmp_path):
+    """The README's recipe as it stands, in the report's folder: pandoc's default engine
+    (pdflatex) takes the text (no U+2212 and the like) and, through rsvg-convert, both SVG
+    figures beside it."""
     out = tmp_path / "report.pdf"
-    result = subprocess.run(["pandoc", "-f", "gfm", "--lua-filter", str(lua), str(source),
-                             "-o", str(out)], capture_output=True, text=True, timeout=180,
-                            check=False)
+    filter_path = subprocess.run([sys.executable, "-m", "service.reports", "--pandoc-filter"],
+                                 capture_output=True, text=True, check=True).stdout.strip()
+    result = subprocess.run(["pandoc", "-f", "gfm", "--lua-filter", filter_path,
+                             markdown_report.name, "-o", str(out)], capture_output=True,
+                            text=True, timeout=300, check=False, cwd=markdown_report.parent)
     assert result.returncode == 0, result.stderr
     pdf_words = pdf_text(out.read_bytes())
     assert "-0.7039" in pdf_words and "Q1.4" in pdf_words
+    red_pages = sum(1 for page in pages_as_rgb(out.read_bytes(), tmp_path)
+                    if ((page[..., 0] > 150) & (page[..., 1] < 110) & (page[..., 2] < 110))
+                    .sum() > 20)
+    assert red_pages >= 2  # both figures drawn (their red x-axes), not dropped
+
+
+def test_markdown_sets_the_template_words_math_as_math(markdown_report):
+    """The README: every format sets symbols and signed numbers as math; the template's own
+    words too, not ASCII stand-ins."""
+    text = markdown_report.read_text()
+    for ascii_math in ("frame i = j - 1", "(3 x 3)", "| q1 |", "looking along -x",
+                       "along -z", "| wx |", "at the configuration q,"):
+        assert ascii_math not in text, ascii_math
+    for math_text in ("frame $`i = j - 1`$", "($`3 \\times 3`$)", "$`q_{1}`$",
+                      "looking along $`-x`$", "$`\\omega_x`$", "$`-0.7071`$"):
+        assert math_text in text, math_text
 
 
 def test_stdout_figures_are_data_uris_of_the_svgs():
