@@ -159,6 +159,7 @@ def _analyze(chain: Chain, q_arr: FloatArray, frame: Frame | None, point: ArrayL
     tolerance = rank_tolerance(J, reach(chain, q_arr))
     U, sigma, _ = np.linalg.svd(J, full_matrices=True) if J.size else (
         np.eye(len(chosen)), np.zeros(0), None)
+    sigma = np.abs(sigma)  # LAPACK may return -0.0 for a zero singular value
     rank = int((sigma > tolerance).sum())
     condition = float(sigma[0] / sigma[-1]) if sigma.size and sigma[-1] > tolerance \
         else float("inf")

@@ -182,6 +182,8 @@ def test_the_assignment_arm_at_zero_has_rank_4(arm):
     J = K.jacobian(arm.chain, np.zeros(7))
     for direction in result.lost_directions:  # no joint speed produces it
         np.testing.assert_allclose(direction @ J, 0.0, atol=1e-12)
+    # singular values are ≥ 0, and a zero one is +0.0 (LAPACK gave -0.0: JSON said "-0.0")
+    assert not np.signbit(result.singular_values).any(), result.singular_values
 
 
 def test_coincident_and_parallel_joints(arm, rng):
