@@ -29,6 +29,8 @@ __all__ = ["MAX_VOXELS", "Workspace", "workspace", "workspace_grid"]
 
 MAX_VOXELS = 50_000_000
 """The most voxels a grid may have (64 bytes each: 3.2 GB)."""
+_MAX_SIDE = math.floor(MAX_VOXELS ** (1 / 3))
+"""The most voxels along a side of the (cubic) grid."""
 DEFAULT_CHUNK = 200_000
 """Samples per chunk (a task on a cluster) unless ``chunk`` says otherwise."""
 _UNLIMITED_ANGLE, _UNLIMITED_TRAVEL = math.pi, 1.0
@@ -137,14 +139,21 @@ def _grid(chain: Chain, frame: int, voxel: float, low: FloatArray,
     translations = np.linalg.norm(chain.zero_transforms[:frame, :3, 3], axis=-1).sum()
     travel = sum(max(abs(low[c]), abs(high[c])) for c, j in enumerate(chain.moving_links)
                  if j <= frame and chain.joint_types[j - 1] is JointType.PRISMATIC)
-    reach = float(translations + travel) + voxel
-    cells = max(1, math.ceil(2 * reach / voxel))
-    if cells ** 3 > MAX_VOXELS:
-        raise ArgumentError(f"voxel: {voxel:g} m makes {cells ** 3:,} voxels for this chain's "
-                            f"reach of {reach:.3g} m, more than {MAX_VOXELS:,}; take a larger "
-                            "voxel", location=("voxel",))
+    reach = float(translations + travel)
+    side = 2 * (reach + voxel) / voxel  # inf for a voxel near the smallest double
+    if not side <= _MAX_SIDE:
+        raise ArgumentError(f"voxel: {voxel:g} m makes more than {MAX_VOXELS:,} voxels for "
+                            f"this chain's reach of {reach:.3g} m; the voxel must be at least "
+                            f"{_up(2 * reach / (_MAX_SIDE - 2)):g} m", location=("voxel",))
+    cells = max(1, math.ceil(side))
     origin = np.full(3, -cells * voxel / 2)
     return origin, np.array([cells, cells, cells], dtype=np.int64)
+
+
+def _up(length: float) -> float:
+    """``length`` rounded up to three significant digits."""
+    step = 10.0 ** (math.floor(math.log10(length)) - 2)
+    return math.ceil(length / step) * step
 
 
 def workspace_grid(chain: Chain, voxel: float, frame: Frame = "e") -> tuple[FloatArray,

@@ -153,6 +153,17 @@ def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
                           capture_output=True, text=True, timeout=timeout, check=False)
 
 
+@pytest.mark.parametrize("voxel", [5e-324, 1e-300, 0.0081])
+def test_a_voxel_too_small_for_the_grid_names_the_smallest_that_fits(voxel):
+    """The 2R reaches L1 + L2 = 1.5 m; its cube spans 2 (1.5 + v) in at most 368 voxels a side
+    (368³ ≤ 50e6 < 369³): v ≥ 3 / 366 = 0.00820 m, rounded up (the smallest double overflowed
+    the count to infinity before)."""
+    with pytest.raises(K.ArgumentError, match=r"at least 0\.0082 m") as info:
+        K.workspace_grid(planar_2r(), voxel)
+    assert info.value.location == ("voxel",)
+    assert K.workspace_grid(planar_2r(), 0.0082)[1].tolist() == [368, 368, 368]
+
+
 def test_the_hdf5_file_reads_back_with_its_metadata(tmp_path):
     from kinematics.workspace_files import GRIDS, read_hdf5, write_hdf5, write_ply
     result = workspace(planar_2r(), 20_000, 0.1, seed=5)

@@ -50,3 +50,13 @@ def test_bad_fields_are_422_at_their_names(client, fields, where):
     r = client.post("/v1/workspace", json={"robot": "panda", **fields})
     assert r.status_code == 422, r.text
     assert only_error(r)["loc"] == where
+
+
+@pytest.mark.parametrize("voxel", [5e-324, 1e-300, 0.008])
+def test_a_voxel_too_small_for_the_grid_is_422_naming_the_smallest(client, voxel):
+    """The 2R reaches L1 + L2 = 1.5 m: a grid of at most 368 voxels a side (368³ ≤ 50e6)
+    spanning 2 (1.5 + v) takes v ≥ 3 / 366 = 0.0082 m (an overflow to infinity before)."""
+    r = client.post("/v1/workspace", json={"chain": TWO_R, "samples": 10, "voxel": voxel})
+    error = only_error(r)
+    assert error["loc"] == ["body", "voxel"], error
+    assert "at least 0.0082 m" in error["msg"] and "50,000,000 voxels" in error["msg"]
