@@ -33,14 +33,21 @@ from .exceptions import MatrixTextError
 __all__ = ["PrintedMatrix", "parse_matrix_text", "parse_named_matrices",
            "printed_matrix"]
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:Inf|NaN)", re.I)
-_NAME = re.compile(r"^[A-Za-z_]\w*\s*=\s*$")
-_COLUMNS = re.compile(r"^Columns?\s+\d+(?:\s*(?:through|to|and|:)\s*\d+)?\s*:?$", re.I)
-_SCALE = re.compile(r"^([+-]?\d+(?:\.\d*)?[eE][+-]?\d+)\s*\*$")
-_COMMAND = re.compile(r"^(?:>>|octave:\d+>)|^format(?:\s+\w+)*\s*;?$", re.I)
+# re.ASCII everywhere: MATLAB prints ASCII, and \d alone also matches '١' or '１' (which
+# float() reads as 1)
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:Inf|NaN)",
+                     re.I | re.A)
+_NAME = re.compile(r"^[A-Za-z_]\w*\s*=\s*$", re.A)
+_COLUMNS = re.compile(r"^Columns?\s+\d+(?:\s*(?:through|to|and|:)\s*\d+)?\s*:?$",
+                      re.I | re.A)
+_SCALE = re.compile(r"^([+-]?\d+(?:\.\d*)?[eE][+-]?\d+)\s*\*$", re.A)
+_COMMAND = re.compile(r"^(?:>>|octave:\d+>)|^format(?:\s+\w+)*\s*;?$", re.I | re.A)
 DEFAULT_DECIMALS = 4
 """The course prints 4 decimals: the coarsest precision assumed where no exponent or scale
 says otherwise."""
+FLOAT_DIGITS = 307
+"""float64 holds magnitudes from 1e-307 to 1e307 and more (normal numbers): a printed
+number, its precision and its scale must lie within them."""
 
 
 @dataclass(frozen=True)
@@ -62,14 +69,33 @@ def _decimals(token: str) -> int | None:
     return places - int(exponent or 0)
 
 
-def _resolution(decimals: Sequence[int | None], scale: float, *, floor: bool) -> float:
-    """Half a unit in the finest decimal shown, times the scale; with ``floor``, at least
-    :data:`DEFAULT_DECIMALS` decimals."""
+def _number(token: str, line: int | None = None) -> tuple[float, int | None]:
+    """A printed number (matched by ``_NUMBER``) and its decimals; a MatrixTextError at
+    ``line`` for a number or a precision beyond float64 (``1e400``, ``1e-400``)."""
+    exponent = token.lower().partition("e")[2].lstrip("+-")
+    if len(exponent) <= 5:  # else beyond any float; int() of 4,300 digits is refused
+        value, decimals = float(token), _decimals(token)
+        if (math.isfinite(value) or token.strip("+-").isalpha()) \
+                and abs(decimals or 0) <= FLOAT_DIGITS:
+            return value, decimals
+    raise MatrixTextError(f"{token[:20]!r} is beyond float64, whose numbers and precisions "
+                          f"span 1e-{FLOAT_DIGITS} to 1e{FLOAT_DIGITS}", line=line)
+
+
+def _resolution(decimals: Sequence[int | None], scale: float, *, floor: bool,
+                line: int | None = None) -> float:
+    """Half a unit in the finest decimal shown (each within :data:`FLOAT_DIGITS`), times the
+    scale; with ``floor``, at least :data:`DEFAULT_DECIMALS` decimals. A MatrixTextError at
+    ``line`` (the scale's) if that is beyond float64."""
     shown = [d for d in decimals if d is not None]
     finest = max(shown, default=DEFAULT_DECIMALS)
     if floor:
         finest = max(finest, DEFAULT_DECIMALS)
-    return 0.5 * 10.0 ** (-finest) * abs(scale)
+    resolution = 0.5 * 10.0 ** (-finest) * abs(scale)
+    if not 0 < resolution < math.inf:
+        raise MatrixTextError(f"a precision of 1e{-finest} times the scale {scale:g} is "
+                              "beyond float64", line=line)
+    return resolution
 
 
 
@@ -112,8 +138,12 @@ def _literal(text: str) -> PrintedMatrix:
         if not all(_NUMBER.fullmatch(t) for t in tokens):
             bad = next(t for t in tokens if not _NUMBER.fullmatch(t))
             raise MatrixTextError(f"{bad!r} is not a number (row {number} of the literal)")
-        rows.append([float(t) for t in tokens])
-        decimals += [_decimals(t) for t in tokens]
+        try:
+            numbers = [_number(t) for t in tokens]
+        except MatrixTextError as exc:
+            raise MatrixTextError(f"{exc} (row {number} of the literal)") from None
+        rows.append([value for value, _ in numbers])
+        decimals += [places for _, places in numbers]
     return PrintedMatrix(_stack([rows], None), _resolution(decimals, 1.0, floor=False))
 
 
@@ -133,7 +163,7 @@ def _rows(lines: Sequence[str]) -> PrintedMatrix:
     errors name the line, 1-based within ``lines``."""
     blocks: list[list[list[float]]] = []
     decimals: list[int | None] = []
-    scale, width, last = 1.0, None, None
+    scale, width, last, scale_line = 1.0, None, None, None
     for number, raw in enumerate(lines, start=1):
         line = raw.strip()
         if not line or _NAME.match(line) or _COMMAND.match(line):
@@ -144,7 +174,7 @@ def _rows(lines: Sequence[str]) -> PrintedMatrix:
             continue
         scaled = _SCALE.match(line)
         if scaled:
-            scale = float(scaled.group(1))
+            scale, scale_line = _number(scaled.group(1), number)[0], number
             continue
         tokens = line.split()
         bad = next((t for t in tokens if not _NUMBER.fullmatch(t)), None)
@@ -157,15 +187,20 @@ def _rows(lines: Sequence[str]) -> PrintedMatrix:
         width, last = len(tokens), number
         if not blocks:
             blocks.append([])
-        blocks[-1].append([float(t) * scale for t in tokens])
-        decimals += [_decimals(t) for t in tokens]
+        numbers = [_number(t, number) for t in tokens]
+        row = [value * scale for value, _ in numbers]
+        if any(math.isfinite(v) and not math.isfinite(v * scale) for v, _ in numbers):
+            raise MatrixTextError(f"this row times the scale {scale:g} is beyond float64",
+                                  line=number)
+        blocks[-1].append(row)
+        decimals += [places for _, places in numbers]
     return PrintedMatrix(_stack([b for b in blocks if b], last),
-                         _resolution(decimals, scale, floor=False))
+                         _resolution(decimals, scale, floor=False, line=scale_line))
 
 
 _ASSIGNED = re.compile(r"^(?:>>|octave:\d+>)?\s*(?P<name>[A-Za-z_]\w*(?:\(:,\s*:,\s*\d+\))?)"
-                       r"\s*=\s*(?P<rest>.*?)\s*$")
-_PROMPT = re.compile(r"^(?:>>|octave:\d+>)\s*")
+                       r"\s*=\s*(?P<rest>.*?)\s*$", re.A)
+_PROMPT = re.compile(r"^(?:>>|octave:\d+>)\s*", re.A)
 
 
 @dataclass(frozen=True)

@@ -31,15 +31,15 @@ import kinematics as K
 _JACOBIAN = re.compile(r"^J(?:_?(?P<frame>[A-Za-z0-9]+))?$")
 _TRANSFORM = re.compile(r"^(?:T_(?P<a>[^_]+)_(?P<c>[^_]+)|(?P<a1>[A-Za-z0-9])T(?P<c1>[A-Za-z0-9]+?)"
                         r"|T(?P<a2>[A-Za-z0-9])(?P<c2>[A-Za-z0-9]))(?P<zero>_0)?$")
-_PAGE = re.compile(r"^(?P<name>iTj(?P<zero>_0)?)\(:,\s*:,\s*(?P<link>\d+)\)$")
-_PROMPT = re.compile(r"^(?:>>|octave:\d+>)\s*")
+_PAGE = re.compile(r"^(?P<name>iTj(?P<zero>_0)?)\(:,\s*:,\s*(?P<link>\d+)\)$", re.A)
+_PROMPT = re.compile(r"^(?:>>|octave:\d+>)\s*", re.A)
 _EXPRESSIONS = (  # what MATLAB echoes before ``ans =``, and the name it stands for
-    (re.compile(r"getTransformWrtBase\(\s*(?:\w+\s*,\s*)?(?P<k>\w+)\s*\)"), "T_b_{k}"),
-    (re.compile(r"getToolTransformWrtBase\(\s*(?:\w+\s*)?\)"), "T_b_t"),
-    (re.compile(r"getJacobianOfLinkWrtBase\(\s*(?:\w+\s*,\s*)?(?P<k>\w+)\s*\)"), "J_{k}"),
-    (re.compile(r"^\w+\.J$"), "J"),
-    (re.compile(r"^(?:\w+\.)?(?P<page>iTj(?:_0)?\(:,\s*:,\s*\d+\))$"), "{page}"),
-    (re.compile(r"^(?P<bare>[A-Za-z_]\w*)$"), "{bare}"),
+    (re.compile(r"getTransformWrtBase\(\s*(?:\w+\s*,\s*)?(?P<k>\w+)\s*\)", re.A), "T_b_{k}"),
+    (re.compile(r"getToolTransformWrtBase\(\s*(?:\w+\s*)?\)", re.A), "T_b_t"),
+    (re.compile(r"getJacobianOfLinkWrtBase\(\s*(?:\w+\s*,\s*)?(?P<k>\w+)\s*\)", re.A), "J_{k}"),
+    (re.compile(r"^\w+\.J$", re.A), "J"),
+    (re.compile(r"^(?:\w+\.)?(?P<page>iTj(?:_0)?\(:,\s*:,\s*\d+\))$", re.A), "{page}"),
+    (re.compile(r"^(?P<bare>[A-Za-z_]\w*)$", re.A), "{bare}"),
 )
 NAMING = ("name matrices bTe (aTc), T_5_3 (5T3), T_1_2_0 (1T2 at the zero configuration) or "
           "J (J_e, J3: the Jacobian of that frame)")

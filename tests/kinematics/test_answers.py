@@ -289,6 +289,19 @@ def test_column_blocks_are_put_side_by_side(text):
     ("1 2 3\n4 5\n", 2, "this row has 2 numbers, the rows above 3"),
     ("hello", 1, "is not a row of numbers"),
     ("bTe =\n", None, "no rows of numbers"),
+    # beyond float64: 1e99999999999 overflowed its precision 10 ** 99999999999 (500)
+    ("bTe =\n  1e99999999999 0\n  0 1\n", 2, "'1e99999999999' is beyond float64"),
+    ("bTe =\n  1 0\n  0 1e400\n", 3, "'1e400' is beyond float64"),
+    ("bTe =\n  1e-400 0\n  0 1\n", 2, "'1e-400' is beyond float64"),  # its precision
+    ("bTe =\n  0." + "0" * 400 + "1 0\n  0 1\n", 2, "is beyond float64"),
+    ("bTe =\n  1e" + "9" * 5000 + " 0\n  0 1\n", 2, "is beyond float64"),  # no int()
+    ("bTe =\n  1.0e+300 *\n  1e10 0\n", 3, "times the scale 1e+300 is beyond float64"),
+    ("bTe =\n  1.0e-300 *\n  1e-30 0\n", 2, "1e-30 times the scale 1e-300 is beyond"),
+    ("T = [1 0; 0 1e999]", 1, "span 1e-307 to 1e307 (row 2 of the literal)"),
+    # digits are ASCII: float() reads Arabic-Indic and full-width digits as 1
+    ("bTe =\n  \u0661 0\n  0 1\n", 2, "'\u0661' is not a number"),
+    ("bTe =\n  1 0\n  0 \uff11\n", 3, "'\uff11' is not a number"),
+    ("T = [1 0; 0 \uff11]", 1, "'\uff11' is not a number (row 2 of the literal)"),
 ])
 def test_text_that_is_not_a_matrix_names_the_line(text, line, words):
     with pytest.raises(K.MatrixTextError) as caught:

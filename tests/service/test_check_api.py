@@ -16,12 +16,14 @@ import pytest
 import kinematics as K
 from service.api.schemas import CheckRequest
 from service.reports import lualatex, pdf
+from service.reports.answers_file import AnswersFileError, answer_from_name
 from service.reports.context import ReportInput, build_context
 from service.reports.render import render
 
 from ..reference import PRINTED_5T3, PRINTED_UPDATED, PRINTED_bTe
 from .test_reports import pdf_bytes_text
 
+ARM = K.assignment_arm()
 BTE_TEXT = """>> bTe = getTransformWrtBase(7)
 
 bTe =
@@ -76,12 +78,25 @@ def test_the_documented_example_is_answered_as_documented(client):
      "unknown frame 'zz'"),
     ({"name": "7T8", "kind": "link_transform", "link": 8, "value": PRINTED_bTe}, ["link"],
      "unknown link 8; the chain has links 1 to 7"),
+    ({"name": "bTe", "kind": "transform", "value": "bTe =\n 1e99999999999 0 0 0\n"},
+     ["value"], "line 2: '1e99999999999' is beyond float64"),  # was a 500 (OverflowError)
+    ({"name": "bTe", "kind": "transform", "value": "bTe =\n 0 0 0 \uff11\n"}, ["value"],
+     "line 2: '0 0 0 \uff11' is not a row of numbers"),  # a full-width 1 is not a digit
 ])
 def test_bad_answers_are_422_at_their_field(client, answer, loc, words):
     r = check(client, {"name": "ok", "kind": "transform", "value": PRINTED_bTe}, answer)
     assert r.status_code == 422, r.text
     detail = r.json()["detail"][0]
     assert detail["loc"] == ["body", "answers", 1, *loc] and words in detail["msg"], detail
+
+
+def test_a_page_number_is_ascii_digits():
+    """``int()`` reads an Arabic-Indic or full-width digit as 1: not a link number here."""
+    value = K.printed_matrix(PRINTED_UPDATED[0])
+    assert answer_from_name("iTj(:,:,1)", value, ARM.chain, 3).link == 1
+    for name in ("iTj(:,:,\u0661)", "iTj(:,:,\uff11)"):
+        with pytest.raises(AnswersFileError, match="not a name this check reads"):
+            answer_from_name(name, value, ARM.chain, 3)
 
 
 def test_answers_that_do_not_fit_their_kind_are_refused_by_the_schema(client):
