@@ -45,6 +45,8 @@ ENTRIES: dict[str, tuple[str, str]] = {
         'Most elements accepted.'),
     "maxl": ('int, optional',
         'Most links the chain may have.'),
+    "maxd": ('int',
+        'Deepest nesting of elements accepted (the root is at depth 1).'),
     "rotations": ('array_like, shape (..., 3, 3)',
         'Rotation matrices.'),
 }
@@ -53,8 +55,8 @@ parameter (``q1``, ``frame_req``: one configuration; a frame that must be given)
 ones are return values."""
 
 _PARAMETER = {"rotations": "R", "q1": "q", "frame_req": "frame", "maxb": "max_bytes",
-              "maxe": "max_elements", "maxl": "max_links", "ref": "reference",
-              "deg": "degrees"}
+              "maxe": "max_elements", "maxl": "max_links", "maxd": "max_depth",
+              "ref": "reference", "deg": "degrees"}
 SECTIONS = {"angle_to_rotation": "Parameters\n    ----------\n    angle : float\n        Radians."
             "\n\n    Returns\n    -------\n    ndarray, shape (3, 3)\n        Rotation matrix."}
 """Whole sections that several functions share (the elementary rotations)."""

@@ -36,7 +36,7 @@ from .transforms import (
     rotation_z,
     transform_from,
 )
-from .xml_safe import line_of, parse_xml
+from .xml_safe import MAX_DEPTH, line_of, parse_xml, xml_floats
 
 __all__ = ["MAX_MJCF_BYTES", "MAX_MJCF_ELEMENTS", "MJCFError", "chain_from_mjcf",
            "chain_to_mjcf"]
@@ -80,14 +80,14 @@ def _numbers(element: ET.Element, attribute: str, count: int, where: str) -> np.
     if text is None:
         return None
     try:
-        values = np.array([float(v) for v in text.split()])
-    except ValueError:
-        raise MJCFError(f"{where}: {attribute}={shown(text)} is not a list of numbers",
-                        line=line_of(element)) from None
+        values = np.array(xml_floats(text))
+    except ValueError:  # not a decimal number, as '1_0' or '١' (which float() reads)
+        values = np.array([math.nan])
     if values.shape != (count,) or not np.isfinite(values).all() or \
             np.abs(values).max(initial=0.0) > 1e150:
-        raise MJCFError(f"{where}: {attribute}={shown(text)} must be {count} finite numbers",
-                        line=line_of(element))
+        numbers = "one finite number" if count == 1 else f"{count} finite numbers"
+        raise MJCFError(f"{where}: {attribute}={shown(text)} must be {numbers}, in ASCII "
+                        "decimals", line=line_of(element))
     return values
 
 
@@ -147,19 +147,23 @@ class _Defaults:
 
     def __init__(self, root: ET.Element) -> None:
         self.joint: dict[str, dict[str, str]] = {"main": {}}
-        for top in root.findall("default"):
-            self._read(top, {}, top.get("class", "main"))
-
-    def _read(self, element: ET.Element, inherited: dict[str, str], name: str) -> None:
-        joint = element.find("joint")
-        attributes = {**inherited, **({} if joint is None else
-                                      {k: v for k, v in joint.attrib.items() if k != "_line"})}
-        self.joint[name] = attributes
-        for child in element.findall("default"):
-            child_name = child.get("class")
-            if not child_name:
-                raise MJCFError("a nested <default> needs a class name", line=line_of(child))
-            self._read(child, attributes, child_name)
+        empty: dict[str, str] = {}
+        stack = [(top, empty, top.get("class", "main")) for top in root.findall("default")]
+        stack.reverse()
+        while stack:  # depth first, in document order, without recursion (any nesting)
+            element, inherited, name = stack.pop()
+            joint = element.find("joint")
+            attributes = {**inherited, **({} if joint is None else {
+                k: v for k, v in joint.attrib.items() if k != "_line"})}
+            self.joint[name] = attributes
+            nested = []
+            for child in element.findall("default"):
+                child_name = child.get("class")
+                if not child_name:
+                    raise MJCFError("a nested <default> needs a class name",
+                                    line=line_of(child))
+                nested.append((child, attributes, child_name))
+            stack.extend(reversed(nested))
 
     def of(self, name: str, element: ET.Element) -> dict[str, str]:
         if name not in self.joint:
@@ -211,7 +215,8 @@ class _Joint:
             raise MJCFError(f"{where}: unknown joint type {shown(kind)}; expected hinge or "
                             "slide", line=self.line)
         self.type = _JOINTS[kind]
-        if float(attributes.get("ref", "0") or 0) != 0.0:
+        ref = _numbers(resolved, "ref", 1, where) if attributes.get("ref") else None
+        if ref is not None and ref[0] != 0.0:
             raise MJCFError(f"{where}: ref={shown(attributes['ref'])}: a joint whose reference "
                             "position is not 0 is not read (q = 0 must be the pose the document "
                             "draws); move the offset into the body's pose", line=self.line)
@@ -261,6 +266,7 @@ def chain_from_mjcf(
     max_bytes: int = MAX_MJCF_BYTES,
     max_elements: int = MAX_MJCF_ELEMENTS,
     max_links: int | None = None,
+    max_depth: int = MAX_DEPTH,
 ) -> Chain:
     """The serial chain of an MJCF model from body ``base`` (default: the world body) to body
     ``tip`` (default: the only leaf below the base). Raises :class:`MJCFError` (or
@@ -271,7 +277,7 @@ def chain_from_mjcf(
     ----------
     text : str or bytes
         The MJCF model (XML).
-    {base} {tip} {maxb} {maxe} {maxl}
+    {base} {tip} {maxb} {maxe} {maxl} {maxd}
 
     Returns
     -------
@@ -279,7 +285,7 @@ def chain_from_mjcf(
         The chain from body ``base`` to body ``tip``.
     """
     root = parse_xml(text, root="mujoco", what="MJCF", error=MJCFError, max_bytes=max_bytes,
-                     max_elements=max_elements)
+                     max_elements=max_elements, max_depth=max_depth)
     for include in root.iter("include"):
         raise MJCFError("<include> is not read: paste the model as one document",
                         line=line_of(include))

@@ -11,6 +11,7 @@ The XML is parsed by :mod:`.xml_safe`: DTDs refused outright, the size bounded.
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -19,8 +20,8 @@ from ._types import Transform
 from .chain import Chain, JointLimits, JointType, Link, joint_links
 from .exceptions import ChainError, UnsupportedJointError, URDFError, listed, shown
 from .transforms import rotation_from_ypr, transform_from, ypr_from_rotation
+from .xml_safe import MAX_DEPTH, parse_xml, xml_floats
 from .xml_safe import line_of as _line_of
-from .xml_safe import parse_xml
 
 __all__ = [
     "MAX_URDF_BYTES",
@@ -44,18 +45,19 @@ _JOINT_TYPES = {
 }
 
 
-def _parse_xml(text: str | bytes, max_bytes: int, max_elements: int) -> ET.Element:
+def _parse_xml(text: str | bytes, max_bytes: int, max_elements: int,
+               max_depth: int) -> ET.Element:
     return parse_xml(text, root="robot", what="URDF", error=URDFError, max_bytes=max_bytes,
-                     max_elements=max_elements)
+                     max_elements=max_elements, max_depth=max_depth)
 
 
 def _floats(element: ET.Element | None, attribute: str, default: str, where: str) -> np.ndarray:
     text = default if element is None else element.get(attribute, default)
     line = None if element is None else _line_of(element)
     try:
-        values = np.array([float(v) for v in text.split()])
+        values = np.array(xml_floats(text))
     except ValueError:
-        raise URDFError(f"{where}: {attribute}={shown(text)} is not a list of numbers",
+        raise URDFError(f"{where}: {attribute}={shown(text)} is not a list of decimal numbers",
                         line=line) from None
     if values.shape != (3,) or not np.isfinite(values).all() or np.abs(values).max() > 1e150:
         raise URDFError(f"{where}: {attribute}={shown(text)} must be three finite numbers",
@@ -68,9 +70,10 @@ def _optional_float(element: ET.Element | None, attribute: str, where: str) -> f
         return None
     text = element.get(attribute, "")
     try:
-        value = float(text)
+        values = xml_floats(text)
     except ValueError:
-        value = float("nan")
+        values = []
+    value = values[0] if len(values) == 1 else math.nan
     if not np.isfinite(value):
         raise URDFError(f"{where}: {attribute}={shown(text)} must be a finite number",
                         line=_line_of(element))
@@ -137,6 +140,7 @@ def chain_from_urdf(
     max_bytes: int = MAX_URDF_BYTES,
     max_elements: int = MAX_URDF_ELEMENTS,
     max_links: int | None = None,
+    max_depth: int = MAX_DEPTH,
 ) -> Chain:
     """The serial chain of a URDF from link ``base`` (default: the root) to ``tip`` (default:
     the only leaf below the base). Raises :class:`URDFError` with a message that says what is
@@ -148,14 +152,14 @@ def chain_from_urdf(
     ----------
     text : str or bytes
         The URDF document (XML).
-    {base} {tip} {maxb} {maxe} {maxl}
+    {base} {tip} {maxb} {maxe} {maxl} {maxd}
 
     Returns
     -------
     Chain
         The chain from link ``base`` to link ``tip``.
     """
-    robot = _parse_xml(text, max_bytes, max_elements)
+    robot = _parse_xml(text, max_bytes, max_elements, max_depth)
     link_elements = robot.findall("link")
     links = [link.get("name", "") for link in link_elements]
     if not links:

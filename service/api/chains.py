@@ -196,7 +196,7 @@ def _chain_of_form(spec: ChainSpec, settings: Settings) -> K.Chain:
             read = K.chain_from_urdf if spec.urdf is not None else K.chain_from_mjcf
             chain = read(spec.urdf or spec.mjcf or "", base=spec.base, tip=spec.tip,
                          max_elements=64 * settings.max_links + 64,
-                         max_links=settings.max_links)
+                         max_depth=settings.max_links + 32, max_links=settings.max_links)
             return chain if spec.name is None else chain.renamed(spec.name)
         if spec.dh is not None:
             rows = [row.model_dump() for row in spec.dh.rows]

@@ -171,11 +171,62 @@ MINIMAL = ('<mujoco><worldbody><body name="a"><joint type="hinge"/>' + INERTIAL
      "<frame> is not read"),
     ('<mujoco><worldbody><body name="a"><joint ref="0.3"/></body></worldbody></mujoco>',
      "reference position is not 0"),
+    # numbers are ASCII decimals: float() took '1_0' as 10 and '١' or '１' as 1 (or raised a
+    # ValueError, a 500, for ref="abc")
+    ('<mujoco><worldbody><body name="a"><joint ref="abc"/></body></worldbody></mujoco>',
+     "line 1: joint 'a_joint': ref='abc' must be one finite number, in ASCII decimals"),
+    ('<mujoco><worldbody><body name="a" pos="1_0 0 0"><joint/></body></worldbody></mujoco>',
+     "body 'a': pos='1_0 0 0' must be 3 finite numbers, in ASCII decimals"),
+    ('<mujoco><worldbody><body name="a"><joint axis="0 0 \u0661"/></body></worldbody>'
+     '</mujoco>', "joint 'a_joint': axis='0 0 \u0661' must be 3 finite numbers"),
+    ('<mujoco><worldbody><body name="a"><joint range="0 \uff11"/></body></worldbody></mujoco>',
+     "joint 'a_joint': range='0 \uff11' must be 2 finite numbers"),
+    ('<mujoco><worldbody><body name="a" pos="0\u00a00 0"><joint/></body></worldbody></mujoco>',
+     r"pos='0\\xa00 0' must be 3 finite numbers"),  # XML's white space has no no-break space
+    ('<mujoco><default><default class="c1"><joint axis="1 0 x"/></default></default>'
+     '<worldbody><body name="a"><joint class="c1"/></body></worldbody></mujoco>',
+     "line 1: joint 'a_joint': axis='1 0 x' must be 3 finite numbers"),
 ])
 def test_refused_documents_say_why(xml, words):
     with pytest.raises(K.ChainError, match=words.replace("(", r"\(").replace(")", r"\)")) as e:
         K.chain_from_mjcf(xml)
     assert e.value.location == ("mjcf",)
+
+
+def nested(tag: str, depth: int, inner: str = "") -> str:
+    """``depth`` ``<tag>`` elements, one in another (a class or a name each), around ``inner``."""
+    attribute = "class" if tag == "default" else "name"
+    return ("".join(f'<{tag} {attribute}="c{k}">' for k in range(depth)) + inner
+            + f"</{tag}>" * depth)
+
+
+@pytest.mark.parametrize(("depth", "refused"), [(997, False), (998, True), (1_500, True)])
+def test_nesting_is_bounded_and_read_without_recursion(depth, refused):
+    """1,500 nested ``<default>`` was a RecursionError (a 500): the document is refused past
+    ``max_depth`` (1,000 by default; mujoco, default, 997 classes and a joint are 1,000),
+    and within it any nesting of classes is read, the innermost's joint attributes kept."""
+    xml = ("<mujoco><default>" + nested("default", depth, '<joint range="-10 20"/>')
+           + "</default><worldbody><body name=\"a\">"
+           + f'<joint class="c{depth - 1}"/>{INERTIAL}</body></worldbody></mujoco>')
+    if refused:
+        with pytest.raises(K.MJCFError, match="nests elements more than 1000 deep") as e:
+            K.chain_from_mjcf(xml)
+        assert e.value.location == ("mjcf",) and e.value.line == 1
+    else:
+        chain = K.chain_from_mjcf(xml)
+        assert chain.limits_by_joint()["a"] == {"lower": math.radians(-10),
+                                               "upper": math.radians(20)}
+
+
+def test_nested_bodies_are_bounded_by_max_depth_and_walked_without_recursion():
+    """mujoco > worldbody > 1,200 bodies > joint, 1,203 deep: the bodies' walk and the path
+    are loops (1,200 frames deep would be a RecursionError); ``max_depth`` bounds it."""
+    bodies = nested("body", 1_200, '<joint type="slide"/>')
+    xml = f"<mujoco><worldbody>{bodies}</worldbody></mujoco>"
+    chain = K.chain_from_mjcf(xml, max_depth=1_203, max_elements=10_000)
+    assert chain.n_links == 1_200 and chain.dof == 1
+    with pytest.raises(K.MJCFError, match="more than 1202 deep"):
+        K.chain_from_mjcf(xml, max_depth=1_202, max_elements=10_000)
 
 
 def test_size_bound_and_a_chain_by_base_and_tip():

@@ -116,6 +116,19 @@ def test_tip_selection():
      "joint 'elbow': xyz='0.4 0' must be three finite numbers"),
     (TWO_LINK.replace('<axis xyz="0 1 0"/>\n    <limit', '<axis xyz="0 0 0"/>\n    <limit'),
      K.URDFError, "joint 'shoulder': the axis must not be zero"),
+    # numbers are ASCII decimals: float() read '1_0' as 10 and '١' or '１' as 1
+    (TWO_LINK.replace('xyz="0.4 0 0"', 'xyz="0.4 1_0 0"'), K.URDFError,
+     "line 12: joint 'elbow': xyz='0.4 1_0 0' is not a list of decimal numbers"),
+    (TWO_LINK.replace('rpy="0 0 1.57', 'rpy="\u0661 0 1.57'), K.URDFError,
+     "joint 'wrist': rpy='\u0661 0 1.5707963267948966' is not a list of decimal numbers"),
+    (TWO_LINK.replace('upper="2.0"', 'upper="\uff12"'), K.URDFError,
+     "joint 'shoulder': upper='\uff12' must be a finite number"),
+    (TWO_LINK.replace('effort="40"', 'effort="4_0"'), K.URDFError,
+     "joint 'shoulder': effort='4_0' must be a finite number"),
+    (TWO_LINK.replace('velocity="3.0"', 'velocity="3.0 1"'), K.URDFError,
+     "joint 'shoulder': velocity='3.0 1' must be a finite number"),
+    ("<robot>" + "<gazebo>" * 1_000 + "</gazebo>" * 1_000 + "</robot>", K.URDFError,
+     "line 1: URDF nests elements more than 1000 deep"),
 ])
 def test_bad_urdf(urdf, error, message):
     with pytest.raises(error, match=message):
@@ -150,6 +163,15 @@ def test_external_entity_is_refused():
            '<robot name="&x;"><link name="a"/></robot>')
     with pytest.raises(K.URDFError, match="must not contain a DTD"):
         K.chain_from_urdf(xxe)
+
+
+def test_numbers_in_xml_white_space_are_read():
+    """Tabs, new lines and several spaces between numbers, and around one, as XML has them."""
+    urdf = TWO_LINK.replace('xyz="0.4 0 0"', 'xyz="\t0.4\n  0   0 "').replace(
+        'lower="-1.5"', 'lower=" -1.5e0 "')
+    chain = K.chain_from_urdf(urdf)
+    np.testing.assert_allclose(chain.zero_transforms[2][:3, 3], [0.4, 0, 0])  # by hand
+    assert chain.limits_by_joint()["shoulder_axis"]["lower"] == -1.5
 
 
 def test_size_is_bounded():

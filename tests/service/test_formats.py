@@ -88,6 +88,10 @@ def test_built_in_robots_export_to_urdf_and_read_back(client, name):
                       '<parent link="hand"/><child link="upper"/>'), "cycle"),
     (TWO_LINK.replace('type="revolute"', 'type="floating"'), "floating joints"),
     (BILLION_LAUGHS, "must not contain a DTD"),
+    (TWO_LINK.replace('<origin xyz="0 0 0.5"', '<origin xyz="0 0 1_0"'),  # read as 10
+     "xyz='0 0 1_0' is not a list of decimal numbers"),
+    (TWO_LINK.replace("</robot>", "<a>" * 300 + "</a>" * 300 + "</robot>"),
+     "URDF nests elements more than 288 deep"),  # 256 links (the setting) + 32
 ])
 def test_bad_urdf_is_a_422(client, urdf, message):
     error = only_error(client.post("/v1/geometry", json={"chain": {"urdf": urdf}, "q": [0.0]}))

@@ -95,6 +95,14 @@ def test_the_built_ins_as_mjcf_load_in_mujoco(client, robot):
      "must not contain a DTD"),
     ('<mujoco><worldbody><body name="a"><joint type="ball"/></body></worldbody></mujoco>',
      "ball joints"),
+    # 500s before: a RecursionError, a ValueError; '１' was read as 1
+    ("<mujoco><default>" + "".join(f'<default class="c{k}">' for k in range(1_500))
+     + "</default>" * 1_501 + "</mujoco>",
+     "line 1: MJCF nests elements more than 288 deep; the limit follows from the most links"),
+    ('<mujoco><worldbody><body name="a"><joint ref="abc"/></body></worldbody></mujoco>',
+     "line 1: joint 'a_joint': ref='abc' must be one finite number, in ASCII decimals"),
+    ('<mujoco><worldbody><body name="a" pos="0 0 \uff11"><joint/></body></worldbody></mujoco>',
+     "body 'a': pos='0 0 \uff11' must be 3 finite numbers, in ASCII decimals"),
 ])
 def test_refused_mjcf_is_a_422_at_the_document(client, xml, words):
     r = client.post("/v1/chain", json={"chain": {"mjcf": xml}})
