@@ -29,12 +29,13 @@ from .chain import Chain
 from .conventions import Reference, RowOrder, express_jacobian
 from .exceptions import ArgumentError, ConfigurationError
 from .transforms import invert_transform
-from .validation import MAX_LENGTH, check_configuration
+from .validation import MAX_LENGTH, MAX_RATE, check_configuration
 
 __all__ = [
     "Kinematics",
     "base_transforms",
     "check_chain_configuration",
+    "check_joint_rates",
     "forward_kinematics",
     "frame_poses",
     "jacobian",
@@ -243,6 +244,35 @@ def check_chain_configuration(chain: Chain, q: ArrayLike) -> FloatArray:
     if q_arr is q:
         q_arr = q_arr.copy()
     return _read_only(q_arr)
+
+
+def check_joint_rates(chain: Chain, qdot: ArrayLike) -> FloatArray:
+    """q̇ checked for ``chain``: shaped like a configuration (``(dof,)`` or ``(N, dof)``),
+    finite, every rate within :data:`~kinematics.validation.MAX_RATE` (beyond it J̇ q̇ could
+    overflow float64). Errors are :class:`ConfigurationError` at ``qdot`` (and the entry).
+
+    Parameters
+    ----------
+    {chain} {qdot}
+
+    Returns
+    -------
+    ndarray, shape (dof,) or (N, dof)
+        q̇ as float64, C-contiguous, read-only.
+    """
+    try:
+        rates = np.ascontiguousarray(check_configuration(qdot, chain.dof))
+    except ConfigurationError as exc:
+        raise ConfigurationError(f"qdot: {str(exc).removeprefix('q: ')}",
+                                 location=("qdot",)) from None
+    if rates.size and not _kernel.max_abs(rates) <= MAX_RATE:
+        where = tuple(int(i) for i in np.argwhere(np.abs(rates) > MAX_RATE)[0])
+        raise ConfigurationError(f"qdot: {float(rates[where]):g} at {list(where)} is beyond "
+                                 f"{MAX_RATE:g} rad/s or m/s, where J-dot q-dot could overflow "
+                                 "float64", location=("qdot", *where))
+    if rates is qdot or not rates.flags.owndata:
+        rates = rates.copy()
+    return _read_only(rates)
 
 
 _FLOAT64 = np.dtype(np.float64)

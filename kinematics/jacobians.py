@@ -27,6 +27,7 @@ from .exceptions import ArgumentError, ConfigurationError, RepresentationSingula
 from .forward import (
     Frame,
     check_chain_configuration,
+    check_joint_rates,
     pose_and_jacobian,
 )
 from .transforms import (
@@ -107,11 +108,7 @@ def _checked(chain: Chain, q: ArrayLike, qdot: ArrayLike | None,
     q_arr = _radians(chain, check_chain_configuration(chain, q), degrees)
     if qdot is None:
         return q_arr, None
-    try:
-        qd = _radians(chain, check_chain_configuration(chain, qdot), degrees)
-    except ConfigurationError as exc:
-        message = str(exc).replace("q:", "", 1).strip()
-        raise ConfigurationError(f"qdot: {message}", location=("qdot",)) from None
+    qd = _radians(chain, check_joint_rates(chain, qdot), degrees)
     if qd.shape != q_arr.shape:
         raise ConfigurationError(f"qdot: shape {qd.shape} does not match q's {q_arr.shape}",
                                  location=("qdot",))

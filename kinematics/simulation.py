@@ -17,6 +17,7 @@ from .forward import (
     check_chain_configuration,
     pose_and_jacobian,
 )
+from .validation import MAX_LENGTH
 
 __all__ = [
     "Simulation",
@@ -112,6 +113,7 @@ def simulate(
     done = np.zeros(q.shape[:-1], dtype=bool)
     when = np.full(q.shape[:-1], steps, dtype=np.int64)
     clamped = np.zeros(q.shape, dtype=bool)
+    prismatic = list(chain.prismatic_columns)
     for step in range(steps + 1):
         T, J = pose_and_jacobian(chain, q, k)
         rho, e = pose_error(T, T_goal)
@@ -136,6 +138,12 @@ def simulate(
         moved = q + qdot * dt
         q = np.clip(moved, lower, upper)
         clamped |= q != moved
+        if not (np.abs(q[..., prismatic]) <= MAX_LENGTH).all() or not np.isfinite(q).all():
+            raise ArgumentError(
+                f"the simulation diverges at t = {(step + 1) * dt:g} s (a joint beyond "
+                f"{MAX_LENGTH:g} m or float64): Euler steps overshoot where a gain times dt "
+                f"exceeds 2 (k_l dt = {k_l * dt:g}, k_a dt = {k_a * dt:g}); take a smaller "
+                "dt or smaller gains", location=("dt",))
     count = len(qs)
     return Simulation(t=np.arange(count, dtype=np.float64) * dt, q=np.array(qs),
                       qdot=np.array(qdots), poses=np.array(poses), angular_error=np.array(ang),

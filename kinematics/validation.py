@@ -23,6 +23,11 @@ MAX_LENGTH = 1e150
 """Bound on a chain's summed translations and on prismatic displacements, metres: below it no
 pose or Jacobian entry can overflow float64 (|p| ≤ Σ|r_j| + Σ|q_j|), so results stay finite."""
 
+MAX_RATE = 1e50
+"""Bound on joint rates q̇, rad/s and m/s: with translations and displacements within
+MAX_LENGTH, no twist ``J q̇`` (≤ n·2R·|q̇|) nor drift ``J̇ q̇`` (≤ 6n²R|q̇|², R the reach
+≤ (n + 1)·MAX_LENGTH) can overflow float64, even for 4,096 joints (≤ 4e261)."""
+
 _BOTTOM_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
 

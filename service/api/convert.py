@@ -84,12 +84,11 @@ def problem_of(request: ChainRequest, resolved: Resolved) -> Problem:
 def joint_rates(problem: Problem, qdot: Any, degrees: bool) -> np.ndarray:
     """qdot checked against the chain and shaped like q (rad/s and m/s)."""
     try:
-        rates = K.check_chain_configuration(problem.chain, qdot)
+        rates = K.check_joint_rates(problem.chain, qdot)
         if degrees:
             rates = K.radians(problem.chain, rates)
-    except K.KinematicsError as exc:  # its message speaks of q: this is qdot
-        message = str(exc).removeprefix("q: ")
-        raise RequestError(("body", "qdot"), f"qdot: {message}", exc.code) from exc
+    except K.KinematicsError as exc:
+        raise located(exc, ("body",)) from exc
     if rates.shape != problem.q.shape:
         raise RequestError(("body", "qdot"), f"qdot has shape {list(rates.shape)}, q has "
                            f"{list(problem.q.shape)}: give one rate per joint for each "

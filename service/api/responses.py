@@ -1,12 +1,16 @@
-"""JSON on the wire, by orjson: it writes numpy arrays directly (no nested Python lists)."""
+"""JSON on the wire, by orjson: it writes numpy arrays directly (no nested Python lists),
+and never a non-finite number (which orjson would write as ``null``)."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 import orjson
 from fastapi.responses import JSONResponse
+
+from service.api.errors import RequestError
 
 
 def _default(obj: Any) -> Any:
@@ -17,9 +21,28 @@ def _default(obj: Any) -> Any:
     raise TypeError(f"cannot encode {type(obj).__name__} as JSON")
 
 
+def _non_finite(content: Any) -> bool:
+    """Whether ``content`` holds NaN or an infinity (in an array, a float, a container)."""
+    if isinstance(content, np.ndarray):
+        return content.dtype.kind in "fc" and not np.isfinite(content).all()
+    if isinstance(content, float | np.floating):
+        return not math.isfinite(content)
+    if isinstance(content, dict):
+        return any(map(_non_finite, content.values()))
+    if isinstance(content, list | tuple):
+        return any(map(_non_finite, content))
+    return False
+
+
 def dumps(content: Any) -> bytes:
-    """``content`` as JSON bytes, numpy arrays included."""
-    return orjson.dumps(content, default=_default, option=orjson.OPT_SERIALIZE_NUMPY)
+    """``content`` as JSON bytes, numpy arrays included. A RequestError (422 at the body) if
+    it holds NaN or an infinity: a result that overflowed float64 is refused, not sent as
+    ``null`` (looked for only where ``null`` was written: a None writes it too)."""
+    data = orjson.dumps(content, default=_default, option=orjson.OPT_SERIALIZE_NUMPY)
+    if b"null" in data and _non_finite(content):
+        raise RequestError(("body",), "the answer overflows float64 (a value would be "
+                           "infinite or NaN): ask with smaller values", "result_overflow")
+    return data
 
 
 class ArrayJSONResponse(JSONResponse):

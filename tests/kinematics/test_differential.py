@@ -257,3 +257,20 @@ def test_bad_inputs_are_named(arm):
     assert info.value.location == ("point",)
     with pytest.raises(K.ConfigurationError, match="rows"):
         K.analyze(arm.chain, arm.q, rows=["vx", "speed"])
+
+
+def test_rates_are_bounded_and_located_like_displacements():
+    """q̇ beyond MAX_RATE (1e50) could make J̇ q̇ infinite: a ConfigurationError at its entry,
+    for a revolute joint too (q's bound is on displacements only); shapes as for q."""
+    chain, q = K.get_robot("panda").chain, np.zeros(7)
+    for qdot, where in (([0, 0, 1e160, 0, 0, 0, 0], ("qdot", 2)),
+                        ([[0.0] * 7, [0, 0, 0, 0, 0, 0, -1e51]], ("qdot", 1, 6)),
+                        ([0.0] * 6, ("qdot",)), ([0, 0, 0, float("nan"), 0, 0, 0], ("qdot",))):
+        q_of = np.zeros(np.shape(qdot)) if np.ndim(qdot) == 2 else q
+        for call in (K.twist, K.jacobian_derivative):
+            with pytest.raises(K.ConfigurationError, match="^qdot: ") as caught:
+                call(chain, q_of, qdot)
+            assert caught.value.location == where
+    rates = np.full(7, 1e50)
+    assert np.isfinite(K.jacobian_derivative(chain, q, rates)[1]).all()
+    assert not K.check_joint_rates(chain, rates).flags.writeable and rates.flags.writeable

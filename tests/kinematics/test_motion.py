@@ -240,3 +240,15 @@ def test_a_goal_too_far_to_compute_answers_infinite_residuals_not_garbage():
     assert result.position_error == np.inf or result.position_error > 1e199
     lower, upper = K.joint_limits(chain)
     assert np.all(result.q >= lower) and np.all(result.q <= upper)
+
+
+def test_a_diverging_simulation_is_an_argument_error_at_dt():
+    """One slide along x, k_l dt = 1000: the error is multiplied by -999 a step (by hand),
+    so the joint passes MAX_LENGTH (1e150 m) within 60 steps; with k_l dt = 1 it arrives."""
+    slide = K.transform_from(K.rotation_y(np.pi / 2), [0, 0, 0])  # z of frame 1 along x
+    chain = K.Chain.from_transforms([slide, np.eye(4)], ["prismatic", "fixed"])
+    goal = K.transform_from(K.rotation_y(np.pi / 2), [1.0, 0, 0])
+    with pytest.raises(K.ArgumentError, match="diverges at t = ") as caught:
+        K.simulate(chain, [0.0], goal, dt=1.0, duration=200, k_l=1000)
+    assert caught.value.location == ("dt",)
+    assert K.simulate(chain, [0.0], goal, dt=1.0, duration=5, k_l=1.0).converged

@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 import kinematics as K
+from service.api.errors import RequestError
+from service.api.responses import dumps
 
 from ..kinematics.finite_differences import numerical_jacobian
 from ..reference import PRINTED_5T3, PRINTED_UPDATED, TOL, PRINTED_bTe
@@ -121,3 +123,15 @@ def test_course_joint_codes(client):
                        for link in CHAIN["links"]]}
     body = client.post("/v1/transform", json={"chain": chain, "q": Q, "frame": "e"}).json()
     np.testing.assert_allclose(body["transform"], PRINTED_bTe, atol=TOL)
+
+
+def test_an_answer_never_holds_a_non_finite_number():
+    """orjson writes NaN and infinity as null: the encoder refuses them (a 422 at the body),
+    wherever they are, and writes None as null as before."""
+    for content in ({"a": np.array([[1.0, np.inf]])}, {"a": [1.0, {"b": float("nan")}]},
+                    {"a": (np.float32("nan"),)}, {"a": None, "b": np.array([-np.inf])}):
+        with pytest.raises(RequestError) as caught:
+            dumps(content)
+        assert caught.value.loc == ("body",) and caught.value.type == "result_overflow"
+    assert dumps({"a": None, "b": np.arange(2.0), "c": [1, "x"]}) == \
+        b'{"a":null,"b":[0.0,1.0],"c":[1,"x"]}'

@@ -119,3 +119,38 @@ def test_errors_name_the_field(client):
     error = only_error(client.post("/v1/analysis", json={"robot": "assignment2",
                                                         "rows": ["vx", "vx"]}))
     assert error["loc"] == ["body", "rows"]
+
+
+@pytest.mark.parametrize(("path", "qdot", "loc"), [
+    ("/v1/velocity", [1e300] * 7, ["body", "qdot", 0]),
+    ("/v1/jacobian", [0, 0, 1e160, 0, 0, 0, 0], ["body", "qdot", 2]),  # drift ~ 1e320: null
+    ("/v1/jacobian", [[0.1] * 7, [0, 0, 0, 0, 0, 0, -1e51]], ["body", "qdot", 1, 6]),
+])
+def test_a_rate_beyond_its_bound_is_a_422_at_its_entry(client, path, qdot, loc):
+    """q-dot is bounded (1e50 rad/s or m/s) like the displacements: J-dot q-dot of 1e160
+    rad/s overflowed to infinity, answered 200 with null."""
+    batch = isinstance(qdot[0], list)
+    body = {"robot": "panda", "qdot": qdot, **({"q": [[0.0] * 7, [0.1] * 7]} if batch else {})}
+    error = only_error(client.post(path, json=body))
+    assert error["loc"] == loc and "is beyond 1e+50 rad/s or m/s" in error["msg"], error
+
+
+def test_the_largest_rates_on_the_longest_chain_within_the_limits_answer_finite_numbers(
+        client):
+    """256 links whose translations add up to 1e150 m, every other joint prismatic at 1e150 m,
+    every rate 1e50: the worst case the bounds allow answers numbers (the bound's
+    derivation, validation.MAX_RATE, gives |J-dot q-dot| <= 6 n² R |q-dot|² < 1e308)."""
+    n = 256
+    turn = K.transform_from(K.rotation_x(np.pi / 2) @ K.rotation_z(0.3), [1e150 / n, 0, 0])
+    chain = {"links": [{"transform": turn.tolist(), "joint": "prismatic" if j % 2 else 0}
+                       for j in range(n)]}
+    q = [1e150 if j % 2 else 0.7 for j in range(n)]
+    for path in ("/v1/jacobian", "/v1/velocity"):
+        r = client.post(path, json={"chain": chain, "q": q, "qdot": [1e50] * n})
+        assert r.status_code == 200, r.text
+        body = r.json()
+        numbers = ([body["jacobian"]["matrix"], body["jacobian"]["derivative"],
+                    body["jacobian"]["drift"]] if "jacobian" in body else [body["twist"]])
+        for values in numbers:
+            assert np.isfinite(np.array(values, dtype=np.float64)).all()
+        assert np.abs(np.array(numbers[-1])).max() > 1e200  # near the bound indeed

@@ -130,6 +130,19 @@ def test_a_vanishing_time_step_is_a_422_not_an_overflow(client):
         assert len(detail["msg"]) < 100  # no 300-digit number
 
 
+def test_a_simulation_that_diverges_is_a_422_at_dt_not_null(client):
+    """One prismatic joint along x, k_l dt = 1000: each Euler step multiplies the error by
+    -999, past float64 within 110 steps; the answer held null (infinity, NaN) with a 200."""
+    slide = [[0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]]  # z of frame 1 along x
+    chain = {"links": [{"transform": slide, "joint": "prismatic"},
+                       {"transform": np.eye(4).tolist(), "joint": "fixed"}]}
+    error = only_error(client.post("/v1/simulate", json={
+        "chain": chain, "q0": [0.0], "goal": {"position": [1.0, 0.0, 0.0]}, "k_l": 1000,
+        "dt": 1, "duration": 200}))
+    assert error["loc"] == ["body", "dt"] and "k_l dt = 1000" in error["msg"], error
+    assert "the simulation diverges at t = " in error["msg"]
+
+
 def test_goal_errors_are_at_the_goals_own_fields(client):
     """A union's errors name the field of the member the input looks like, without the
     members' schema names; a goal so far away that results would overflow is refused there."""
