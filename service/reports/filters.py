@@ -23,6 +23,8 @@ _LATEX = str.maketrans({
     "|": r"\textbar{}",
     "`": r"\textasciigrave{}",
     '"': r"\textquotedbl{}",
+    "[": "{[}",  # a bracket after a line break \\ (or a command) would open its options
+    "]": "{]}",
     "\n": " ",
     "\r": " ",
 })

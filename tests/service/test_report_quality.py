@@ -155,6 +155,22 @@ def test_the_tex_compiles_unchanged_with_every_engine(program, name):
         assert word in text, word
 
 
+@needs_tex
+@pytest.mark.parametrize("program", ["pdflatex", "lualatex"])
+def test_a_title_and_names_that_start_with_a_bracket_compile(program):
+    """After the title's line break ``\\`` a ``[`` was read as its optional length
+    (pdfLaTeX: "Missing number"; the service's 422 pdf_failed): brackets are text."""
+    chain = K.Chain(links=tuple(K.Link(K.transform_from(np.eye(3), [0, 0, 0.2]), "revolute",
+                                       name=n) for n in ("[1]", "]2[")), name="[draft] arm")
+    request = ReportInput(chain=chain, q=np.array([0.1, 0.2]), author="[me]")  # the title:
+    # the chain's name
+    compiled = lualatex.compile_tex(render("latex", build_context(request)),
+                                    fields=user_text(request), program=program)
+    text = " ".join(pdf_bytes_text(compiled.pdf).split())
+    for words in ("kinematics: [draft] arm", "[me]", "[1]", "]2["):
+        assert words in text, words
+
+
 def test_a_character_pdflatex_cannot_print_names_lualatex_at_the_top():
     chain = K.Chain.from_transforms([np.eye(4)], [0], name="рука")
     tex = render("latex", build_context(ReportInput(chain=chain, q=[0.0])))

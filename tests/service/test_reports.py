@@ -153,6 +153,7 @@ def test_jacobian_section_is_labelled_and_checked(context):
     ("~^", r"\textasciitilde{}\textasciicircum{}"),
     ("<a|b>", r"\textless{}a\textbar{}b\textgreater{}"),
     ("two\nlines", "two lines"),
+    ("[0.5] arm]", "{[}0.5{]} arm{]}"),  # after \\ a bare [ opens its optional length
 ])
 def test_escape_latex_table(raw, escaped):
     assert escape_latex(raw) == escaped
