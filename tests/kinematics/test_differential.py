@@ -268,7 +268,7 @@ def test_rates_are_bounded_and_located_like_displacements():
                         ([0.0] * 6, ("qdot",)), ([0, 0, 0, float("nan"), 0, 0, 0], ("qdot",))):
         q_of = np.zeros(np.shape(qdot)) if np.ndim(qdot) == 2 else q
         for call in (K.twist, K.jacobian_derivative):
-            with pytest.raises(K.ConfigurationError, match="^qdot: ") as caught:
+            with pytest.raises(K.ConfigurationError, match=r"^qdot: ") as caught:
                 call(chain, q_of, qdot)
             assert caught.value.location == where
     rates = np.full(7, 1e50)
