@@ -1,7 +1,8 @@
 """What the service tells about itself: one JSON log line per request, a request id on every
 answer, and Prometheus metrics.
 
-The middleware here is the outermost layer, so it sees every answer, refusals included.
+The middleware here is the outermost layer, so it sees every answer, refusals included, and
+answers a request cancelled in flight (on SIGTERM, past the grace period) with a JSON 503.
 With several workers the metrics are prometheus-client's multiprocess kind: every worker
 writes its values to files in ``PROMETHEUS_MULTIPROC_DIR`` (a private temporary folder that
 ``kinematics-service`` makes and removes), and ``/metrics`` answers their sum, whichever
@@ -10,6 +11,7 @@ worker is asked.
 
 from __future__ import annotations
 
+import asyncio
 import itertools
 import logging
 import os
@@ -29,6 +31,7 @@ from prometheus_client import (
 )
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from service.api.errors import error_body
 from service.server.log_writer import BufferedStderrHandler
 
 BYTES_IN = "kinematics.bytes_in"
@@ -183,6 +186,15 @@ def configure_logging(level: str) -> None:
     logging.getLogger("uvicorn.access").disabled = True  # one line per request is ours
 
 
+_SHUTTING_DOWN = error_body((), "the service is shutting down and this request did not "
+                            "finish within its grace period (KINEMATICS_SHUTDOWN_TIMEOUT); "
+                            "retry", "shutting_down")
+_SHUTTING_DOWN_HEADERS = [(b"content-type", b"application/json"),
+                          (b"content-length", str(len(_SHUTTING_DOWN)).encode()),
+                          (b"retry-after", b"1"), (b"connection", b"close")]
+"""The answer to a request cancelled in flight (uvicorn's own would be a plain-text 500)."""
+
+
 class Observability:
     """Request id, access log line and metrics for every HTTP request."""
 
@@ -202,7 +214,7 @@ class Observability:
         request_id = text if text and REQUEST_ID.fullmatch(text) else \
             f"{_ID_PREFIX}{next(_ID_COUNTER):016x}"
         scope["kinematics.request_id"] = request_id
-        status, sent = 500, 0
+        status, sent = 0, 0  # 0: no answer started
 
         async def tagging_send(message: Message) -> None:
             nonlocal status, sent
@@ -217,7 +229,15 @@ class Observability:
         METRICS.started()
         try:
             await self.app(scope, receive, tagging_send)
+        except asyncio.CancelledError:  # uvicorn ends what SIGTERM's grace period left
+            if status:  # an answer started: it cannot be replaced
+                raise
+            scope["kinematics.refusal"] = "shutting_down"
+            await tagging_send({"type": "http.response.start", "status": 503,
+                                "headers": _SHUTTING_DOWN_HEADERS})
+            await tagging_send({"type": "http.response.body", "body": _SHUTTING_DOWN})
         finally:
+            status = status or 500  # nothing sent: uvicorn answers 500
             METRICS.finished()
             duration = time.perf_counter() - start
             route = scope.get("route")

@@ -406,6 +406,46 @@ def test_sigterm_lets_an_in_flight_request_finish_then_exits():
         assert server.process.wait(timeout=10) == -signal.SIGTERM
 
 
+SLOW_SIMULATION = {"robot": "assignment2", "goal": {"position": [0.5, 0.0, 0.5]}, "dt": 1e-4,
+                   "duration": 10, "tolerance": [1e-300, 1e-300]}  # never arrives: 100,000 steps
+
+
+def test_sigterm_answers_the_requests_still_running_with_a_json_503():
+    """Two simulations that compute for longer than the grace period (1 s here): uvicorn
+    cancels them when it ends, and each client gets a JSON 503 saying why (it got uvicorn's
+    plain-text 500); the server then exits as SIGTERM asks."""
+    env = {"KINEMATICS_SHUTDOWN_TIMEOUT": "1", "KINEMATICS_COMPUTE_PROCESSES": "2"}
+    with running_server(env=env) as server, ThreadPoolExecutor(2) as clients:
+        def slow() -> httpx.Response:
+            return httpx.post(f"{server.url}/v1/simulate", json=SLOW_SIMULATION, timeout=30)
+        running = [clients.submit(slow) for _ in range(2)]
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and _in_flight(server) < 2 + 1:  # + the scrape
+            time.sleep(0.05)
+        start = time.monotonic()
+        server.process.send_signal(signal.SIGTERM)
+        answers = [future.result(timeout=20) for future in running]
+        assert time.monotonic() - start < 1 + 3  # the grace period, then the answers
+        for r in answers:
+            assert r.headers["content-type"] == "application/json", r.text
+            error = only_error(r, status=503)
+            assert error["type"] == "shutting_down" and "KINEMATICS_SHUTDOWN_TIMEOUT" in \
+                error["msg"]
+        assert server.process.wait(timeout=15) == -signal.SIGTERM
+
+
+def _in_flight(server: Server) -> float:
+    """The requests the server is answering (its /metrics' gauge), 0 if it does not say."""
+    try:
+        text = httpx.get(f"{server.url}/metrics", timeout=2).text
+    except httpx.TransportError:
+        return 0.0
+    for line in text.splitlines():
+        if line.startswith("kinematics_requests_in_flight "):
+            return float(line.split()[1])
+    return 0.0
+
+
 def test_sigterm_with_a_slow_reader_attached_exits_within_the_bound():
     env = {"KINEMATICS_SHUTDOWN_TIMEOUT": "2", "KINEMATICS_WRITE_TIMEOUT": "60"}
     with running_server(env=env) as server:
