@@ -47,6 +47,11 @@ COMPUTE_NICENESS = 10
 """How much lower the compute processes' CPU priority is than the event loop's."""
 
 
+class _EndedError(Exception):
+    """The process had ended before it was sent a request (killed while idle): the request
+    never ran, and may go to another."""
+
+
 class _Worker:
     """One compute process and the parent's end of its pipe."""
 
@@ -78,9 +83,14 @@ class _Worker:
         The answer's bytes are read straight from the pipe into fresh anonymous memory, with
         the GIL released: no copy of a large answer holds up the event loop."""
         planned = isinstance(job, Plan)
-        self.conn.send_bytes(orjson.dumps({"name": name, "plan": planned}))
-        self.conn.send_bytes(pickle.dumps(job, protocol=pickle.HIGHEST_PROTOCOL)
-                             if isinstance(job, Plan) else job)
+        try:
+            if not self.process.is_alive():
+                raise _EndedError
+            self.conn.send_bytes(orjson.dumps({"name": name, "plan": planned}))
+            self.conn.send_bytes(pickle.dumps(job, protocol=pickle.HIGHEST_PROTOCOL)
+                                 if isinstance(job, Plan) else job)
+        except OSError as exc:  # EPIPE: nobody reads the pipe
+            raise _EndedError from exc
         meta = orjson.loads(self.conn.recv_bytes())
         size = meta.pop("size")
         memory = mmap.mmap(-1, max(size, 1))
@@ -203,13 +213,27 @@ class ComputePool:
     async def _run(self, name: str, job: bytes | Plan) -> Answer:
         loop = asyncio.get_running_loop()
         deadline = loop.time() + self.settings.request_timeout
+        while True:  # a process found ended is replaced, the request sent to the next one
+            try:
+                return await self._run_once(name, job, deadline)
+            except _EndedError:
+                log.warning("a compute process had ended while idle; replaced, and %s sent "
+                            "to another", name)
+
+    async def _run_once(self, name: str, job: bytes | Plan, deadline: float) -> Answer:
+        """One try of :meth:`_run` by ``deadline`` (the loop's time); raises :class:`_EndedError`
+        (the process discarded) if the process it took had ended."""
+        loop = asyncio.get_running_loop()
         try:
-            worker = await asyncio.wait_for(self._idle.get(), self.settings.request_timeout)
+            worker = await asyncio.wait_for(self._idle.get(), max(deadline - loop.time(), 0.001))
         except TimeoutError:
             raise self._timeout() from None
         try:
             answer = await asyncio.wait_for(asyncio.to_thread(worker.call, name, job),
                                             max(deadline - loop.time(), 0.001))
+        except _EndedError:
+            self._discard(worker)
+            raise
         except TimeoutError:
             self._discard(worker)
             raise self._timeout() from None

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import os
+import signal
 import tempfile
 
 import pytest
@@ -54,3 +55,38 @@ def test_a_process_that_cannot_be_started_leaves_no_folder(monkeypatch: pytest.M
     left = {name for name in set(os.listdir(tempfile.gettempdir())) - before
             if name.startswith("kinematics-compute-")}
     assert left == set()
+
+
+def test_a_process_killed_while_idle_is_replaced_and_the_request_runs():
+    """kill -9 of an idle compute process: the next request found it ended before sending,
+    and was refused (503 compute_failed) until the pool noticed; now it goes to a fresh
+    process and is answered, and the pool is whole again."""
+    async def kill_then_ask() -> tuple[int, bool]:
+        pool = ComputePool(Settings(compute_processes=1, request_timeout=60))
+        pool.start()
+        try:
+            for _ in range(1_200):  # bounded: until the process is warm (well under 60 s)
+                if pool.ready:
+                    break
+                await asyncio.sleep(0.05)
+            (worker,) = pool._all
+            os.kill(worker.process.pid, signal.SIGKILL)
+            for _ in range(200):  # bounded: until it is a zombie (ended, not yet reaped)
+                if _state(worker.process.pid) in "ZX":
+                    break
+                await asyncio.sleep(0.01)
+            answer = await pool.run("jacobian", b'{"robot": "assignment2"}')
+            return answer.status, pool.ready and worker not in pool._all
+        finally:
+            await pool.close()
+
+    assert asyncio.run(kill_then_ask()) == (200, True)
+
+
+def _state(pid: int) -> str:
+    """The process's state letter in /proc (R, S, Z, ...; X once it is gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return "X"
