@@ -252,7 +252,10 @@ def check_joint_rates(chain: Chain, qdot: ArrayLike) -> FloatArray:
 
     Parameters
     ----------
-    {chain} {qdot}
+    chain : Chain
+        The serial chain.
+    qdot : array_like, shape like q
+        Joint velocities: rad/s (revolute), m/s (prismatic).
 
     Returns
     -------
