@@ -124,7 +124,7 @@ def validation_details(exc: ValidationError | RequestValidationError,
                           if not (i == 1 and error["loc"][0] in _Q_FIELDS
                                   and p in ("one", "batch"))
                           and not _is_member_tag(p)))
-        msg, kind = str(error["msg"]), error["type"]
+        msg, kind = message(error), error["type"]
         if kind == "too_long":
             known = _SIZE_LIMITS.get(tuple(str(p) for p in error["loc"] if p != "batch"))
             if known is not None:
@@ -136,6 +136,12 @@ def validation_details(exc: ValidationError | RequestValidationError,
             msg += f" (setting {_VALUE_LIMITS[tuple(error['loc'])]})"
         details.append({"loc": list(loc), "msg": msg, "type": kind})
     return details
+
+
+def message(error: Mapping[str, Any]) -> str:
+    """The message of one of pydantic's errors, as it is shown: without the "Value error, "
+    pydantic puts before the message of a ValueError raised by a validator."""
+    return str(error["msg"]).removeprefix("Value error, ")
 
 
 _Q_FIELDS = ("q", "qdot", "q0")

@@ -81,7 +81,7 @@ def _json_answers(data: Any, path: str) -> list[K.Answer]:
     from pydantic import TypeAdapter, ValidationError
 
     from service.api.check import answer_from
-    from service.api.errors import RequestError
+    from service.api.errors import RequestError, message
     from service.api.schemas import AnswerSpec
 
     items = data.get("answers") if isinstance(data, dict) else data
@@ -90,7 +90,7 @@ def _json_answers(data: Any, path: str) -> list[K.Answer]:
     except ValidationError as exc:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
-        raise AnswersFileError(f"{path}: answers.{where}: {first['msg']}") from exc
+        raise AnswersFileError(f"{path}: answers.{where}: {message(first)}") from exc
     try:
         return [answer_from(spec, i) for i, spec in enumerate(specs)]
     except RequestError as exc:

@@ -87,7 +87,7 @@ def _chain_from_file(path: str, spec: dict[str, Any]) -> K.Chain:
     from pydantic import ValidationError
 
     from service.api.chains import chain_from_spec
-    from service.api.errors import RequestError
+    from service.api.errors import RequestError, message
     from service.api.schemas import ChainSpec
     from service.settings import get_settings
     try:
@@ -95,7 +95,7 @@ def _chain_from_file(path: str, spec: dict[str, Any]) -> K.Chain:
     except ValidationError as exc:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
-        raise UsageError(f"--chain {path}: {where}: {first['msg']}") from exc
+        raise UsageError(f"--chain {path}: {where}: {message(first)}") from exc
     except RequestError as exc:
         raise UsageError(f"--chain {path}: {exc.msg}") from exc
 

@@ -71,9 +71,11 @@ def _run(settings: Settings) -> None:
 
 def _problems(exc: ValidationError, *, env: bool) -> str:
     """A one-line account of invalid settings, naming the flag or variable."""
+    from service.api.errors import message  # the app's, loaded only for this
+
     parts = []
     for error in exc.errors():
         name = str(error["loc"][0]) if error["loc"] else "?"
         where = f"KINEMATICS_{name.upper()}" if env else f"--{name.replace('_', '-')}"
-        parts.append(f"{where}: {error['msg']}")
+        parts.append(f"{where}: {message(error)}")
     return "; ".join(parts)

@@ -168,6 +168,21 @@ def test_chain_and_robot_together_or_neither(client):
     assert "'q' is required" in error["msg"]
 
 
+@pytest.mark.parametrize(("path", "body", "msg"), [
+    ("/v1/jacobian", {"q": Q}, "give exactly one of 'chain' or 'robot'"),
+    ("/v1/jacobian", {"chain": CHAIN}, "'q' is required with an inline 'chain'"),
+    ("/v1/check", {"robot": "assignment2", "answers": [
+        {"name": "1T2", "kind": "link_transform", "value": [[1.0]]}]},
+     "a link_transform names its 'link'"),
+    ("/v1/geometry", {"robot": "assignment2", "frames": ["e", "e"]}, "entries must be unique"),
+    ("/v1/ik", {"robot": "panda"}, "give exactly one of 'goal' or 'goals'"),
+])
+def test_a_validators_message_is_the_message_alone(client, path, body, msg):
+    """pydantic writes "Value error, " before a validator's ValueError: the answer does not."""
+    error = only_error(client.post(path, json=body))
+    assert error["msg"] == msg and error["type"] == "value_error"
+
+
 def test_unknown_field_and_joint_type(client):
     error = only_error(client.post("/v1/jacobian", json={"robot": "assignment2", "colour": 1}))
     assert error["loc"] == ["body", "colour"] and error["type"] == "extra_forbidden"

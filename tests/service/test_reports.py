@@ -363,6 +363,12 @@ def test_cli_errors(tmp_path):
                                                         [0, 0, 1, 0], [0, 0, 0, 1]]}]}))
     result = run_cli("--chain", str(bad), "--q", "0")
     assert result.returncode == 2 and "link 1: rotation block is not orthonormal" in result.stderr
+    two = tmp_path / "two.json"
+    two.write_text(json.dumps({**K.chain_to_dict(ARM.chain), "dh": {"rows": [
+        {"a": 0, "alpha": 0, "d": 0, "theta": 0}]}}))
+    result = run_cli("--chain", str(two), "--q", "0")
+    assert result.returncode == 2
+    assert ": a chain has exactly one of 'links'" in result.stderr, result.stderr
     result = run_cli("--q", "1, 2")
     assert result.returncode == 2 and "7 moving joints" in result.stderr
     good = tmp_path / "good.json"
