@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from importlib.metadata import version
 from typing import Any
 
 from fastapi import FastAPI
@@ -61,8 +62,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     configure_logging(settings.log_level)
     telemetry = settings.opentelemetry
-    app = FastAPI(title="Kinematics service", version="0.2.0", description=DESCRIPTION,
-                  lifespan=lifespan, docs_url=None, redoc_url=None,  # web.py serves both
+    app = FastAPI(title="Kinematics service", version=version("kinematics-service"),
+                  description=DESCRIPTION, lifespan=lifespan,
+                  docs_url=None, redoc_url=None,  # web.py serves both
                   telemetry={"tracing": telemetry, "metrics": telemetry, "logs": telemetry})
     app.state.settings = settings
     app.state.pool = None

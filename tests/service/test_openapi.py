@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from importlib.metadata import version
+
 import numpy as np
 import pytest
 import schemathesis
@@ -26,6 +28,10 @@ def test_document_is_valid_openapi(openapi):
     for path in ("/v1/geometry", "/v1/transform", "/v1/jacobian", "/v1/robots",
                  "/v1/robots/{name}", "/healthz"):
         assert path in openapi["paths"]
+
+
+def test_the_documented_version_is_the_installed_distributions(openapi):
+    assert openapi["info"]["version"] == version("kinematics-service")
 
 
 def test_docs_page_is_served(client):
