@@ -388,7 +388,8 @@ class GeometryRequest(ChainRequest):
 class TransformRequest(ChainRequest):
     """Frame-to-frame transform aTc: frame c (`frame`) with respect to frame a (`wrt`)."""
 
-    frame: FrameRef = Field(description="Frame c, the frame whose pose is returned.")
+    frame: FrameRef | None = Field(
+        None, description="Frame c, the frame whose pose is returned (default: the last frame).")
     wrt: FrameRef | None = Field(
         None, description="Frame a, in which the pose is expressed (default: the base frame).")
 

@@ -38,6 +38,16 @@ def test_transform_5T3(client):
     np.testing.assert_allclose(body["transform"], PRINTED_5T3, atol=TOL)
 
 
+@pytest.mark.parametrize("path", ["/v1/transform", "/v1/jacobian"])
+def test_transform_and_jacobian_default_to_the_last_frame(client, path):
+    body = client.post(path, json={"robot": "assignment2"}).json()
+    frame = body["frame"] if path == "/v1/transform" else body["jacobian"]["frame"]
+    assert frame == "7" == body["frames"][-1]
+    if path == "/v1/transform":  # bTe: the base is the default 'wrt'
+        assert body["wrt"] == "b"
+        np.testing.assert_allclose(body["transform"], PRINTED_bTe, atol=TOL)
+
+
 def test_jacobian_matches_finite_differences(client):
     body = client.post("/v1/jacobian", json={"chain": CHAIN, "q": Q}).json()["jacobian"]
     assert body["rows"] == ["wx", "wy", "wz", "vx", "vy", "vz"]
