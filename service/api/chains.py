@@ -14,7 +14,7 @@ import kinematics as K
 from service.api.chain_texts import ChainTexts
 from service.api.convert import pose_matrix
 from service.api.errors import RequestError, at, located
-from service.api.schemas import ChainSpec
+from service.api.schemas import ChainSpec, PoseSpec
 from service.settings import Settings
 
 
@@ -132,8 +132,10 @@ class ChainResolver:
         """The request's chain when it needs no building: a built-in robot's, or one that the
         cache keeps; None for a chain still to be built."""
         if request.chain is None:
-            found = self._robots.get(request.robot)
-            return self._robot(request.robot) if found is None else found
+            found = self._robots.get(request.robot) or self._robot(request.robot)
+            if request.base_pose is None:
+                return found
+            return found._replace(chain=_placed(found.chain, request.base_pose, "body"))
         kept = self.cache.peek(key)
         return None if kept is None else kept.resolved
 
@@ -183,10 +185,13 @@ def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:
     (``body.chain.links.3.transform``, ``body.chain.dh.rows.2.a``, ``body.chain.tool``,
     ``body.chain.urdf``, ``body.chain.mjcf``, ``body.chain.base_pose``)."""
     chain = _chain_of_form(spec, settings)
-    if spec.base_pose is None:
-        return chain
-    placed = pose_matrix(spec.base_pose, "body", "chain", "base_pose")
-    with at("body", "chain", "base_pose"):
+    return chain if spec.base_pose is None else _placed(chain, spec.base_pose, "body", "chain")
+
+
+def _placed(chain: K.Chain, pose: list[list[float]] | PoseSpec, *loc: str) -> K.Chain:
+    """``chain`` with its base at ``pose`` in the world; errors at ``(*loc, "base_pose")``."""
+    placed = pose_matrix(pose, *loc, "base_pose")
+    with at(*loc, "base_pose"):
         return chain.with_base(placed)
 
 

@@ -216,6 +216,22 @@ Goal = Annotated[Matrix4 | PoseSpec, Field(description="A pose: a 4x4 transform 
                                            "or {position, quaternion | ypr}.")]
 
 
+RobotBasePose = Annotated[Goal | None, Field(
+    description="With `robot`: the pose of the robot's base in the world (a 4x4, or "
+    "{position, quaternion | ypr}); every base-frame answer is then in world axes. An inline "
+    "chain takes it as `chain.base_pose`.")]
+
+
+def _one_source(request: ChainRequest | ChainQuery | _GoalRequest) -> None:
+    """A request names a built-in ``robot`` or an inline ``chain``, never both, and places a
+    robot by its own ``base_pose`` (an inline chain by the chain's)."""
+    if (request.chain is None) == (request.robot is None):
+        raise ValueError("give exactly one of 'chain' or 'robot'")
+    if request.chain is not None and request.base_pose is not None:
+        raise ValueError("'base_pose' beside 'robot' places a built-in robot; an inline "
+                         "chain takes it inside: chain.base_pose")
+
+
 _FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"},
                 "mjcf": {"base", "tip"}}
 _OWN_FIELDS = {form: {form, "name", "base_pose", *fields} for form, fields in _FORM_FIELDS.items()}
@@ -291,6 +307,7 @@ class ChainRequest(Model):
         "URDF ({urdf}); give this or `robot`.")
     robot: Name = Field(  # type: ignore[assignment]
         None, description="Name of a built-in robot (see GET /v1/robots).")
+    base_pose: RobotBasePose = None
     q: Q = Field(  # type: ignore[assignment]
         None,
         description="One configuration or a list of them. Required with `chain`; optional with "
@@ -301,8 +318,7 @@ class ChainRequest(Model):
 
     @model_validator(mode="after")
     def _chain_or_robot(self) -> ChainRequest:
-        if (self.chain is None) == (self.robot is None):
-            raise ValueError("give exactly one of 'chain' or 'robot'")
+        _one_source(self)
         if self.chain is not None and self.q is None:
             raise ValueError("'q' is required with an inline 'chain'")
         return self
@@ -329,11 +345,11 @@ class ChainQuery(Model):
 
     chain: ChainSpec = Field(None, description="The chain; give this or `robot`.")  # type: ignore[assignment]
     robot: Name = Field(None, description="A built-in robot.")  # type: ignore[assignment]
+    base_pose: RobotBasePose = None
 
     @model_validator(mode="after")
     def _one_chain(self) -> ChainQuery:
-        if (self.chain is None) == (self.robot is None):
-            raise ValueError("give exactly one of 'chain' or 'robot'")
+        _one_source(self)
         return self
 
     model_config = ConfigDict(json_schema_extra={"examples": [
@@ -458,6 +474,7 @@ class _GoalRequest(Model):
 
     chain: ChainSpec = Field(None, description="The chain; give this or `robot`.")  # type: ignore[assignment]
     robot: Name = Field(None, description="A built-in robot.")  # type: ignore[assignment]
+    base_pose: RobotBasePose = None
     tool: ToolSpec | None = Field(None, description="Attach a tool frame 't' (the default "
                                   "frame then).")
     frame: FrameRef | None = Field(None, description="Frame to place (default: the last, or "
@@ -471,8 +488,7 @@ class _GoalRequest(Model):
 
     @model_validator(mode="after")
     def _one_chain_one_goal(self) -> _GoalRequest:
-        if (self.chain is None) == (self.robot is None):
-            raise ValueError("give exactly one of 'chain' or 'robot'")
+        _one_source(self)
         if (self.goal is None) == (self.goals is None):
             raise ValueError("give exactly one of 'goal' or 'goals'")
         return self

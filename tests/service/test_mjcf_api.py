@@ -72,6 +72,48 @@ def test_ik_goals_are_in_the_world_when_the_base_is_placed(client):
     np.testing.assert_allclose(reached, goal, atol=1e-6)
 
 
+def test_a_built_in_robot_takes_a_base_pose_of_its_own(client):
+    """{"robot", "base_pose"}: the robot placed as its chain would be by chain.base_pose, its
+    default q kept; a goal in the world is reached in the world."""
+    panda = K.get_robot("panda")
+    last = panda.chain.n_links
+    T = np.array(BASE)
+    for pose in (BASE, {"position": [0.5, 0.0, 0.8], "ypr": [np.pi / 2, 0, 0]}):
+        placed = client.post("/v1/jacobian", json={"robot": "panda", "base_pose": pose,
+                                                   "include_pose": True})
+        assert placed.status_code == 200, placed.text
+        np.testing.assert_allclose(placed.json()["jacobian"]["pose"],
+                                   T @ K.transform_wrt_base(panda.chain, panda.q, last), atol=1e-9)
+        np.testing.assert_allclose(placed.json()["jacobian"]["matrix"],
+                                   np.kron(np.eye(2), T[:3, :3])
+                                   @ K.jacobian(panda.chain, panda.q, last), atol=1e-9)
+    described = client.post("/v1/chain", json={"robot": "panda", "base_pose": BASE}).json()
+    np.testing.assert_allclose(described["chain"]["links"][0]["transform"],
+                               T @ panda.chain.links[0].transform, atol=1e-12)
+    goal = (T @ K.transform_wrt_base(panda.chain, panda.q, last)).tolist()
+    r = client.post("/v1/ik", json={"robot": "panda", "base_pose": BASE, "goal": goal})
+    assert r.status_code == 200 and r.json()["success"], r.text
+    reached = T @ K.transform_wrt_base(panda.chain, r.json()["q"], last)
+    np.testing.assert_allclose(reached, goal, atol=1e-5)
+
+
+def test_a_robots_base_pose_is_checked_and_an_inline_chain_keeps_it_inside(client):
+    bad = [row[:] for row in BASE]
+    bad[0][0] = 2.0
+    r = client.post("/v1/transform", json={"robot": "panda", "base_pose": bad})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "base_pose"], \
+        r.text
+    assert "not orthonormal" in r.json()["detail"][0]["msg"]
+    r = client.post("/v1/transform", json={"robot": "panda", "base_pose": {"position": [1]}})
+    assert r.json()["detail"][0]["loc"] == ["body", "base_pose", "position"], r.text
+    r = client.post("/v1/transform", json={"chain": K.chain_to_dict(ARM.chain), "q": [0] * 7,
+                                           "base_pose": BASE})
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == [{"loc": ["body"], "type": "value_error", "msg":
+                                   "'base_pose' beside 'robot' places a built-in robot; an "
+                                   "inline chain takes it inside: chain.base_pose"}]
+
+
 @pytest.mark.parametrize("robot", list(K.ROBOTS))
 def test_the_built_ins_as_mjcf_load_in_mujoco(client, robot):
     r = client.get(f"/v1/robots/{robot}/mjcf")
