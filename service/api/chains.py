@@ -14,7 +14,7 @@ import kinematics as K
 from service.api.chain_texts import ChainTexts
 from service.api.convert import pose_matrix
 from service.api.errors import RequestError, at, located
-from service.api.schemas import ChainSpec, PoseSpec
+from service.api.schemas import BUILD_TREE_JOINTS, ChainSpec, PoseSpec
 from service.settings import Settings
 
 
@@ -157,6 +157,8 @@ class ChainResolver:
         if spec.links is not None:
             moving = sum(1 for link in spec.links if K.JointType.parse(link.joint).is_moving)
             return ChainSize(len(spec.links), moving)
+        if spec.iTj_0 is not None:
+            return ChainSize(len(spec.iTj_0), sum(1 for code in spec.jointType or () if code != 2))
         if spec.dh is not None:
             return ChainSize(len(spec.dh.rows) + (spec.tool is not None), len(spec.dh.rows))
         text = (spec.urdf or spec.mjcf or "").encode()
@@ -182,7 +184,8 @@ class ChainResolver:
 def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:
     """Build the library chain from any of the four forms, placed at its ``base_pose``;
     errors are located under ``body.chain`` at the field they come from
-    (``body.chain.links.3.transform``, ``body.chain.dh.rows.2.a``, ``body.chain.tool``,
+    (``body.chain.links.3.transform``, ``body.chain.iTj_0.3``, ``body.chain.dh.rows.2.a``,
+    ``body.chain.tool``,
     ``body.chain.urdf``, ``body.chain.mjcf``, ``body.chain.base_pose``)."""
     chain = _chain_of_form(spec, settings)
     return chain if spec.base_pose is None else _placed(chain, spec.base_pose, "body", "chain")
@@ -207,6 +210,8 @@ def _chain_of_form(spec: ChainSpec, settings: Settings) -> K.Chain:
             rows = [row.model_dump() for row in spec.dh.rows]
             tool = None if spec.tool is None else np.array(spec.tool)
             return K.chain_from_dh(rows, spec.dh.convention, name=spec.name, tool=tool)
+        if spec.iTj_0 is not None:
+            return _build_tree(spec)
         assert spec.links is not None
         transforms = np.array([link.transform for link in spec.links])
         links = tuple(K.Link(transform=T, joint=K.JointType.parse(link.joint), name=link.name,
@@ -214,3 +219,18 @@ def _chain_of_form(spec: ChainSpec, settings: Settings) -> K.Chain:
                              else K.JointLimits(**link.limits.model_dump()))
                       for T, link in zip(transforms, spec.links, strict=True))
         return K.Chain(links=links, name=spec.name, base_name=spec.base_name)
+
+
+def _build_tree(spec: ChainSpec) -> K.Chain:
+    """The chain of the BuildTree form (``iTj_0``, ``jointType``), as its course form would
+    give it; a link's error is located at ``iTj_0.i`` (its matrix) or ``base_name``."""
+    assert spec.iTj_0 is not None and spec.jointType is not None
+    try:
+        return K.Chain.from_transforms(
+            np.array(spec.iTj_0), [BUILD_TREE_JOINTS[code] for code in spec.jointType],
+            name=spec.name, base_name=spec.base_name)
+    except K.KinematicsError as exc:  # located in the course form: links.i.transform, .name
+        field = exc.location[-1:]
+        where = (("iTj_0", *exc.location[1:-1]) if field == ("transform",)
+                 else ("base_name",) if field == ("name",) else ("iTj_0",))
+        raise RequestError(("body", "chain", *where), str(exc), exc.code) from exc

@@ -31,6 +31,10 @@ Loc = tuple[str | int, ...]
 _SIZE_LIMITS: dict[tuple[str, ...], tuple[str, str, str]] = {
     ("chain", "links"): ("a chain may have at most {max} links, got {got}",
                          "KINEMATICS_MAX_LINKS", "too_many_links"),
+    ("chain", "iTj_0"): ("a chain may have at most {max} links, got {got}",
+                         "KINEMATICS_MAX_LINKS", "too_many_links"),
+    ("chain", "jointType"): ("a chain may have at most {max} links, got {got} joint types",
+                             "KINEMATICS_MAX_LINKS", "too_many_links"),
     ("chain", "dh", "rows"): ("a DH table may have at most {max} rows, got {got}",
                               "KINEMATICS_MAX_LINKS", "too_many_links"),
     ("q",): ("at most {max} configurations per request, got {got}",
@@ -46,7 +50,8 @@ def check_sizes(data: object, settings: Settings) -> None:
         return
     chain = data.get("chain")
     if isinstance(chain, dict):
-        _check_size(chain.get("links"), settings.max_links, ("chain", "links"))
+        for form in ("links", "iTj_0", "jointType"):
+            _check_size(chain.get(form), settings.max_links, ("chain", form))
         dh = chain.get("dh")
         if isinstance(dh, dict):
             _check_size(dh.get("rows"), settings.max_links, ("chain", "dh", "rows"))

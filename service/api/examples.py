@@ -11,6 +11,9 @@ from kinematics.formats import chain_to_dict
 _ROBOT = assignment_arm()
 ASSIGNMENT_CHAIN: dict[str, Any] = chain_to_dict(_ROBOT.chain)
 ASSIGNMENT_Q: list[Any] = [round(value, 10) for value in _ROBOT.q.tolist()]
+ASSIGNMENT_BUILD_TREE: dict[str, Any] = {  # the course template's names for the same chain
+    "iTj_0": [link.transform.tolist() for link in _ROBOT.chain.links],
+    "jointType": [joint.course_code for joint in _ROBOT.chain.joint_types]}
 
 _INFO: dict[str, Any] = {"robot": _ROBOT.name, "batch": False, "configurations": 1,
          "frames": list(_ROBOT.chain.frame_names), "joints": list(_ROBOT.chain.joint_names),

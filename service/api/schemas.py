@@ -23,7 +23,7 @@ from pydantic import (
     WrapValidator,
     model_validator,
 )
-from pydantic_core import PydanticCustomError
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from kinematics import ROBOTS, get_robot
 from kinematics.exceptions import shown
@@ -32,6 +32,7 @@ from kinematics.mjcf import MAX_MJCF_BYTES
 from kinematics.urdf import MAX_URDF_BYTES
 from service.api.examples import (
     ANALYSIS_EXAMPLE,
+    ASSIGNMENT_BUILD_TREE,
     ASSIGNMENT_CHAIN,
     ASSIGNMENT_Q,
     ERROR_EXAMPLE,
@@ -90,6 +91,14 @@ def one_error(kind: str, message: str | Callable[[Settings | None], str]) -> Wra
 
 JointName = Literal["revolute", "prismatic", "fixed"]
 CourseCode = Annotated[Literal[0, 1], BeforeValidator(_not_boolean)]
+BuildTreeCode = Annotated[
+    Literal[0, 1, 2], BeforeValidator(_not_boolean),
+    one_error("joint_type", "unknown joint type {given}; jointType holds 0 (revolute), "
+              "1 (prismatic) or 2 (fixed)")]
+BUILD_TREE_JOINTS: dict[int, JointName] = {0: "revolute", 1: "prismatic", 2: "fixed"}
+"""The course template's jointType codes (BuildTree)."""
+LinkTransforms = Annotated[list[Matrix4], Field(min_length=1), Limit("max_links")]
+JointCodes = Annotated[list[BuildTreeCode], Limit("max_links")]
 RowsName = Literal["angular_first", "linear_first"]
 ReferenceName = Literal["base", "frame"]
 _JOINT_MESSAGE = "unknown joint type {given}; expected 'revolute' (0), 'prismatic' (1)"
@@ -232,24 +241,46 @@ def _one_source(request: ChainRequest | ChainQuery | _GoalRequest) -> None:
                          "chain takes it inside: chain.base_pose")
 
 
-_FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"},
-                "mjcf": {"base", "tip"}}
+_FORM_FIELDS = {"links": {"base_name"}, "iTj_0": {"jointType", "base_name"}, "dh": {"tool"},
+                "urdf": {"base", "tip"}, "mjcf": {"base", "tip"}}
 _OWN_FIELDS = {form: {form, "name", "base_pose", *fields} for form, fields in _FORM_FIELDS.items()}
 """The fields a chain of each form may set."""
+_FORMS = "'links', 'iTj_0', 'dh', 'urdf' or 'mjcf'"
+_FORMS_STATED = (
+    "a chain is one of: 'links' (course form: [{transform, joint, name, limits}]), 'iTj_0' "
+    "with 'jointType' (the course template's BuildTree form), 'dh' (a DH table, with "
+    "'tool'), 'urdf' or 'mjcf' (with 'base', 'tip'); any of them with 'name' and "
+    "'base_pose', 'links' and 'iTj_0' with 'base_name'")
+"""The forms a chain may take and their fields, for the error that meets an unknown one."""
+
+
+def _field_errors(model: type[BaseModel], errors: list[tuple[str, str, str, Any]]
+                  ) -> ValidationError:
+    """Errors of a model's validator located at its fields: (field, type, message, input)."""
+    return ValidationError.from_exception_data(model.__name__, [InitErrorDetails(
+        type=PydanticCustomError(kind, message),  # no context: the message as it is
+        loc=(field,), input=given) for field, kind, message, given in errors])
 
 
 class ChainSpec(Model):
-    """A serial chain in one of four forms: course form (`links`), a DH table (`dh`), a URDF
-    document (`urdf`) or an MJCF model (`mjcf`); any of them placed in the world by
-    `base_pose`. DH frames are numbered as in the textbook (base '0'); URDF frames are named
-    after its links, MJCF frames after its bodies (base 'world')."""
+    """A serial chain in one of five forms: course form (`links`), the course template's
+    BuildTree form (`iTj_0` with `jointType`), a DH table (`dh`), a URDF document (`urdf`) or
+    an MJCF model (`mjcf`); any of them placed in the world by `base_pose`. DH frames are
+    numbered as in the textbook (base '0'); URDF frames are named after its links, MJCF frames
+    after its bodies (base 'world')."""
 
     name: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
         None, description="The robot's name.")
     links: Annotated[list[LinkSpec], Field(min_length=1), Limit("max_links")] | None = Field(
         None, description="Course form: links 1..n, base "
         "first.")
-    base_name: Name = Field("b", description="Course form: name of frame 0.")
+    iTj_0: LinkTransforms | None = Field(  # noqa: N815 (the course's name)
+        None, description="BuildTree form, instead of `links`: iTj_0 of links 1..n (frame j "
+        "in frame j-1 at q = 0), base first; frames named 0..n.")
+    jointType: JointCodes | None = Field(  # noqa: N815 (the course's name)
+        None, description="With `iTj_0`: the type of each joint, one per matrix: 0 revolute, "
+        "1 prismatic, 2 fixed.")
+    base_name: Name = Field("b", description="Course and BuildTree forms: name of frame 0.")
     dh: DHTable | None = Field(None, description="A DH table instead of `links`.")
     tool: Matrix4 | None = Field(None, description="With `dh`: a fixed tool transform, frame 't'.")
     urdf: Annotated[str, Field(min_length=1, max_length=MAX_URDF_BYTES)] | None = Field(
@@ -267,6 +298,7 @@ class ChainSpec(Model):
 
     model_config = ConfigDict(json_schema_extra={"examples": [
         ASSIGNMENT_CHAIN,
+        ASSIGNMENT_BUILD_TREE,
         {"name": "planar 2R", "dh": {"convention": "standard", "rows": [
             {"a": 0.7, "alpha": 0, "d": 0, "theta": 0},
             {"a": 0.4, "alpha": 0, "d": 0, "theta": 0}]}},
@@ -280,11 +312,24 @@ class ChainSpec(Model):
     def _one_form(cls, value: Any, handler: ModelWrapValidatorHandler[ChainSpec]) -> ChainSpec:
         if isinstance(value, ChainSpec):  # checked when it was validated (a kept chain's)
             return value
+        if isinstance(value, dict) and not value.keys() <= cls.model_fields.keys():
+            raise _field_errors(cls, [(key, "extra_forbidden", "unknown chain field "
+                                       f"{shown(key)}; {_FORMS_STATED}", value[key])
+                                      for key in value if key not in cls.model_fields])
         spec = handler(value)
         given = [form for form in _FORM_FIELDS if getattr(spec, form) is not None]
         if len(given) != 1:
-            raise ValueError("a chain has exactly one of 'links', 'dh', 'urdf' or 'mjcf'"
+            raise ValueError(f"a chain has exactly one of {_FORMS}"
                              + (f", got {' and '.join(given)}" if given else ""))
+        if given == ["iTj_0"] and spec.jointType is None:
+            raise ValueError("'iTj_0' goes with 'jointType': the type of each joint, 0 "
+                             "(revolute), 1 (prismatic) or 2 (fixed)")
+        if spec.iTj_0 is not None and spec.jointType is not None \
+                and len(spec.jointType) != len(spec.iTj_0):
+            raise _field_errors(cls, [("jointType", "joint_type", f"jointType has "
+                                       f"{len(spec.jointType)} codes for {len(spec.iTj_0)} "
+                                       "matrices in iTj_0: give one per matrix",
+                                       spec.jointType)])
         if spec.model_fields_set <= _OWN_FIELDS[given[0]]:
             return spec  # nothing of another form
         for form, fields in _FORM_FIELDS.items():
@@ -412,6 +457,7 @@ class TransformRequest(ChainRequest):
     model_config = ConfigDict(json_schema_extra=documented(
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "3", "wrt": "5"},
         {"robot": "assignment2", "frame": "e", "wrt": "b"},
+        {"chain": ASSIGNMENT_BUILD_TREE, "q": ASSIGNMENT_Q},
     ))
 
 

@@ -8,7 +8,12 @@ import pytest
 import kinematics as K
 
 from ..kinematics.test_urdf import BILLION_LAUGHS, TWO_LINK
+from ..reference import PRINTED_UPDATED, TOL, PRINTED_bTe
 from .test_errors import only_error
+
+ARM = K.assignment_arm()
+BUILD_TREE = {"iTj_0": [link.transform.tolist() for link in ARM.chain.links],
+              "jointType": [0, 0, 0, 0, 0, 1, 0]}  # the assignment's, as the course writes it
 
 PLANAR = {"convention": "standard", "rows": [{"a": 0.7, "alpha": 0, "d": 0, "theta": 0},
                                              {"a": 0.4, "alpha": 0, "d": 0, "theta": 0}]}
@@ -103,10 +108,83 @@ def test_dh_row_with_fields_missing(client):
     assert error["type"] == "missing"
 
 
+def test_the_build_tree_form_is_the_course_form_under_the_templates_names(client):
+    """{iTj_0, jointType}: the assignment's printed iTj(q) and bTe, and the same answer as the
+    same chain in course form (links)."""
+    q = ARM.q.tolist()
+    body = client.post("/v1/geometry", json={"chain": BUILD_TREE, "q": q, "jacobian": {}})
+    assert body.status_code == 200, body.text
+    np.testing.assert_allclose(body.json()["link_transforms"], PRINTED_UPDATED, atol=TOL)
+    np.testing.assert_allclose(body.json()["base_transforms"][-1], PRINTED_bTe, atol=TOL)
+    links = {"links": [{"transform": T, "joint": ["revolute", "prismatic"][code]}
+                       for T, code in zip(BUILD_TREE["iTj_0"], BUILD_TREE["jointType"],
+                                          strict=True)]}
+    assert client.post("/v1/geometry", json={"chain": links, "q": q, "jacobian": {}}).json() \
+        == body.json()
+
+
+def test_build_tree_code_2_is_a_fixed_link(client):
+    tool = K.transform_from(np.eye(3), [0.0, 0.0, 0.2]).tolist()
+    chain = {"iTj_0": [*BUILD_TREE["iTj_0"], tool], "jointType": [*BUILD_TREE["jointType"], 2],
+             "name": "with a tool", "base_name": "base"}
+    body = client.post("/v1/transform", json={"chain": chain, "q": ARM.q.tolist()}).json()
+    assert body["frames"] == ["base", "1", "2", "3", "4", "5", "6", "7", "8"]
+    assert body["joints"] == ["1", "2", "3", "4", "5", "6", "7"] and body["frame"] == "8"
+    np.testing.assert_allclose(body["transform"], np.array(PRINTED_bTe) @ tool, atol=TOL)
+
+
+def _with(index, matrix):
+    matrices = [T[:] for T in BUILD_TREE["iTj_0"]]
+    matrices[index] = matrix
+    return matrices
+
+
+@pytest.mark.parametrize(("chain", "loc", "kind", "message"), [
+    ({**BUILD_TREE, "jointType": [0, 0, 0, 0, 0, 1]}, ["jointType"], "joint_type",
+     "jointType has 6 codes for 7 matrices in iTj_0: give one per matrix"),
+    ({**BUILD_TREE, "jointType": [0, 0, 0, 0, 0, 1, 3]}, ["jointType", 6], "joint_type",
+     "unknown joint type 3; jointType holds 0 (revolute), 1 (prismatic) or 2 (fixed)"),
+    ({**BUILD_TREE, "jointType": [0, 0, 0, 0, 0, True, 0]}, ["jointType", 5], "joint_type",
+     "unknown joint type True"),
+    ({"iTj_0": BUILD_TREE["iTj_0"]}, [], "value_error", "'iTj_0' goes with 'jointType'"),
+    ({**BUILD_TREE, "iTj_0": _with(3, [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])},
+     ["iTj_0", 3], "improper_rotation", "link 4: rotation block is not orthonormal"),
+    ({**BUILD_TREE, "iTj_0": _with(2, [[1, 0, 0], [0, 1, 0], [0, 0, 1]])}, ["iTj_0", 2, 0],
+     "too_short", "List should have at least 4 items"),
+    ({**BUILD_TREE, "base_name": "3"}, ["base_name"], "frame_name",
+     "frame name '3' is used by frame 0 and frame 3"),
+    ({**BUILD_TREE, "links": [{"transform": BUILD_TREE["iTj_0"][0]}]}, [], "value_error",
+     "exactly one of 'links', 'iTj_0', 'dh', 'urdf' or 'mjcf', got links and iTj_0"),
+    ({"links": [{"transform": BUILD_TREE["iTj_0"][0]}], "jointType": [0]}, [], "value_error",
+     "jointType only go with 'iTj_0'"),
+])
+def test_build_tree_errors_are_at_their_field(client, chain, loc, kind, message):
+    error = only_error(client.post("/v1/transform", json={"chain": chain, "q": [0.0] * 7}))
+    assert (error["loc"], error["type"]) == (["body", "chain", *loc], kind), error
+    assert message in error["msg"], error
+
+
+def test_an_unknown_chain_field_answers_with_the_forms_there_are(client):
+    chain = {"iTJ_0": BUILD_TREE["iTj_0"], "jointType": BUILD_TREE["jointType"]}
+    error = only_error(client.post("/v1/transform", json={"chain": chain, "q": [0.0] * 7}))
+    assert error["loc"] == ["body", "chain", "iTJ_0"] and error["type"] == "extra_forbidden"
+    assert error["msg"].startswith("unknown chain field 'iTJ_0'; a chain is one of: 'links' ")
+    for form in ("'links'", "'iTj_0' with 'jointType'", "'dh'", "'urdf'", "'mjcf'",
+                 "'base_pose'"):
+        assert form in error["msg"], form
+
+
+def test_build_tree_counts_against_the_link_limit(small_client):
+    chain = {"iTj_0": BUILD_TREE["iTj_0"][:5], "jointType": [0] * 5}
+    error = only_error(small_client.post("/v1/transform", json={"chain": chain, "q": [0] * 5}))
+    assert error["loc"] == ["body", "chain", "iTj_0"] and error["type"] == "too_many_links"
+    assert "at most 4 links, got 5 (setting KINEMATICS_MAX_LINKS)" in error["msg"]
+
+
 @pytest.mark.parametrize(("chain", "message"), [
     ({"dh": PLANAR, "urdf": TWO_LINK},
-     "exactly one of 'links', 'dh', 'urdf' or 'mjcf', got dh and urdf"),
-    ({"name": "nothing"}, "exactly one of 'links', 'dh', 'urdf' or 'mjcf'"),
+     "exactly one of 'links', 'iTj_0', 'dh', 'urdf' or 'mjcf', got dh and urdf"),
+    ({"name": "nothing"}, "exactly one of 'links', 'iTj_0', 'dh', 'urdf' or 'mjcf'"),
     ({"dh": PLANAR, "tip": "x"}, "tip only go with 'urdf'"),
 ])
 def test_chain_forms_exclude_each_other(client, chain, message):

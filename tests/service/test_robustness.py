@@ -639,6 +639,23 @@ def test_one_client_holding_every_connection_leaves_others_served():
         assert status == 200
 
 
+def test_the_largest_build_tree_body_under_the_work_budget_is_refused_by_its_length(
+        server, server_client):
+    """iTj_0 has no key per link to count before parsing: the largest body the parse's memory
+    bound lets through (180,000 matrices, 8 MB) is parsed in a compute process, then refused
+    for its length, the event loop answering all the while (measured: 0.8-1.0 s)."""
+    short = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.01], [0, 0, 0, 1]]
+    text = orjson.dumps({"chain": {"iTj_0": [short] * 180_000, "jointType": [0] * 180_000},
+                         "q": [0.0]})
+    with Watch(server) as watch:
+        r, seconds = timed(lambda: server_client.post("/v1/jacobian", content=text,
+                                               headers={"content-type": "application/json"}))
+    error = only_error(r)
+    assert error["type"] == "too_many_links" and error["loc"] == ["body", "chain", "iTj_0"], error
+    assert seconds < 3, f"{seconds:.2f} s"
+    watch.assert_healthy()
+
+
 def test_a_14_mb_body_of_200000_links_is_refused_within_half_a_second(server, server_client):
     """Refused from its keys before it is parsed (parsing it alone takes about a second)."""
     short = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.01], [0, 0, 0, 1]]
