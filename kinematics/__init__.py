@@ -100,11 +100,19 @@ from .transforms import (
     ypr_from_rotation,
 )
 from .urdf import UnsupportedJointError, URDFError, chain_from_urdf, chain_to_urdf
-from .validation import ROTATION_TOLERANCE, check_configuration, check_transform
+from .validation import (
+    PRINTED_ROTATION_TOLERANCE,
+    ROTATION_TOLERANCE,
+    check_configuration,
+    check_printed_transform,
+    check_transform,
+    nearest_rotation,
+)
 from .workspace import Workspace, workspace, workspace_grid
 
 __all__ = [
     "END_EFFECTOR_ALIAS",
+    "PRINTED_ROTATION_TOLERANCE",
     "ROBOTS",
     "ROTATION_TOLERANCE",
     "Analysis",
@@ -166,6 +174,7 @@ __all__ = [
     "check_answers",
     "check_chain_configuration",
     "check_configuration",
+    "check_printed_transform",
     "check_transform",
     "dh_transform",
     "express_jacobian",
@@ -180,6 +189,7 @@ __all__ = [
     "joint_velocities",
     "joint_velocity_limits",
     "link_transforms",
+    "nearest_rotation",
     "numerical_jacobian",
     "parse_matrix_text",
     "parse_named_matrices",

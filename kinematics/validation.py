@@ -19,6 +19,13 @@ from .exceptions import (
 ROTATION_TOLERANCE = 1e-6
 """How far ``R Rᵀ`` may be from ``I`` (max abs entry) and ``det R`` from +1."""
 
+PRINTED_ROTATION_TOLERANCE = 1e-3
+"""How far a pose copied from a printout may be from a rotation: the Frobenius norm of the
+difference between its rotation block and the nearest rotation (dimensionless, as the
+entries are). Entries printed at 4 decimals (MATLAB's ``format short``) are each within
+5e-5 of the true rotation's, so the nearest rotation is within √9 · 5e-5 = 1.5e-4 of them;
+1e-3 admits any rotation so printed, and refuses a block that is no rotation."""
+
 MAX_LENGTH = 1e150
 """Bound on a chain's summed translations and on prismatic displacements, metres: below it no
 pose or Jacobian entry can overflow float64 (|p| ≤ Σ|r_j| + Σ|q_j|), so results stay finite."""
@@ -80,6 +87,63 @@ def check_transform(T: ArrayLike, *, link: int | None = None) -> Transform:
             "would overflow float64", link=link)
     M[3] = _BOTTOM_ROW
     return M
+
+
+def nearest_rotation(R: ArrayLike) -> tuple[FloatArray, float]:
+    """The rotation nearest the 3x3 matrix ``R`` (in the Frobenius norm) and how far it is:
+    the polar factor of R, ``U diag(1, 1, det(U Vᵀ)) Vᵀ`` from its SVD ``U Σ Vᵀ`` (det +1
+    even where R's determinant is negative), and ``‖R − nearest‖_F``.
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3)
+        A matrix near a rotation (dimensionless).
+
+    Returns
+    -------
+    tuple of ndarray, shape (3, 3), and float
+        The nearest rotation, and the Frobenius norm of the change (dimensionless).
+    """
+    M = np.asarray(R, dtype=np.float64)
+    U, _, Vt = np.linalg.svd(M)
+    U[:, 2] *= np.sign(np.linalg.det(U @ Vt))  # a reflection's nearest rotation: det +1
+    nearest = U @ Vt
+    return nearest, float(np.linalg.norm(M - nearest))
+
+
+def check_printed_transform(T: ArrayLike) -> tuple[Transform, float]:
+    """A pose copied from a printout, as a rigid transform: :func:`check_transform`'s checks,
+    but a rotation block within :data:`PRINTED_ROTATION_TOLERANCE` of a rotation (the
+    rounding of printed decimals) is replaced by that nearest rotation
+    (:func:`nearest_rotation`). Beyond the tolerance, or with a determinant that is not
+    positive, raises :class:`ImproperRotationError`.
+
+    Parameters
+    ----------
+    T : array_like, shape (4, 4)
+        The pose as printed (metres).
+
+    Returns
+    -------
+    tuple of ndarray, shape (4, 4), and float
+        The rigid transform, and how far its rotation block moved (Frobenius norm,
+        dimensionless; 0.0 when it was a rotation to :data:`ROTATION_TOLERANCE` and was
+        taken as it is).
+    """
+    try:
+        return check_transform(T), 0.0
+    except ImproperRotationError:
+        M = np.array(T, dtype=np.float64)  # shape, finiteness and last row passed
+    R, moved = nearest_rotation(M[:3, :3])
+    reflection = np.linalg.det(M[:3, :3]) <= 0
+    if moved > PRINTED_ROTATION_TOLERANCE or reflection:
+        raise ImproperRotationError(
+            f"transform: rotation block is {moved:.3g} from the nearest rotation (Frobenius "
+            f"norm of the difference), beyond the {PRINTED_ROTATION_TOLERANCE:g} that printed "
+            "decimals explain (4 decimals: at most 1.5e-4)"
+            + ("; its determinant is not positive: not a rotation" if reflection else ""))
+    M[:3, :3] = R
+    return check_transform(M), moved
 
 
 def check_transforms(transforms: list[ArrayLike]) -> Transform:

@@ -114,14 +114,34 @@ def goal_chain(request: Any, resolved: Resolved) -> K.Chain:
         return K.with_tool(resolved.chain, ypr=request.tool.ypr, origin=request.tool.origin)
 
 
-def goal_poses(request: Any) -> tuple[np.ndarray, bool]:
-    """The goal(s) as ``(N, 4, 4)`` and whether a batch was given."""
+class Goals(NamedTuple):
+    """The goal(s) of an IK or simulation request: ``(N, 4, 4)`` poses, how far each one's
+    rotation block was moved to the nearest rotation (``(N,)``, Frobenius norm,
+    dimensionless), and whether a batch was given."""
+
+    poses: np.ndarray
+    rotation_changes: np.ndarray
+    batch: bool
+
+    @property
+    def rotation_change(self) -> Any:
+        """The changes as the answer gives them: one per goal, or one number for one goal."""
+        return self.rotation_changes if self.batch else float(self.rotation_changes[0])
+
+
+def goal_poses(request: Any) -> Goals:
+    """The goal(s) as 4x4 poses, a 4x4 copied from a printout taken as its nearest rotation
+    (:func:`kinematics.check_printed_transform`)."""
     given = request.goals if request.goals is not None else [request.goal]
-    poses = np.empty((len(given), 4, 4))
+    poses, changes = np.empty((len(given), 4, 4)), np.zeros(len(given))
     for i, goal in enumerate(given):
         loc = ("body", "goals", i) if request.goals is not None else ("body", "goal")
-        poses[i] = pose_matrix(goal, *loc)
-    return poses, request.goals is not None
+        if isinstance(goal, list):
+            with at(*loc):
+                poses[i], changes[i] = K.check_printed_transform(goal)
+        else:
+            poses[i] = pose_matrix(goal, *loc)
+    return Goals(poses, changes, request.goals is not None)
 
 
 def position_limits(chain: K.Chain, request: Any) -> Any:

@@ -97,7 +97,7 @@ def ik(request: IKRequest, size: ChainSize) -> Cost:
     N = 1 if request.goals is None else len(request.goals)
     n_links, dof = size.n_links + (request.tool is not None), size.dof
     iterations = N * request.max_iterations * (1 + request.restarts)  # at the most
-    return Cost(N * (dof + 4) + request.solutions * dof,
+    return Cost(N * (dof + 5) + request.solutions * dof,  # q, 4 figures, the goal's change
                 iterations * (n_links + dof * dof // 2) // IK_STEP_SHARE,
                 inputs=N * 16 + (0 if request.q0 is None else configurations(request.q0) * dof),
                 floats=N * (2 * dof + 32))  # q0, random starts, goals, errors
@@ -107,7 +107,7 @@ def simulate(request: SimulateRequest, size: ChainSize) -> Cost:
     N = 1 if request.goals is None else len(request.goals)
     n_links, dof = size.n_links + (request.tool is not None), size.dof
     steps = simulation_steps(request)
-    return Cost(steps * N * (2 * dof + 5), steps * N * n_links * 3,
+    return Cost(steps * N * (2 * dof + 5) + N, steps * N * n_links * 3,
                 inputs=N * 16 + configurations(request.q0) * dof,
                 # each step: the pose, J, the solve; kept, then stacked: q, q-dot, the pose,
                 # two errors

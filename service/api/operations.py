@@ -300,7 +300,8 @@ def ik(request: IKRequest, resolved: Resolved) -> Answer:
     Levenberg-Marquardt (damping ½ rᵀWr + 1e-9) within the joint limits, with a mask for
     partial goals and seeded random restarts; checked by the forward kinematics."""
     chain, name = goal_chain(request, resolved), resolved.robot
-    goals, batch = goal_poses(request)
+    targets = goal_poses(request)
+    goals, batch = targets.poses, targets.batch
     frame = frame_name(chain, request.frame, "body", "frame")
     N = len(goals)
     if request.solutions > 1 and batch:
@@ -327,7 +328,7 @@ def ik(request: IKRequest, resolved: Resolved) -> Answer:
             "frame": frame, "q": result.q, "success": result.success,
             "iterations": result.iterations, "position_error": result.position_error,
             "angle_error": result.angle_error, "reachable": result.reachable,
-            "reason": result.reason}
+            "reason": result.reason, "goal_rotation_change": targets.rotation_change}
     if result.solutions is not None:
         body["solutions"] = result.solutions
     return Answer(dumps(body), configurations=N)
@@ -338,7 +339,8 @@ def simulate(request: SimulateRequest, resolved: Resolved) -> Answer:
     `q̇ = J⁺ [k_a ρ; k_l e]` and Euler steps of `dt`, joint limits clamped (and reported):
     the time series of q, q̇, the frame's position and both error norms."""
     chain, name, default_q = goal_chain(request, resolved), resolved.robot, resolved.default_q
-    goals, batch = goal_poses(request)
+    targets = goal_poses(request)
+    goals, batch = targets.poses, targets.batch
     frame = frame_name(chain, request.frame, "body", "frame")
     given = request.q0 if request.q0 is not None else default_q
     if given is None:
@@ -370,7 +372,8 @@ def simulate(request: SimulateRequest, resolved: Resolved) -> Answer:
             "position": np.ascontiguousarray(run.poses[..., :3, 3]),
             "angular_error": run.angular_error, "linear_error": run.linear_error,
             "converged": run.converged.tolist(), "steps": run.steps.tolist(),
-            "clamped": clamped if batch else clamped[0]}
+            "clamped": clamped if batch else clamped[0],
+            "goal_rotation_change": targets.rotation_change}
     return Answer(dumps(body), configurations=N)
 
 

@@ -30,6 +30,7 @@ from kinematics.exceptions import shown
 from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
 from kinematics.mjcf import MAX_MJCF_BYTES
 from kinematics.urdf import MAX_URDF_BYTES
+from kinematics.validation import PRINTED_ROTATION_TOLERANCE
 from service.api.examples import (
     ANALYSIS_EXAMPLE,
     ASSIGNMENT_BUILD_TREE,
@@ -221,8 +222,18 @@ class PoseSpec(Model):
     ypr: Vector3 | None = None
 
 
+GOAL_ROTATION_CHANGE = (
+    "How far each goal's rotation block was moved to the nearest rotation before use: the "
+    "Frobenius norm of the change, dimensionless (as the entries are). 0 for a rotation (to "
+    "1e-6) and for {position, quaternion | ypr}; a rotation printed at 4 decimals moves by at "
+    f"most 1.5e-4; a 4x4 goal beyond {PRINTED_ROTATION_TOLERANCE:g} is refused.")
 Goal = Annotated[Matrix4 | PoseSpec, Field(description="A pose: a 4x4 transform (base frame), "
                                            "or {position, quaternion | ypr}.")]
+GoalPose = Annotated[Matrix4 | PoseSpec, Field(
+    description="A goal pose: a 4x4 transform (base frame; a rotation block copied from a "
+    "printout is taken as its nearest rotation, within "
+    f"{PRINTED_ROTATION_TOLERANCE:g} in the Frobenius norm), or {{position, quaternion | "
+    "ypr}}.")]
 
 
 RobotBasePose = Annotated[Goal | None, Field(
@@ -525,8 +536,8 @@ class _GoalRequest(Model):
                                   "frame then).")
     frame: FrameRef | None = Field(None, description="Frame to place (default: the last, or "
                                    "the tool).")
-    goal: Goal = Field(None, description="One goal pose.")  # type: ignore[assignment]
-    goals: Annotated[list[Goal], Field(min_length=1), Limit("max_configurations")] = \
+    goal: GoalPose = Field(None, description="One goal pose.")  # type: ignore[assignment]
+    goals: Annotated[list[GoalPose], Field(min_length=1), Limit("max_configurations")] = \
         Field(None, description="A batch of goal poses.")  # type: ignore[arg-type]
     limits: Annotated[list[Configuration], Field(min_length=2, max_length=2)] | None = Field(
         None, description="[lower, upper] joint positions (default: the chain's limits).")
@@ -800,6 +811,7 @@ class _MotionInfo(BaseModel):
     frames: list[str]
     joints: list[str]
     frame: str = Field(description="The frame placed.")
+    goal_rotation_change: float | list[float] = Field(description=GOAL_ROTATION_CHANGE)
 
 
 class IKResponse(_MotionInfo):

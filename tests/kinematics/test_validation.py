@@ -198,3 +198,80 @@ def test_an_integer_beyond_float64_is_refused_as_not_finite(arm):
         K.check_chain_configuration(arm.chain, [10**400] + [0] * 6)
     with pytest.raises(K.NonFiniteConfigurationError, match="beyond float64's range"):
         K.jacobian(arm.chain, [[0] * 7, [10**400] + [0] * 6])
+
+
+def polar_by_newton(M: np.ndarray) -> np.ndarray:
+    """The orthogonal polar factor of a nonsingular M by Newton's iteration X ← (X + X⁻ᵀ)/2
+    (Higham): no SVD, an independent reference for :func:`K.nearest_rotation`."""
+    X = np.array(M, dtype=float)
+    for _ in range(100):
+        X = (X + np.linalg.inv(X).T) / 2
+    return X
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    q = rng.normal(size=4)
+    return K.rotation_from_quaternion(q / np.linalg.norm(q))
+
+
+def test_the_nearest_rotation_is_the_polar_factor_and_nearer_than_any_other(rng):
+    for _ in range(50):
+        R0 = random_rotation(rng)
+        M = R0 + rng.normal(scale=1e-3, size=(3, 3))
+        R, moved = K.nearest_rotation(M)
+        np.testing.assert_allclose(R, polar_by_newton(M), atol=1e-12)
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+        assert moved == pytest.approx(np.linalg.norm(M - R), abs=1e-15)
+        for other in (R0, R0 @ K.rotation_z(1e-4), K.rotation_x(1e-4) @ R):
+            assert moved <= np.linalg.norm(M - other) + 1e-15
+    R, moved = K.nearest_rotation(np.diag([1.0, 1.0, -1.0]))  # a reflection: det +1 still
+    assert np.linalg.det(R) == pytest.approx(1.0) and moved == pytest.approx(2.0)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(
+    lambda q: sum(v * v for v in q) > 1e-3),
+    st.lists(st.floats(-10, 10), min_size=3, max_size=3))
+def test_any_pose_printed_at_4_decimals_is_taken_as_its_nearest_rotation(quaternion, origin):
+    """MATLAB's format short: 4 decimals, each entry within 5e-5, the block within 1.5e-4 of
+    the true rotation (Frobenius) and so of the nearest one."""
+    R0 = K.rotation_from_quaternion(np.array(quaternion) / np.linalg.norm(quaternion))
+    printed = np.round(K.transform_from(R0, origin), 4)
+    T, moved = K.check_printed_transform(printed)
+    assert moved <= 1.5e-4 < K.PRINTED_ROTATION_TOLERANCE
+    if moved == 0.0:  # a rotation to ROTATION_TOLERANCE as printed: taken as it is
+        np.testing.assert_array_equal(T, printed)
+    else:
+        np.testing.assert_allclose(T[:3, :3], polar_by_newton(printed[:3, :3]), atol=1e-12)
+    np.testing.assert_array_equal(T[:3, 3], printed[:3, 3])
+    assert np.linalg.norm(T[:3, :3] - R0) <= 3e-4  # both within 1.5e-4 of the printed block
+
+
+def test_a_printed_transform_that_is_a_rotation_is_taken_as_it_is():
+    T = K.transform_from(K.rotation_z(0.3), [1, 2, 3])
+    T[0, 0] += 5e-7  # within ROTATION_TOLERANCE
+    checked, moved = K.check_printed_transform(T)
+    assert moved == 0.0
+    np.testing.assert_array_equal(checked, T)
+
+
+@pytest.mark.parametrize(("R", "words"), [
+    (np.diag([1.0, 1.01, 1.0]), "rotation block is 0.01 from the nearest rotation"),
+    (K.rotation_z(0.3) + 0.001, "beyond the 0.001 that printed decimals explain"),
+    (np.diag([1.0, 1.0, -1.0]), "its determinant is not positive: not a rotation"),
+    (np.zeros((3, 3)), "its determinant is not positive"),
+])
+def test_a_printed_transform_beyond_printings_rounding_is_refused(R, words):
+    with pytest.raises(K.ImproperRotationError, match=words):
+        K.check_printed_transform(K.transform_from(R, [0, 0, 0]))
+
+
+@pytest.mark.parametrize(("T", "error"), [
+    (np.eye(3), K.TransformShapeError),
+    (np.diag([1, 1, 1, np.nan]), K.NonFiniteTransformError),
+    (np.vstack([np.eye(4)[:3], [0, 0, 1e-3, 1]]), K.BottomRowError),
+])
+def test_a_printed_transform_is_checked_as_any_transform(T, error):
+    with pytest.raises(error):
+        K.check_printed_transform(T)

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import kinematics as K
 
+from ..kinematics.test_validation import polar_by_newton
+from ..reference import PRINTED_bTe
 from .test_errors import only_error
 
 TOOL = {"ypr": [0, 0, np.pi / 10], "origin": [0.2, 0, 0]}
@@ -26,6 +29,45 @@ def test_ik_answers_are_checked_by_forward_kinematics(client, rng):
     q = np.array(body["q"])
     assert np.all(q >= PANDA_LOWER) and np.all(q <= PANDA_UPPER)  # the datasheet's limits
     assert all(body["reachable"]) and body["reason"] == [None] * 20
+
+
+def test_a_goal_printed_at_4_decimals_is_reached_at_its_nearest_rotation(client):
+    """The assignment's bTe as printed (format short) is no rotation to 1e-6 (|R Rᵀ - I| is
+    1.9e-5): taken as its nearest rotation (the polar factor, by Newton's iteration here),
+    reached within the tolerances, and the answer says how far the goal moved."""
+    printed = np.array(PRINTED_bTe)
+    nearest = polar_by_newton(printed[:3, :3])
+    moved = np.linalg.norm(printed[:3, :3] - nearest)
+    assert 1e-6 < moved < 1.5e-4
+    r = client.post("/v1/ik", json={"robot": "assignment2", "goal": PRINTED_bTe})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["success"] and body["goal_rotation_change"] == pytest.approx(moved, abs=1e-12)
+    reached = K.transform_wrt_base(K.assignment_arm().chain, body["q"], "e")
+    rho, e = K.pose_error(reached, K.transform_from(nearest, printed[:3, 3]))
+    assert np.linalg.norm(e) <= 1e-6 and np.linalg.norm(rho) <= 1e-5
+    exact = K.transform_wrt_base(K.assignment_arm().chain, K.assignment_arm().q, "e")
+    batch = client.post("/v1/ik", json={"robot": "assignment2",
+                                        "goals": [PRINTED_bTe, exact.tolist()]}).json()
+    assert batch["goal_rotation_change"] == [pytest.approx(moved, abs=1e-12), 0.0]
+    run = client.post("/v1/simulate", json={"robot": "assignment2", "goal": PRINTED_bTe,
+                                            "duration": 1}).json()
+    assert run["converged"] and run["goal_rotation_change"] == pytest.approx(moved, abs=1e-12)
+    quaternion = client.post("/v1/ik", json={"robot": "assignment2", "goal": {
+        "position": [0.3, 0.2, 0.5], "quaternion": [1, 0, 0, 0]}}).json()
+    assert quaternion["goal_rotation_change"] == 0.0
+
+
+def test_a_goal_beyond_printings_rounding_is_refused_at_the_goal(client):
+    off = [row[:] for row in PRINTED_bTe]
+    off[0][0] += 0.01  # a typo, not rounding
+    for body, loc in (({"goal": off}, ["body", "goal"]),
+                      ({"goals": [PRINTED_bTe, off]}, ["body", "goals", 1])):
+        for path in ("/v1/ik", "/v1/simulate"):
+            error = only_error(client.post(path, json={"robot": "assignment2", **body}))
+            assert error["loc"] == loc and error["type"] == "improper_rotation", error
+            assert "from the nearest rotation" in error["msg"]
+            assert "beyond the 0.001 that printed decimals explain" in error["msg"]
 
 
 def test_an_unreachable_goal_is_reported_as_such(client):
