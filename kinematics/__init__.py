@@ -28,7 +28,7 @@ from .chain import (
 )
 from .control import joint_velocities, pose_error, reference_twist
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
-from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform
+from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform, parse_dh_text
 from .exceptions import (
     AnswerError,
     ArgumentError,
@@ -191,6 +191,7 @@ __all__ = [
     "link_transforms",
     "nearest_rotation",
     "numerical_jacobian",
+    "parse_dh_text",
     "parse_matrix_text",
     "parse_named_matrices",
     "point_jacobian",

@@ -14,6 +14,7 @@ it appears as an extra frame ``"j<i>"`` so that every joint turns about its own 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
@@ -26,7 +27,8 @@ from .chain import Chain, JointType, Link
 from .exceptions import ChainError, DHFormatError, JointTypeError, shown
 from .validation import MAX_LENGTH
 
-__all__ = ["DHConvention", "DHFormatError", "DHRow", "chain_from_dh", "dh_transform"]
+__all__ = ["DHConvention", "DHFormatError", "DHRow", "chain_from_dh", "dh_transform",
+           "parse_dh_text"]
 
 
 class DHConvention(StrEnum):
@@ -122,6 +124,48 @@ def dh_transform(row: DHRow, convention: DHConvention | str, q: float = 0.0) -> 
     if DHConvention(convention) is DHConvention.STANDARD:
         return _rz(theta) @ _translation(z=d) @ _translation(x=row.a) @ _rx(row.alpha)
     return _rx(row.alpha) @ _translation(x=row.a) @ _rz(theta) @ _translation(z=d)
+
+
+_TEXT_JOINTS: dict[str, str | int] = {"r": "revolute", "p": "prismatic", "0": 0, "1": 1}
+"""A DH text row's joint, by its first character (the web page's grammar)."""
+_DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+def parse_dh_text(text: str) -> list[dict[str, Any]]:
+    """DH rows written as text, the web page's grammar: one row a line, ``a alpha d theta
+    joint`` (metres, radians: decimal numbers) separated by spaces or commas, ``#`` to the end
+    of a line a comment, blank lines skipped; the joint by its first character, ``r``
+    (revolute), ``p`` (prismatic), or the course's code ``0`` / ``1``. Raises
+    :class:`DHFormatError` naming the line at fault.
+
+    Parameters
+    ----------
+    text : str
+        The table, e.g. ``"0 1.5708 0.3 0 r\\n0.4 0 0 0 r"``.
+
+    Returns
+    -------
+    list of dict
+        The rows as :func:`chain_from_dh` reads them: ``a``, ``alpha``, ``d``, ``theta``,
+        ``joint``.
+    """
+    rows = []
+    for number, line in enumerate(text.split("\n"), start=1):
+        words = [word for word in re.split(r"[\s,]+", line.split("#")[0].strip()) if word]
+        if not words:
+            continue
+        numbers = [float(word) for word in words[:4] if _DECIMAL.fullmatch(word)]
+        if len(words) != 5 or len(numbers) != 4 or not np.isfinite(numbers).all():
+            raise DHFormatError(f"line {number}: DH row {shown(line.strip())}: expected "
+                                "\"a alpha d theta joint\" (four finite numbers and r, p, 0 "
+                                "or 1)")
+        joint = _TEXT_JOINTS.get(words[4][0].lower())
+        if joint is None:
+            raise DHFormatError(f"line {number}: unknown joint type {shown(words[4])}; "
+                                "expected r(evolute), p(rismatic), 0 or 1")
+        rows.append({**dict(zip(("a", "alpha", "d", "theta"), numbers, strict=True)),
+                     "joint": joint})
+    return rows
 
 
 def chain_from_dh(

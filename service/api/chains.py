@@ -160,7 +160,8 @@ class ChainResolver:
         if spec.iTj_0 is not None:
             return ChainSize(len(spec.iTj_0), sum(1 for code in spec.jointType or () if code != 2))
         if spec.dh is not None:
-            return ChainSize(len(spec.dh.rows) + (spec.tool is not None), len(spec.dh.rows))
+            rows = len(spec.dh.row_specs)
+            return ChainSize(rows + (spec.tool is not None), rows)
         text = (spec.urdf or spec.mjcf or "").encode()
         joints = min(text.count(b"<joint"), self.settings.max_links)  # a path's at most
         return ChainSize(joints + 1, joints)
@@ -207,7 +208,7 @@ def _chain_of_form(spec: ChainSpec, settings: Settings) -> K.Chain:
                          max_links=settings.max_links)
             return chain if spec.name is None else chain.renamed(spec.name)
         if spec.dh is not None:
-            rows = [row.model_dump() for row in spec.dh.rows]
+            rows = [row.model_dump() for row in spec.dh.row_specs]
             tool = None if spec.tool is None else np.array(spec.tool)
             return K.chain_from_dh(rows, spec.dh.convention, name=spec.name, tool=tool)
         if spec.iTj_0 is not None:

@@ -131,7 +131,7 @@ def validation_details(exc: ValidationError | RequestValidationError,
                           and not _is_member_tag(p)))
         msg, kind = message(error), error["type"]
         if kind == "too_long":
-            known = _SIZE_LIMITS.get(tuple(str(p) for p in error["loc"] if p != "batch"))
+            known = _SIZE_LIMITS.get(tuple(str(p) for p in loc[len(prefix):]))
             if known is not None:
                 context = error.get("ctx", {})
                 text, setting, kind = known

@@ -26,7 +26,8 @@ from pydantic import (
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from kinematics import ROBOTS, get_robot
-from kinematics.exceptions import shown
+from kinematics.dh import parse_dh_text
+from kinematics.exceptions import KinematicsError, shown
 from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
 from kinematics.mjcf import MAX_MJCF_BYTES
 from kinematics.urdf import MAX_URDF_BYTES
@@ -203,14 +204,49 @@ class DHRowSpec(Model):
         "revolute", description="Joint type by name, or by the course's code 0 or 1.")
 
 
+MAX_DH_TEXT = 64 * 1024
+"""Longest DH table given as text (characters)."""
+
+
 class DHTable(Model):
     """A Denavit-Hartenberg table."""
 
     convention: Literal["standard", "modified"] = Field(
         "standard", description="standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified (Craig): "
         "Rx(α) Tx(a) Rz(θ) Tz(d), a and α of the previous axis.")
-    rows: Annotated[list[DHRowSpec], Field(min_length=1), Limit("max_links")] = Field(
-                                  description="One row per joint, base first.")
+    rows: Annotated[
+        Annotated[list[DHRowSpec], Field(min_length=1), Limit("max_links"), Tag("DHRows")]
+        | Annotated[str, Field(min_length=1, max_length=MAX_DH_TEXT), Tag("DHText")],
+        Discriminator(lambda value: "DHText" if isinstance(value, str) else "DHRows"),
+    ] = Field(
+        description="One row per joint, base first: objects, or text as the web page takes "
+        "it, one row a line, \"a alpha d theta joint\" (numbers separated by spaces or "
+        "commas, the joint r, p, 0 or 1; # starts a comment).")
+
+    @model_validator(mode="after")
+    def _rows_of_text(self, info: ValidationInfo) -> DHTable:
+        if not isinstance(self.rows, str):
+            return self
+        try:
+            rows = parse_dh_text(self.rows)
+        except KinematicsError as exc:
+            raise _field_errors(DHTable, [("rows", exc.code, str(exc), self.rows)]) from None
+        most = MAX_LINKS.bound(settings_of(info))
+        if not rows:
+            raise _field_errors(DHTable, [("rows", "dh_format", "a DH table has at least one "
+                                           "row; this text holds none", self.rows)])
+        if len(rows) > most:  # as a list of rows too long is refused
+            raise _field_errors(DHTable, [("rows", "too_many_links", f"a DH table may have at "
+                                           f"most {most} rows, got {len(rows)} (setting "
+                                           "KINEMATICS_MAX_LINKS)", self.rows)])
+        self.rows = [DHRowSpec.model_validate(row) for row in rows]  # valid as parsed
+        return self
+
+    @property
+    def row_specs(self) -> list[DHRowSpec]:
+        """The rows (given as text, they were parsed when the table was validated)."""
+        assert not isinstance(self.rows, str)
+        return self.rows
 
 
 class PoseSpec(Model):
@@ -313,6 +349,8 @@ class ChainSpec(Model):
         {"name": "planar 2R", "dh": {"convention": "standard", "rows": [
             {"a": 0.7, "alpha": 0, "d": 0, "theta": 0},
             {"a": 0.4, "alpha": 0, "d": 0, "theta": 0}]}},
+        {"name": "planar 2R, its rows as text", "dh": {"rows": "# a alpha d theta joint\n"
+                                                       "0.7 0 0 0 r\n0.4 0 0 0 r"}},
         {"urdf": '<robot name="one"><link name="base"/><link name="arm"/><joint name="j" '
                  'type="continuous"><parent link="base"/><child link="arm"/><origin '
                  'xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint></robot>'},

@@ -129,3 +129,37 @@ def test_bad_joint_and_convention():
         K.chain_from_dh([{**row, "joint": "fixed"}])
     with pytest.raises(K.DHFormatError, match="unknown DH convention 'craig'"):
         K.chain_from_dh([row], "craig")
+
+
+def test_dh_text_rows_read_as_the_page_writes_them():
+    text = ("# a alpha d theta joint\n"
+            "0, 1.5708, 0.3, 0, revolute\n"
+            "\n"
+            "0.4 0 0 0 P   # elbow\r\n"
+            "1e-1 .5 -2. +3 1\n"
+            "0\t0\t0\t0\t0\n")
+    assert K.parse_dh_text(text) == [
+        {"a": 0.0, "alpha": 1.5708, "d": 0.3, "theta": 0.0, "joint": "revolute"},
+        {"a": 0.4, "alpha": 0.0, "d": 0.0, "theta": 0.0, "joint": "prismatic"},
+        {"a": 0.1, "alpha": 0.5, "d": -2.0, "theta": 3.0, "joint": 1},
+        {"a": 0.0, "alpha": 0.0, "d": 0.0, "theta": 0.0, "joint": 0}]
+    chain = K.chain_from_dh(K.parse_dh_text("0.7 0 0 0 r\n0.4 0 0 0 r"))
+    t1, t2 = 0.3, -0.9  # the planar 2R arm, by hand
+    np.testing.assert_allclose(K.transform_wrt_base(chain, [t1, t2], "2")[:2, 3],
+                               [0.7 * np.cos(t1) + 0.4 * np.cos(t1 + t2),
+                                0.7 * np.sin(t1) + 0.4 * np.sin(t1 + t2)], atol=1e-12)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("0 0 0 0 r\n0 0 0 r", r'line 2: DH row \'0 0 0 r\': expected "a alpha d theta joint"'),
+    ("0 0 0 0 r 1", "line 1: DH row '0 0 0 0 r 1'"),
+    ("0 0 x 0 r", "line 1: DH row '0 0 x 0 r'"),
+    ("0 0 1e999 0 r", "four finite numbers"),
+    ("0 0 inf 0 r", "four finite numbers"),
+    ("0 0 1_0 0 r", "four finite numbers"),
+    ("\n\n0 0 0 0 fixed", r"line 3: unknown joint type .fixed.; expected r\(evolute\), "
+                          r"p\(rismatic\), 0 or 1"),
+])
+def test_dh_text_that_is_not_a_table_names_its_line(text, message):
+    with pytest.raises(K.DHFormatError, match=message):
+        K.parse_dh_text(text)

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -98,6 +104,65 @@ def test_bad_urdf_is_a_422(client, urdf, message):
     error = only_error(client.post("/v1/geometry", json={"chain": {"urdf": urdf}, "q": [0.0]}))
     assert error["loc"] == ["body", "chain", "urdf"]
     assert message in error["msg"]
+
+
+def test_a_dh_table_as_text_is_the_same_table(client):
+    """The page's text grammar over the API: the planar 2R arm as text answers as its rows."""
+    text = "# a alpha d theta joint\n0.7, 0, 0, 0, r\n0.4 0 0 0 revolute  # forearm\n"
+    as_text = client.post("/v1/geometry", json={"chain": {"dh": {"rows": text}},
+                                                "q": [0.3, -0.9], "jacobian": {}})
+    assert as_text.status_code == 200, as_text.text
+    as_rows = client.post("/v1/geometry", json={"chain": {"dh": PLANAR}, "q": [0.3, -0.9],
+                                                "jacobian": {}})
+    assert as_text.json() == as_rows.json()
+
+
+@pytest.mark.parametrize(("rows", "kind", "words"), [
+    ("0.7 0 0 0 r\n0.4 0 0 r", "dh_format", 'line 2: DH row \'0.4 0 0 r\': expected "a alpha '
+     'd theta joint" (four finite numbers and r, p, 0 or 1)'),
+    ("0.7 0 0 0 fixed", "dh_format", "line 1: unknown joint type 'fixed'"),
+    ("# only a comment", "dh_format", "a DH table has at least one row; this text holds none"),
+    ("0.1 0 0 0 r\n" * 5, "too_many_links", "a DH table may have at most 4 rows, got 5 "
+     "(setting KINEMATICS_MAX_LINKS)"),
+    (7, "list_type", "Input should be a valid list"),
+])
+def test_a_dh_text_that_is_no_table_is_refused_at_its_rows(small_client, rows, kind, words):
+    error = only_error(small_client.post("/v1/chain", json={"chain": {"dh": {"rows": rows}}}))
+    assert (error["loc"], error["type"]) == (["body", "chain", "dh", "rows"], kind), error
+    assert words in error["msg"], error
+
+
+PAGE = Path(__file__).parents[2] / "service" / "static" / "app.js"
+
+
+def test_the_api_reads_dh_text_as_the_page_does():
+    """The page's own parseDH (app.js, run by node) and K.parse_dh_text on the same texts:
+    the same rows, or both refuse (the page passes an unknown joint on: the API refuses it)."""
+    node = shutil.which("node")
+    if node is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("node is missing: .ci/system-packages installs it")
+        pytest.skip("node not installed")
+    source = PAGE.read_text()
+    start = source.index("function parseDH(text) {")
+    parse_dh = source[start:source.index("\n}\n", start) + 2]
+    texts = ["0 1.5708 0.3 0 r\n0.4, 0, 0, 0, P # elbow\r\n\n1e-1 .5 -2. +3 1",
+             "0 0 0 0 Revolute\n0 0 0 0 prismatic\n0 0 0 0 0", "\t0\t0\t0\t0\tr\t",
+             "0 0 0 r", "0 0 0 0 r 1", "0 0 x 0 r", "0 0 0 0 x", "0 0 0 0 fixed"]
+    script = (parse_dh + "\nconst out = JSON.parse(require('fs').readFileSync(0, 'utf8'))"
+              ".map((t) => { try { return parseDH(t).rows; } catch (e) { return null; } });"
+              "\nprocess.stdout.write(JSON.stringify(out));")
+    result = subprocess.run([node, "-e", script], input=json.dumps(texts), text=True,
+                            capture_output=True, timeout=60, check=True)
+    known = {"revolute", "prismatic", 0, 1}
+    for text, page in zip(texts, json.loads(result.stdout), strict=True):
+        try:
+            api = K.parse_dh_text(text)
+        except K.DHFormatError:
+            api = None
+        if page is not None and any(row["joint"] not in known for row in page):
+            page = None  # the page's request is refused by the API for its joint
+        assert api == page, text
 
 
 def test_dh_row_with_fields_missing(client):
