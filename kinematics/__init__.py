@@ -105,6 +105,7 @@ from .validation import (
     ROTATION_TOLERANCE,
     check_configuration,
     check_printed_transform,
+    check_printed_transforms,
     check_transform,
     nearest_rotation,
 )
@@ -175,6 +176,7 @@ __all__ = [
     "check_chain_configuration",
     "check_configuration",
     "check_printed_transform",
+    "check_printed_transforms",
     "check_transform",
     "dh_transform",
     "express_jacobian",

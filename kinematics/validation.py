@@ -10,6 +10,7 @@ from .exceptions import (
     BottomRowError,
     ImproperRotationError,
     JointCountError,
+    KinematicsError,
     NonFiniteConfigurationError,
     NonFiniteTransformError,
     TransformShapeError,
@@ -89,26 +90,26 @@ def check_transform(T: ArrayLike, *, link: int | None = None) -> Transform:
     return M
 
 
-def nearest_rotation(R: ArrayLike) -> tuple[FloatArray, float]:
-    """The rotation nearest the 3x3 matrix ``R`` (in the Frobenius norm) and how far it is:
+def nearest_rotation(R: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """The rotation nearest each 3x3 matrix ``R`` (in the Frobenius norm) and how far it is:
     the polar factor of R, ``U diag(1, 1, det(U Vᵀ)) Vᵀ`` from its SVD ``U Σ Vᵀ`` (det +1
     even where R's determinant is negative), and ``‖R − nearest‖_F``.
 
     Parameters
     ----------
-    R : array_like, shape (3, 3)
-        A matrix near a rotation (dimensionless).
+    R : array_like, shape (3, 3) or (N, 3, 3)
+        Matrices near a rotation (dimensionless).
 
     Returns
     -------
-    tuple of ndarray, shape (3, 3), and float
-        The nearest rotation, and the Frobenius norm of the change (dimensionless).
+    tuple of ndarray, shape (3, 3) or (N, 3, 3), and ndarray, shape () or (N,)
+        The nearest rotations, and the Frobenius norm of each change (dimensionless).
     """
     M = np.asarray(R, dtype=np.float64)
     U, _, Vt = np.linalg.svd(M)
-    U[:, 2] *= np.sign(np.linalg.det(U @ Vt))  # a reflection's nearest rotation: det +1
+    U[..., :, 2] *= np.sign(np.linalg.det(U @ Vt))[..., None]  # a reflection's: det +1
     nearest = U @ Vt
-    return nearest, float(np.linalg.norm(M - nearest))
+    return nearest, np.linalg.norm(M - nearest, axis=(-2, -1))
 
 
 def check_printed_transform(T: ArrayLike) -> tuple[Transform, float]:
@@ -134,8 +135,8 @@ def check_printed_transform(T: ArrayLike) -> tuple[Transform, float]:
         return check_transform(T), 0.0
     except ImproperRotationError:
         M = np.array(T, dtype=np.float64)  # shape, finiteness and last row passed
-    R, moved = nearest_rotation(M[:3, :3])
-    reflection = np.linalg.det(M[:3, :3]) <= 0
+    R, change = nearest_rotation(M[:3, :3])
+    moved, reflection = float(change), np.linalg.det(M[:3, :3]) <= 0
     if moved > PRINTED_ROTATION_TOLERANCE or reflection:
         raise ImproperRotationError(
             f"transform: rotation block is {moved:.3g} from the nearest rotation (Frobenius "
@@ -144,6 +145,48 @@ def check_printed_transform(T: ArrayLike) -> tuple[Transform, float]:
             + ("; its determinant is not positive: not a rotation" if reflection else ""))
     M[:3, :3] = R
     return check_transform(M), moved
+
+
+def check_printed_transforms(transforms: ArrayLike) -> tuple[Transform, FloatArray]:
+    """:func:`check_printed_transform` of a batch at once, vectorised (100,000 goals in a
+    fraction of a second): raises its error for the first transform at fault, located at
+    that transform's index.
+
+    Parameters
+    ----------
+    transforms : array_like, shape (N, 4, 4)
+        The poses as printed (metres).
+
+    Returns
+    -------
+    tuple of ndarray, shape (N, 4, 4), and ndarray, shape (N,)
+        The rigid transforms, and how far each rotation block moved (Frobenius norm,
+        dimensionless; 0.0 for those taken as they are).
+    """
+    given = np.array(transforms, dtype=np.float64)
+    if given.ndim != 3 or given.shape[1:] != (4, 4):
+        raise TransformShapeError(f"transforms: expected shape (N, 4, 4), got {given.shape}")
+    stack, moved = given.copy(), np.zeros(len(given))
+    R = stack[:, :3, :3]
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN and overflow: refused below
+        det = np.linalg.det(R)
+        rotation = (np.abs(R @ R.transpose(0, 2, 1) - np.eye(3)).max(axis=(1, 2))
+                    <= ROTATION_TOLERANCE) & (np.abs(det - 1.0) <= ROTATION_TOLERANCE)
+    fixable = ~rotation & np.isfinite(R).all(axis=(1, 2))
+    if fixable.any():
+        R[fixable], moved[fixable] = nearest_rotation(R[fixable])
+    with np.errstate(invalid="ignore"):
+        suspect = (~np.isfinite(given).all(axis=(1, 2))
+                   | ~(np.abs(given[:, 3] - _BOTTOM_ROW).max(axis=1) <= ROTATION_TOLERANCE)
+                   | (moved > PRINTED_ROTATION_TOLERANCE) | (fixable & ~(det > 0))
+                   | ~(np.abs(given[:, :3, 3]).sum(axis=1) <= MAX_LENGTH))
+    for i in np.flatnonzero(suspect):  # each judged alone: the first raises, named by index
+        try:
+            stack[i], moved[i] = check_printed_transform(given[i])
+        except KinematicsError as exc:
+            raise exc.at(int(i)) from None
+    stack[:, 3] = _BOTTOM_ROW
+    return stack, moved
 
 
 def check_transforms(transforms: list[ArrayLike]) -> Transform:

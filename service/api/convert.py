@@ -130,18 +130,24 @@ class Goals(NamedTuple):
 
 
 def goal_poses(request: Any) -> Goals:
-    """The goal(s) as 4x4 poses, a 4x4 copied from a printout taken as its nearest rotation
-    (:func:`kinematics.check_printed_transform`)."""
-    given = request.goals if request.goals is not None else [request.goal]
+    """The goal(s) as 4x4 poses, the 4x4 ones checked at once, each copied from a printout
+    taken as its nearest rotation (:func:`kinematics.check_printed_transforms`)."""
+    batch = request.goals is not None
+    given = request.goals if batch else [request.goal]
     poses, changes = np.empty((len(given), 4, 4)), np.zeros(len(given))
+    matrices = [i for i, goal in enumerate(given) if isinstance(goal, list)]
+    if matrices:
+        try:
+            poses[matrices], changes[matrices] = K.check_printed_transforms(
+                [given[i] for i in matrices])
+        except K.KinematicsError as exc:  # located at its index among the matrices
+            index = matrices[int(exc.location[0]) if exc.location else 0]
+            raise RequestError(("body", "goals", index) if batch else ("body", "goal"),
+                               str(exc), exc.code) from exc
     for i, goal in enumerate(given):
-        loc = ("body", "goals", i) if request.goals is not None else ("body", "goal")
-        if isinstance(goal, list):
-            with at(*loc):
-                poses[i], changes[i] = K.check_printed_transform(goal)
-        else:
-            poses[i] = pose_matrix(goal, *loc)
-    return Goals(poses, changes, request.goals is not None)
+        if not isinstance(goal, list):
+            poses[i] = pose_matrix(goal, *(("body", "goals", i) if batch else ("body", "goal")))
+    return Goals(poses, changes, batch)
 
 
 def position_limits(chain: K.Chain, request: Any) -> Any:

@@ -275,3 +275,30 @@ def test_a_printed_transform_beyond_printings_rounding_is_refused(R, words):
 def test_a_printed_transform_is_checked_as_any_transform(T, error):
     with pytest.raises(error):
         K.check_printed_transform(T)
+
+
+def test_printed_transforms_at_once_are_each_judged_as_alone(rng):
+    """The vectorised batch gives what each transform gives alone, and refuses the first at
+    fault with its own error, located at its index."""
+    printed = [np.round(K.transform_from(random_rotation(rng), rng.uniform(-1, 1, 3)), 4)
+               for _ in range(20)] + [np.eye(4)]
+    stack, moved = K.check_printed_transforms(printed)
+    for T, change, one in zip(stack, moved, printed, strict=True):
+        alone, alone_change = K.check_printed_transform(one)
+        np.testing.assert_allclose(T, alone, atol=1e-14)
+        assert change == pytest.approx(alone_change, abs=1e-14)
+    assert moved[-1] == 0.0 and moved[:-1].max() > 0
+    for index, bad, error in [
+        (3, K.transform_from(np.diag([1.0, 1.01, 1.0]), [0, 0, 0]), K.ImproperRotationError),
+        (5, np.diag([1.0, 1.0, -1.0, 1.0]), K.ImproperRotationError),
+        (7, np.vstack([np.eye(4)[:3], [0, 0, 0.5, 1]]), K.BottomRowError),
+        (9, np.where(np.eye(4) == 1, np.nan, 0), K.NonFiniteTransformError),
+        (11, K.transform_from(np.eye(3), [1e150, 1e150, 0]), K.TranslationRangeError),
+    ]:
+        batch = [*printed[:index], bad, *printed[index:], bad]  # the first one is named
+        with pytest.raises(error) as info:
+            K.check_printed_transforms(batch)
+        assert info.value.location == (index,)
+        with pytest.raises(error) as alone:
+            K.check_printed_transform(bad)
+        assert str(alone.value) == str(info.value)

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import time
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
 import kinematics as K
+from service.api.convert import goal_poses
+from service.settings import Settings
 
 from ..kinematics.test_validation import polar_by_newton
 from ..reference import PRINTED_bTe
@@ -56,6 +61,18 @@ def test_a_goal_printed_at_4_decimals_is_reached_at_its_nearest_rotation(client)
     quaternion = client.post("/v1/ik", json={"robot": "assignment2", "goal": {
         "position": [0.3, 0.2, 0.5], "quaternion": [1, 0, 0, 0]}}).json()
     assert quaternion["goal_rotation_change"] == 0.0
+
+
+def test_the_most_goals_a_request_may_give_printed_are_checked_at_once():
+    """max_configurations goals, each as printed: one vectorised check (measured 0.86 s under
+    a load of 10 on 2 cores, where judging them one by one took 35 s)."""
+    request = SimpleNamespace(goals=[PRINTED_bTe] * Settings().max_configurations, goal=None)
+    start = time.perf_counter()
+    goals = goal_poses(request)
+    seconds = time.perf_counter() - start
+    assert goals.batch and goals.poses.shape == (Settings().max_configurations, 4, 4)
+    assert np.ptp(goals.rotation_changes) == 0 and goals.rotation_changes[0] > 1e-6
+    assert seconds < 5, f"{seconds:.2f} s"
 
 
 def test_a_goal_beyond_printings_rounding_is_refused_at_the_goal(client):
