@@ -29,7 +29,7 @@ from .chain import (
 )
 from .control import joint_velocities, pose_error, reference_twist
 from .conventions import Reference, RowOrder, express_jacobian, row_labels
-from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform
+from .dh import DHConvention, DHFormatError, DHRow, chain_from_dh, dh_transform, parse_dh_text
 from .exceptions import (
     AnswerError,
     ArgumentError,
@@ -126,10 +126,14 @@ from .urdf import (
 )
 from .validation import (
     MAX_LENGTH,
+    PRINTED_ROTATION_TOLERANCE,
     ROTATION_TOLERANCE,
     check_configuration,
+    check_printed_transform,
+    check_printed_transforms,
     check_transform,
     check_transforms,
+    nearest_rotation,
 )
 from .workspace import MAX_VOXELS, Workspace, workspace, workspace_grid
 
@@ -147,6 +151,7 @@ __all__ = [
     "MAX_URDF_ELEMENTS",
     "MAX_VOXELS",
     "MISTAKES",
+    "PRINTED_ROTATION_TOLERANCE",
     "RANK_RTOL",
     "ROBOTS",
     "ROTATION_TOLERANCE",
@@ -211,6 +216,8 @@ __all__ = [
     "check_chain_configuration",
     "check_configuration",
     "check_joint_rates",
+    "check_printed_transform",
+    "check_printed_transforms",
     "check_transform",
     "check_transforms",
     "dh_transform",
@@ -228,7 +235,9 @@ __all__ = [
     "joint_velocity_limits",
     "link_transforms",
     "listed",
+    "nearest_rotation",
     "numerical_jacobian",
+    "parse_dh_text",
     "parse_matrix_text",
     "parse_named_matrices",
     "point_jacobian",

@@ -113,14 +113,40 @@ def goal_chain(request: Any, resolved: Resolved) -> K.Chain:
         return K.with_tool(resolved.chain, ypr=request.tool.ypr, origin=request.tool.origin)
 
 
-def goal_poses(request: Any) -> tuple[np.ndarray, bool]:
-    """The goal(s) as ``(N, 4, 4)`` and whether a batch was given."""
-    given = request.goals if request.goals is not None else [request.goal]
-    poses = np.empty((len(given), 4, 4))
+class Goals(NamedTuple):
+    """The goal(s) of an IK or simulation request: ``(N, 4, 4)`` poses, how far each one's
+    rotation block was moved to the nearest rotation (``(N,)``, Frobenius norm,
+    dimensionless), and whether a batch was given."""
+
+    poses: np.ndarray
+    rotation_changes: np.ndarray
+    batch: bool
+
+    @property
+    def rotation_change(self) -> Any:
+        """The changes as the answer gives them: one per goal, or one number for one goal."""
+        return self.rotation_changes if self.batch else float(self.rotation_changes[0])
+
+
+def goal_poses(request: Any) -> Goals:
+    """The goal(s) as 4x4 poses, the 4x4 ones checked at once, each copied from a printout
+    taken as its nearest rotation (:func:`kinematics.check_printed_transforms`)."""
+    batch = request.goals is not None
+    given = request.goals if batch else [request.goal]
+    poses, changes = np.empty((len(given), 4, 4)), np.zeros(len(given))
+    matrices = [i for i, goal in enumerate(given) if isinstance(goal, list)]
+    if matrices:
+        try:
+            poses[matrices], changes[matrices] = K.check_printed_transforms(
+                [given[i] for i in matrices])
+        except K.KinematicsError as exc:  # located at its index among the matrices
+            index = matrices[int(exc.location[0]) if exc.location else 0]
+            raise RequestError(("body", "goals", index) if batch else ("body", "goal"),
+                               str(exc), exc.code) from exc
     for i, goal in enumerate(given):
-        loc = ("body", "goals", i) if request.goals is not None else ("body", "goal")
-        poses[i] = pose_matrix(goal, *loc)
-    return poses, request.goals is not None
+        if not isinstance(goal, list):
+            poses[i] = pose_matrix(goal, *(("body", "goals", i) if batch else ("body", "goal")))
+    return Goals(poses, changes, batch)
 
 
 def position_limits(chain: K.Chain, request: Any) -> Any:

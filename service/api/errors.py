@@ -31,6 +31,10 @@ Loc = tuple[str | int, ...]
 _SIZE_LIMITS: dict[tuple[str, ...], tuple[str, str, str]] = {
     ("chain", "links"): ("a chain may have at most {max} links, got {got}",
                          "KINEMATICS_MAX_LINKS", "too_many_links"),
+    ("chain", "iTj_0"): ("a chain may have at most {max} links, got {got}",
+                         "KINEMATICS_MAX_LINKS", "too_many_links"),
+    ("chain", "jointType"): ("a chain may have at most {max} links, got {got} joint types",
+                             "KINEMATICS_MAX_LINKS", "too_many_links"),
     ("chain", "dh", "rows"): ("a DH table may have at most {max} rows, got {got}",
                               "KINEMATICS_MAX_LINKS", "too_many_links"),
     ("q",): ("at most {max} configurations per request, got {got}",
@@ -46,7 +50,8 @@ def check_sizes(data: object, settings: Settings) -> None:
         return
     chain = data.get("chain")
     if isinstance(chain, dict):
-        _check_size(chain.get("links"), settings.max_links, ("chain", "links"))
+        for form in ("links", "iTj_0", "jointType"):
+            _check_size(chain.get(form), settings.max_links, ("chain", form))
         dh = chain.get("dh")
         if isinstance(dh, dict):
             _check_size(dh.get("rows"), settings.max_links, ("chain", "dh", "rows"))
@@ -124,9 +129,9 @@ def validation_details(exc: ValidationError | RequestValidationError,
                           if not (i == 1 and error["loc"][0] in _Q_FIELDS
                                   and p in ("one", "batch"))
                           and not _is_member_tag(p)))
-        msg, kind = str(error["msg"]), error["type"]
+        msg, kind = message(error), error["type"]
         if kind == "too_long":
-            known = _SIZE_LIMITS.get(tuple(str(p) for p in error["loc"] if p != "batch"))
+            known = _SIZE_LIMITS.get(tuple(str(p) for p in loc[len(prefix):]))
             if known is not None:
                 context = error.get("ctx", {})
                 text, setting, kind = known
@@ -136,6 +141,12 @@ def validation_details(exc: ValidationError | RequestValidationError,
             msg += f" (setting {_VALUE_LIMITS[tuple(error['loc'])]})"
         details.append({"loc": list(loc), "msg": msg, "type": kind})
     return details
+
+
+def message(error: Mapping[str, Any]) -> str:
+    """The message of one of pydantic's errors, as it is shown: without the "Value error, "
+    pydantic puts before the message of a ValueError raised by a validator."""
+    return str(error["msg"]).removeprefix("Value error, ")
 
 
 _Q_FIELDS = ("q", "qdot", "q0")

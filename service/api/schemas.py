@@ -23,19 +23,23 @@ from pydantic import (
     WrapValidator,
     model_validator,
 )
-from pydantic_core import PydanticCustomError
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from kinematics import (
     IK_ITERATIONS,
     IK_RESTARTS,
     MAX_MJCF_BYTES,
     MAX_URDF_BYTES,
+    PRINTED_ROTATION_TOLERANCE,
     ROBOTS,
+    KinematicsError,
     get_robot,
+    parse_dh_text,
     shown,
 )
 from service.api.examples import (
     ANALYSIS_EXAMPLE,
+    ASSIGNMENT_BUILD_TREE,
     ASSIGNMENT_CHAIN,
     ASSIGNMENT_Q,
     ERROR_EXAMPLE,
@@ -94,6 +98,14 @@ def one_error(kind: str, message: str | Callable[[Settings | None], str]) -> Wra
 
 JointName = Literal["revolute", "prismatic", "fixed"]
 CourseCode = Annotated[Literal[0, 1], BeforeValidator(_not_boolean)]
+BuildTreeCode = Annotated[
+    Literal[0, 1, 2], BeforeValidator(_not_boolean),
+    one_error("joint_type", "unknown joint type {given}; jointType holds 0 (revolute), "
+              "1 (prismatic) or 2 (fixed)")]
+BUILD_TREE_JOINTS: dict[int, JointName] = {0: "revolute", 1: "prismatic", 2: "fixed"}
+"""The course template's jointType codes (BuildTree)."""
+LinkTransforms = Annotated[list[Matrix4], Field(min_length=1), Limit("max_links")]
+JointCodes = Annotated[list[BuildTreeCode], Limit("max_links")]
 RowsName = Literal["angular_first", "linear_first"]
 ReferenceName = Literal["base", "frame"]
 _JOINT_MESSAGE = "unknown joint type {given}; expected 'revolute' (0), 'prismatic' (1)"
@@ -197,14 +209,49 @@ class DHRowSpec(Model):
         "revolute", description="Joint type by name, or by the course's code 0 or 1.")
 
 
+MAX_DH_TEXT = 64 * 1024
+"""Longest DH table given as text (characters)."""
+
+
 class DHTable(Model):
     """A Denavit-Hartenberg table."""
 
     convention: Literal["standard", "modified"] = Field(
         "standard", description="standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified (Craig): "
         "Rx(α) Tx(a) Rz(θ) Tz(d), a and α of the previous axis.")
-    rows: Annotated[list[DHRowSpec], Field(min_length=1), Limit("max_links")] = Field(
-                                  description="One row per joint, base first.")
+    rows: Annotated[
+        Annotated[list[DHRowSpec], Field(min_length=1), Limit("max_links"), Tag("DHRows")]
+        | Annotated[str, Field(min_length=1, max_length=MAX_DH_TEXT), Tag("DHText")],
+        Discriminator(lambda value: "DHText" if isinstance(value, str) else "DHRows"),
+    ] = Field(
+        description="One row per joint, base first: objects, or text as the web page takes "
+        "it, one row a line, \"a alpha d theta joint\" (numbers separated by spaces or "
+        "commas, the joint r, p, 0 or 1; # starts a comment).")
+
+    @model_validator(mode="after")
+    def _rows_of_text(self, info: ValidationInfo) -> DHTable:
+        if not isinstance(self.rows, str):
+            return self
+        try:
+            rows = parse_dh_text(self.rows)
+        except KinematicsError as exc:
+            raise _field_errors(DHTable, [("rows", exc.code, str(exc), self.rows)]) from None
+        most = MAX_LINKS.bound(settings_of(info))
+        if not rows:
+            raise _field_errors(DHTable, [("rows", "dh_format", "a DH table has at least one "
+                                           "row; this text holds none", self.rows)])
+        if len(rows) > most:  # as a list of rows too long is refused
+            raise _field_errors(DHTable, [("rows", "too_many_links", f"a DH table may have at "
+                                           f"most {most} rows, got {len(rows)} (setting "
+                                           "KINEMATICS_MAX_LINKS)", self.rows)])
+        self.rows = [DHRowSpec.model_validate(row) for row in rows]  # valid as parsed
+        return self
+
+    @property
+    def row_specs(self) -> list[DHRowSpec]:
+        """The rows (given as text, they were parsed when the table was validated)."""
+        assert not isinstance(self.rows, str)
+        return self.rows
 
 
 class PoseSpec(Model):
@@ -216,28 +263,76 @@ class PoseSpec(Model):
     ypr: Vector3 | None = None
 
 
+GOAL_ROTATION_CHANGE = (
+    "How far each goal's rotation block was moved to the nearest rotation before use: the "
+    "Frobenius norm of the change, dimensionless (as the entries are). 0 for a rotation (to "
+    "1e-6) and for {position, quaternion | ypr}; a rotation printed at 4 decimals moves by at "
+    f"most 1.5e-4; a 4x4 goal beyond {PRINTED_ROTATION_TOLERANCE:g} is refused.")
 Goal = Annotated[Matrix4 | PoseSpec, Field(description="A pose: a 4x4 transform (base frame), "
                                            "or {position, quaternion | ypr}.")]
+GoalPose = Annotated[Matrix4 | PoseSpec, Field(
+    description="A goal pose: a 4x4 transform (base frame; a rotation block copied from a "
+    "printout is taken as its nearest rotation, within "
+    f"{PRINTED_ROTATION_TOLERANCE:g} in the Frobenius norm), or {{position, quaternion | "
+    "ypr}}.")]
 
 
-_FORM_FIELDS = {"links": {"base_name"}, "dh": {"tool"}, "urdf": {"base", "tip"},
-                "mjcf": {"base", "tip"}}
+RobotBasePose = Annotated[Goal | None, Field(
+    description="With `robot`: the pose of the robot's base in the world (a 4x4, or "
+    "{position, quaternion | ypr}); every base-frame answer is then in world axes. An inline "
+    "chain takes it as `chain.base_pose`.")]
+
+
+def _one_source(request: ChainRequest | ChainQuery | _GoalRequest) -> None:
+    """A request names a built-in ``robot`` or an inline ``chain``, never both, and places a
+    robot by its own ``base_pose`` (an inline chain by the chain's)."""
+    if (request.chain is None) == (request.robot is None):
+        raise ValueError("give exactly one of 'chain' or 'robot'")
+    if request.chain is not None and request.base_pose is not None:
+        raise ValueError("'base_pose' beside 'robot' places a built-in robot; an inline "
+                         "chain takes it inside: chain.base_pose")
+
+
+_FORM_FIELDS = {"links": {"base_name"}, "iTj_0": {"jointType", "base_name"}, "dh": {"tool"},
+                "urdf": {"base", "tip"}, "mjcf": {"base", "tip"}}
 _OWN_FIELDS = {form: {form, "name", "base_pose", *fields} for form, fields in _FORM_FIELDS.items()}
 """The fields a chain of each form may set."""
+_FORMS = "'links', 'iTj_0', 'dh', 'urdf' or 'mjcf'"
+_FORMS_STATED = (
+    "a chain is one of: 'links' (course form: [{transform, joint, name, limits}]), 'iTj_0' "
+    "with 'jointType' (the course template's BuildTree form), 'dh' (a DH table, with "
+    "'tool'), 'urdf' or 'mjcf' (with 'base', 'tip'); any of them with 'name' and "
+    "'base_pose', 'links' and 'iTj_0' with 'base_name'")
+"""The forms a chain may take and their fields, for the error that meets an unknown one."""
+
+
+def _field_errors(model: type[BaseModel], errors: list[tuple[str, str, str, Any]]
+                  ) -> ValidationError:
+    """Errors of a model's validator located at its fields: (field, type, message, input)."""
+    return ValidationError.from_exception_data(model.__name__, [InitErrorDetails(
+        type=PydanticCustomError(kind, message),  # no context: the message as it is
+        loc=(field,), input=given) for field, kind, message, given in errors])
 
 
 class ChainSpec(Model):
-    """A serial chain in one of four forms: course form (`links`), a DH table (`dh`), a URDF
-    document (`urdf`) or an MJCF model (`mjcf`); any of them placed in the world by
-    `base_pose`. DH frames are numbered as in the textbook (base '0'); URDF frames are named
-    after its links, MJCF frames after its bodies (base 'world')."""
+    """A serial chain in one of five forms: course form (`links`), the course template's
+    BuildTree form (`iTj_0` with `jointType`), a DH table (`dh`), a URDF document (`urdf`) or
+    an MJCF model (`mjcf`); any of them placed in the world by `base_pose`. DH frames are
+    numbered as in the textbook (base '0'); URDF frames are named after its links, MJCF frames
+    after its bodies (base 'world')."""
 
     name: Annotated[str, Field(max_length=MAX_TEXT)] | None = Field(
         None, description="The robot's name.")
     links: Annotated[list[LinkSpec], Field(min_length=1), Limit("max_links")] | None = Field(
         None, description="Course form: links 1..n, base "
         "first.")
-    base_name: Name = Field("b", description="Course form: name of frame 0.")
+    iTj_0: LinkTransforms | None = Field(  # noqa: N815 (the course's name)
+        None, description="BuildTree form, instead of `links`: iTj_0 of links 1..n (frame j "
+        "in frame j-1 at q = 0), base first; frames named 0..n.")
+    jointType: JointCodes | None = Field(  # noqa: N815 (the course's name)
+        None, description="With `iTj_0`: the type of each joint, one per matrix: 0 revolute, "
+        "1 prismatic, 2 fixed.")
+    base_name: Name = Field("b", description="Course and BuildTree forms: name of frame 0.")
     dh: DHTable | None = Field(None, description="A DH table instead of `links`.")
     tool: Matrix4 | None = Field(None, description="With `dh`: a fixed tool transform, frame 't'.")
     urdf: Annotated[str, Field(min_length=1, max_length=MAX_URDF_BYTES)] | None = Field(
@@ -255,9 +350,12 @@ class ChainSpec(Model):
 
     model_config = ConfigDict(json_schema_extra={"examples": [
         ASSIGNMENT_CHAIN,
+        ASSIGNMENT_BUILD_TREE,
         {"name": "planar 2R", "dh": {"convention": "standard", "rows": [
             {"a": 0.7, "alpha": 0, "d": 0, "theta": 0},
             {"a": 0.4, "alpha": 0, "d": 0, "theta": 0}]}},
+        {"name": "planar 2R, its rows as text", "dh": {"rows": "# a alpha d theta joint\n"
+                                                       "0.7 0 0 0 r\n0.4 0 0 0 r"}},
         {"urdf": '<robot name="one"><link name="base"/><link name="arm"/><joint name="j" '
                  'type="continuous"><parent link="base"/><child link="arm"/><origin '
                  'xyz="0 0 0.1"/><axis xyz="0 1 0"/></joint></robot>'},
@@ -268,11 +366,24 @@ class ChainSpec(Model):
     def _one_form(cls, value: Any, handler: ModelWrapValidatorHandler[ChainSpec]) -> ChainSpec:
         if isinstance(value, ChainSpec):  # checked when it was validated (a kept chain's)
             return value
+        if isinstance(value, dict) and not value.keys() <= cls.model_fields.keys():
+            raise _field_errors(cls, [(key, "extra_forbidden", "unknown chain field "
+                                       f"{shown(key)}; {_FORMS_STATED}", value[key])
+                                      for key in value if key not in cls.model_fields])
         spec = handler(value)
         given = [form for form in _FORM_FIELDS if getattr(spec, form) is not None]
         if len(given) != 1:
-            raise ValueError("a chain has exactly one of 'links', 'dh', 'urdf' or 'mjcf'"
+            raise ValueError(f"a chain has exactly one of {_FORMS}"
                              + (f", got {' and '.join(given)}" if given else ""))
+        if given == ["iTj_0"] and spec.jointType is None:
+            raise ValueError("'iTj_0' goes with 'jointType': the type of each joint, 0 "
+                             "(revolute), 1 (prismatic) or 2 (fixed)")
+        if spec.iTj_0 is not None and spec.jointType is not None \
+                and len(spec.jointType) != len(spec.iTj_0):
+            raise _field_errors(cls, [("jointType", "joint_type", f"jointType has "
+                                       f"{len(spec.jointType)} codes for {len(spec.iTj_0)} "
+                                       "matrices in iTj_0: give one per matrix",
+                                       spec.jointType)])
         if spec.model_fields_set <= _OWN_FIELDS[given[0]]:
             return spec  # nothing of another form
         for form, fields in _FORM_FIELDS.items():
@@ -295,6 +406,7 @@ class ChainRequest(Model):
         "URDF ({urdf}); give this or `robot`.")
     robot: Name = Field(  # type: ignore[assignment]
         None, description="Name of a built-in robot (see GET /v1/robots).")
+    base_pose: RobotBasePose = None
     q: Q = Field(  # type: ignore[assignment]
         None,
         description="One configuration or a list of them. Required with `chain`; optional with "
@@ -305,8 +417,7 @@ class ChainRequest(Model):
 
     @model_validator(mode="after")
     def _chain_or_robot(self) -> ChainRequest:
-        if (self.chain is None) == (self.robot is None):
-            raise ValueError("give exactly one of 'chain' or 'robot'")
+        _one_source(self)
         if self.chain is not None and self.q is None:
             raise ValueError("'q' is required with an inline 'chain'")
         return self
@@ -333,11 +444,11 @@ class ChainQuery(Model):
 
     chain: ChainSpec = Field(None, description="The chain; give this or `robot`.")  # type: ignore[assignment]
     robot: Name = Field(None, description="A built-in robot.")  # type: ignore[assignment]
+    base_pose: RobotBasePose = None
 
     @model_validator(mode="after")
     def _one_chain(self) -> ChainQuery:
-        if (self.chain is None) == (self.robot is None):
-            raise ValueError("give exactly one of 'chain' or 'robot'")
+        _one_source(self)
         return self
 
     model_config = ConfigDict(json_schema_extra={"examples": [
@@ -392,13 +503,15 @@ class GeometryRequest(ChainRequest):
 class TransformRequest(ChainRequest):
     """Frame-to-frame transform aTc: frame c (`frame`) with respect to frame a (`wrt`)."""
 
-    frame: FrameRef = Field(description="Frame c, the frame whose pose is returned.")
+    frame: FrameRef | None = Field(
+        None, description="Frame c, the frame whose pose is returned (default: the last frame).")
     wrt: FrameRef | None = Field(
         None, description="Frame a, in which the pose is expressed (default: the base frame).")
 
     model_config = ConfigDict(json_schema_extra=documented(
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "frame": "3", "wrt": "5"},
         {"robot": "assignment2", "frame": "e", "wrt": "b"},
+        {"chain": ASSIGNMENT_BUILD_TREE, "q": ASSIGNMENT_Q},
     ))
 
 
@@ -461,12 +574,13 @@ class _GoalRequest(Model):
 
     chain: ChainSpec = Field(None, description="The chain; give this or `robot`.")  # type: ignore[assignment]
     robot: Name = Field(None, description="A built-in robot.")  # type: ignore[assignment]
+    base_pose: RobotBasePose = None
     tool: ToolSpec | None = Field(None, description="Attach a tool frame 't' (the default "
                                   "frame then).")
     frame: FrameRef | None = Field(None, description="Frame to place (default: the last, or "
                                    "the tool).")
-    goal: Goal = Field(None, description="One goal pose.")  # type: ignore[assignment]
-    goals: Annotated[list[Goal], Field(min_length=1), Limit("max_configurations")] = \
+    goal: GoalPose = Field(None, description="One goal pose.")  # type: ignore[assignment]
+    goals: Annotated[list[GoalPose], Field(min_length=1), Limit("max_configurations")] = \
         Field(None, description="A batch of goal poses.")  # type: ignore[arg-type]
     limits: Annotated[list[Configuration], Field(min_length=2, max_length=2)] | None = Field(
         None, description="[lower, upper] joint positions (default: the chain's limits).")
@@ -474,8 +588,7 @@ class _GoalRequest(Model):
 
     @model_validator(mode="after")
     def _one_chain_one_goal(self) -> _GoalRequest:
-        if (self.chain is None) == (self.robot is None):
-            raise ValueError("give exactly one of 'chain' or 'robot'")
+        _one_source(self)
         if (self.goal is None) == (self.goals is None):
             raise ValueError("give exactly one of 'goal' or 'goals'")
         return self
@@ -741,6 +854,7 @@ class _MotionInfo(BaseModel):
     frames: list[str]
     joints: list[str]
     frame: str = Field(description="The frame placed.")
+    goal_rotation_change: float | list[float] = Field(description=GOAL_ROTATION_CHANGE)
 
 
 class IKResponse(_MotionInfo):
