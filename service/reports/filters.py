@@ -39,7 +39,6 @@ _MARKDOWN = str.maketrans({c: f"\\{c}" for c in "\\`*_{}[]|~$"} | {
 _TYPST = str.maketrans({c: f"\\{c}" for c in "\\#$*_`<>@=-+/[]~{}:.\"'"} | {
     "\n": " ", "\r": " ",
 })
-_ZERO_WIDTH_SPACE = "\u200b"
 
 
 def _latex_words(text: str) -> str:
@@ -75,12 +74,20 @@ def escape_markdown(text: object) -> str:
                         lambda formula: f"$`{formula}`$")
 
 
+def _breakable_typst(word: str) -> str:
+    """A word that may break after any character, and copies as typed: every character but
+    the last in a box of its own (Typst may break between boxes; a zero-width space would
+    be copied with the text)."""
+    return "".join(f"#box[{c.translate(_TYPST)}]" for c in word[:-1]) \
+        + word[-1:].translate(_TYPST)
+
+
 def escape_typst(text: object, longest: int = 12) -> str:
     """Text that prints literally in Typst markup, formulas in ``$…$`` (Typst's math), and a
     line break allowed inside words longer than ``longest`` (long names in table cells)."""
     def words(part: str) -> str:
-        return " ".join(_ZERO_WIDTH_SPACE.join(word) if len(word) > longest else word
-                        for word in part.split(" ")).translate(_TYPST)
+        return " ".join(_breakable_typst(word) if len(word) > longest else word.translate(_TYPST)
+                        for word in part.split(" "))
     return prose.render(str(text), words, _typst_formula)
 
 

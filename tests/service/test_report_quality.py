@@ -273,16 +273,16 @@ def test_labels_clear_every_arrow_and_the_triad_stays_inside(q):
 
 @needs_pdftotext
 def test_typst_figures_follow_their_text_with_typeset_titles_and_whole_captions():
-    """Each figure stands where the text puts it (after the joint table; after 5T3's
-    bullets), never inside a list; the panel titles have real minus signs; the caption keeps
+    """Each figure stands where the text puts it (after the joint table; after Q1.3's
+    method), never inside a list; the panel titles have real minus signs; the caption keeps
     its ';' after the colour legend."""
     data = pdf.report_pdf(build_context(ReportInput(chain=ARM.chain, q=ARM.q)))
     text = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
                           check=True).stdout.decode()
     assert text.index("Course codes") < text.index("Figure 1:") \
         < text.index("Frame 1 relative to frame b")
-    assert text.index("holds to") < text.index("Figure 2:") \
-        < text.index("The end-effector Jacobian")
+    assert text.index("getTransformWrtBase") < text.index("Figure 2:") \
+        < text.index("The end-effector\n")  # after Q1.3's method, before its first list
     assert "(b) Side: looking along \u2212x" in text and "looking along -" not in text
     assert " ".join(pdf_bytes_text(data).split()).count("z blue; grey lines") == 2
 
@@ -369,6 +369,34 @@ def test_lost_directions_are_said_as_one_phrase(context):
     rank_drop = next(s for s in context["jacobian"]["zero_sentences"] if "rank-deficient" in s)
     text = plain(rank_drop)
     assert "any combination of (" in text and "); (" not in text
+
+
+@needs_pdftotext
+def test_long_names_break_without_characters_a_copy_would_carry():
+    """Names of 64 characters wrap in the PDF's table cells and headings, and a copy of the
+    text (pdftotext) carries the names as typed, with no U+200B; the figures' labels are
+    text too, found by pdftotext in both figures."""
+    chain, q = CHAINS["64-character names"]
+    request = ReportInput(chain=chain, q=q)
+    context = build_context(request)
+    data = pdf.report_pdf(context, fields=user_text(request))
+    raw = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
+                         check=True).stdout.decode()
+    assert "\u200b" not in raw
+    lines = raw.splitlines()
+    name = chain.frame_names[1]
+    assert any(line and line != name and name.startswith(line) for line in lines)  # wraps
+    assert "".join(raw.split()).count(name) >= 3  # table, joint table, headings
+    figure_pages = [page for page in raw.split("\f")  # pdftotext ends each page with a \f
+                    if "Figure 1: The frames" in page or "Figure 2: The frames" in page]
+    assert len(figure_pages) == 2
+    for page in figure_pages:
+        words = page.split()
+        for title in ("Front:", "Side:", "Top:", "Isometric:"):
+            assert title in words
+        for panel in context["figures"]["zero"]:
+            assert all(word in words for label in panel.labels
+                       for word in label.text.split(", ")), panel.view
 
 
 # ---- comments from the numbers ------------------------------------------------------------
@@ -467,7 +495,9 @@ def test_huge_values_print_short_and_angles_wrapped():
 def test_zero_configuration_matrices_print_exact_integers():
     text = render("latex", build_context(ReportInput(chain=ARM.chain, q=ARM.q)))
     # the assignment prints 1T0 as [1 0 0 0; 0 1 0 0; 0 0 1 0.105; 0 0 0 1]
-    assert "1 & 0 & 0 & 0 \\\\\n0 & 1 & 0 & 0 \\\\\n0 & 0 & 1 & 0.105 \\\\\n0 & 0 & 0 & 1" in text
+    # (the integers of the last column padded invisibly to its 3 decimals: points aligned)
+    assert ("1 & 0 & 0 & 0\\phantom{.000} \\\\\n0 & 1 & 0 & 0\\phantom{.000} \\\\\n"
+            "0 & 0 & 1 & 0.105 \\\\\n0 & 0 & 0 & 1\\phantom{.000}") in text
 
 
 def test_cover_paper_author_group_date():
@@ -592,7 +622,7 @@ def greek_request() -> ReportInput:
 def test_greek_accents_and_symbols_print(engine):
     request = greek_request()
     data = pdf.report_pdf(build_context(request), fields=user_text(request), engine=engine)
-    text = pdf_text(data).replace("\u200b", "")
+    text = pdf_text(data)
     for word in [*GREEK_NAMES, "Bras à θ variable ∑", "Zoë Ångström"]:
         assert word in text, word
 

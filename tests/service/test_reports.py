@@ -277,7 +277,7 @@ def pdf_bytes_text(data: bytes) -> str:
     result = subprocess.run(["pdftotext", "-", "-"], input=data, capture_output=True,
                             check=True)
     text = unicodedata.normalize("NFKC", result.stdout.decode())
-    return text.replace("\u2212", "-").replace("\u200b", "")  # Typst's breaks in long names
+    return text.replace("\u2212", "-")
 
 
 def pdf_text(context, engine: str) -> str:
