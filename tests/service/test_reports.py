@@ -131,7 +131,7 @@ def test_joint_values_and_types_are_named(context):
 
 def test_jacobian_section_is_labelled_and_checked(context):
     text = render("markdown", context)
-    assert "| wx |" in text and "| vz |" in text and "| q7 |" in text
+    assert "| $`\\omega_x`$ |" in text and "| $`v_z`$ |" in text and "| $`q_{7}`$ |" in text
     scientific = r"\$`([0-9.]+) \\times 10\^\{(-?[0-9]+)\}`\$"
     match = re.search(r"finite-difference Jacobian of the forward\s+kinematics \(step "
                       r"\$`10\^\{-6\}`\$\) is " + scientific + r", against a tolerance of\s+"
