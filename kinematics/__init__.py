@@ -5,7 +5,8 @@ Modules by topic: :mod:`~kinematics.chain` (the model; tool, limits, base), its 
 :mod:`~kinematics.formats`), :mod:`~kinematics.transforms` (SO(3) and SE(3)),
 :mod:`~kinematics.forward` (poses and the geometric Jacobian), :mod:`~kinematics.jacobians`
 (point, analytic, J-dot, twists), :mod:`~kinematics.analysis` (singularities),
-:mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`, and
+:mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`,
+:mod:`~kinematics.trajectory` (joint and Cartesian paths in time), and
 :mod:`~kinematics.answers` (checking a student's matrices). Every public name is here.
 
 Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
@@ -84,6 +85,19 @@ from .printed import (
 from .robots import ROBOTS, Robot, UnknownRobotError, assignment_arm, get_robot
 from .runtime import set_threads, warm_up
 from .simulation import Simulation, simulate
+from .trajectory import (
+    CartesianPath,
+    PathFailure,
+    Trajectory,
+    Violation,
+    cartesian_line,
+    check_limits,
+    line_poses,
+    quintic,
+    sample_times,
+    trapezoidal,
+    via_points,
+)
 from .transforms import (
     invert_transform,
     quaternion_from_rotation,
@@ -113,6 +127,7 @@ __all__ = [
     "AnswerError",
     "ArgumentError",
     "BottomRowError",
+    "CartesianPath",
     "Chain",
     "ChainError",
     "ConfigurationError",
@@ -137,12 +152,14 @@ __all__ = [
     "MatrixTextError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
+    "PathFailure",
     "PrintedMatrix",
     "Reference",
     "RepresentationSingularityError",
     "Robot",
     "RowOrder",
     "Simulation",
+    "Trajectory",
     "TransformShapeError",
     "TranslationRangeError",
     "URDFError",
@@ -150,11 +167,13 @@ __all__ = [
     "UnknownRobotError",
     "UnsupportedJointError",
     "Verdict",
+    "Violation",
     "Workspace",
     "analytic_jacobian",
     "analyze",
     "assignment_arm",
     "base_transforms",
+    "cartesian_line",
     "chain_from_dh",
     "chain_from_dict",
     "chain_from_mjcf",
@@ -166,6 +185,7 @@ __all__ = [
     "check_answers",
     "check_chain_configuration",
     "check_configuration",
+    "check_limits",
     "check_transform",
     "dh_transform",
     "express_jacobian",
@@ -179,6 +199,7 @@ __all__ = [
     "joint_limits",
     "joint_velocities",
     "joint_velocity_limits",
+    "line_poses",
     "link_transforms",
     "numerical_jacobian",
     "parse_matrix_text",
@@ -187,6 +208,7 @@ __all__ = [
     "pose_error",
     "printed_matrix",
     "quaternion_from_rotation",
+    "quintic",
     "radians",
     "reach",
     "reference_twist",
@@ -198,14 +220,17 @@ __all__ = [
     "rotation_y",
     "rotation_z",
     "row_labels",
+    "sample_times",
     "set_threads",
     "simulate",
     "skew",
     "transform",
     "transform_from",
     "transform_wrt_base",
+    "trapezoidal",
     "twist",
     "vee",
+    "via_points",
     "warm_up",
     "with_tool",
     "workspace",

@@ -47,6 +47,22 @@ ENTRIES: dict[str, tuple[str, str]] = {
         'Most links the chain may have.'),
     "rotations": ('array_like, shape (..., 3, 3)',
         'Rotation matrices.'),
+    "q_start": ('array_like, shape (dof,)',
+        'The start: rad (revolute), m (prismatic).'),
+    "q_end": ('array_like, shape (dof,)',
+        'The end: rad (revolute), m (prismatic).'),
+    "duration": ('float, optional',
+        'Seconds (or give both limits instead).'),
+    "samples": ('int, optional',
+        'Samples in all, equally spaced from 0 to the duration (default 100).'),
+    "rate": ('float, optional',
+        'Samples per second (Hz) instead: every 1 / rate s, the duration itself last.'),
+    "vlim": ('array_like, shape (dof,), optional',
+        'Velocity limits: rad/s (revolute), m/s (prismatic); inf where none.'),
+    "alim": ('array_like, shape (dof,), optional',
+        'Acceleration limits: rad/s² (revolute), m/s² (prismatic); inf where none.'),
+    "traj_out": ('Trajectory',
+        't (N,) s; q, qd, qdd (N, dof) in rad, rad/s, rad/s² or m, m/s, m/s²; the duration.'),
 }
 """Each entry: (type and shape, description). Parameter entries are named after the
 parameter (``q1``, ``frame_req``: one configuration; a frame that must be given); the ``*_out``
@@ -54,7 +70,8 @@ ones are return values."""
 
 _PARAMETER = {"rotations": "R", "q1": "q", "frame_req": "frame", "maxb": "max_bytes",
               "maxe": "max_elements", "maxl": "max_links", "ref": "reference",
-              "deg": "degrees"}
+              "deg": "degrees", "vlim": "velocity_limits", "alim": "acceleration_limits",
+              "q_start": "q0", "q_end": "q1"}
 SECTIONS = {"angle_to_rotation": "Parameters\n    ----------\n    angle : float\n        Radians."
             "\n\n    Returns\n    -------\n    ndarray, shape (3, 3)\n        Rotation matrix."}
 """Whole sections that several functions share (the elementary rotations)."""

@@ -35,7 +35,7 @@ from ._compiled import compiled
 from ._kernel import _configuration
 from ._types import FloatArray
 
-__all__ = ["solve", "warm_up"]
+__all__ = ["follow", "solve", "warm_up"]
 
 TWO_PI = 2.0 * math.pi
 STALL = 8
@@ -276,6 +276,51 @@ def solve(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
     return out_q, out
 
 
+@compiled()
+def _follow(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
+            slot: np.ndarray, goals: FloatArray, first: FloatArray, lower: FloatArray,
+            upper: FloatArray, revolute: np.ndarray, sw: FloatArray, tolerances: FloatArray,
+            max_iterations: int, bias: float, out_q: FloatArray, out: FloatArray
+            ) -> int:  # pragma: no cover (compiled)
+    """Goals in order, each one attempt (steps clamped into the limits) from the solution of
+    the one before (the first from ``first``), until one is not met: how many were. An angle
+    without limits is kept within half a turn of the one before it."""
+    dof = first.shape[0]
+    seed_q = first.copy()
+    for n in range(goals.shape[0]):
+        _solve_one(zero, kind, column, frame, slot, goals[n], seed_q, 1, 0, n, lower, upper,
+                   lower, upper, revolute, sw, tolerances, max_iterations, bias, True,
+                   out_q[n], out[n])
+        for i in range(dof):
+            if revolute[i] and math.isinf(lower[i]) and math.isinf(upper[i]):
+                turn = out_q[n, i] - seed_q[i]
+                out_q[n, i] -= TWO_PI * math.floor(turn / TWO_PI + 0.5)
+        if out[n, 0] == 0.0:
+            return n
+        seed_q[:] = out_q[n]
+    count: int = goals.shape[0]
+    return count
+
+
+def follow(zero: FloatArray, kind: np.ndarray, column: np.ndarray, frame: int,
+           goals: FloatArray, first: FloatArray, lower: FloatArray, upper: FloatArray,
+           revolute: np.ndarray, mask: FloatArray, position_tolerance: float,
+           angle_tolerance: float, max_iterations: int, bias: float
+           ) -> tuple[FloatArray, FloatArray, int]:
+    """Goals (N, 4, 4) along a path, each solved from the solution before (the first from
+    ``first`` (dof,)): (q (N, dof), [met, iterations, position error, angle error] (N, 4),
+    how many were met before the first that was not; rows after it are not computed)."""
+    N, dof = goals.shape[0], first.shape[0]
+    slot = np.full(zero.shape[0] + 1, -1, dtype=np.int64)
+    slot[frame] = 0
+    out_q, out = np.zeros((N, dof)), np.zeros((N, 4))
+    met = _follow(zero, kind, column, frame, slot, np.ascontiguousarray(goals),
+                  np.ascontiguousarray(first, dtype=np.float64), lower, upper, revolute,
+                  np.sqrt(mask), np.array([position_tolerance, angle_tolerance]),
+                  max_iterations, bias, out_q, out)
+    return out_q, out, int(met)
+
+
 def warm_up(zero: FloatArray, kind: np.ndarray, column: np.ndarray, parallel: bool) -> None:
     """Compile (or load from the cache) the solver's variants on a chain's plan arrays."""
     frame, dof = zero.shape[0], int((column >= 0).sum())
@@ -285,3 +330,5 @@ def warm_up(zero: FloatArray, kind: np.ndarray, column: np.ndarray, parallel: bo
         solve(zero, kind, column, frame, goals, first, 2, 0, -np.ones(dof), np.ones(dof),
               -bounds, bounds, np.ones(dof, bool), np.ones(6), 1e-6, 1e-5, 1, 1e-9,
               threads=threads)
+    follow(zero, kind, column, frame, goals, first[0], -bounds, bounds, np.ones(dof, bool),
+           np.ones(6), 1e-6, 1e-5, 1, 1e-9)
