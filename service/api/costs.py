@@ -11,6 +11,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
 from service.api.budget import Cost
 from service.api.chains import ChainSize
 from service.api.schemas import (
@@ -19,6 +20,7 @@ from service.api.schemas import (
     IKRequest,
     JacobianRequest,
     SimulateRequest,
+    TrajectoryRequest,
     TransformRequest,
     VelocityRequest,
     WorkspaceRequest,
@@ -117,6 +119,50 @@ def simulate(request: SimulateRequest, size: ChainSize) -> Cost:
 def simulation_steps(request: SimulateRequest) -> int:
     """Euler steps of a simulation, the first state included."""
     return math.ceil(request.duration / request.dt) + 1
+
+
+DEFAULT_SAMPLES = 100
+"""A trajectory's samples when it asks for neither a number nor a rate (the library's)."""
+TRAJECTORY_FLOATS = 12
+"""Working floats per joint and sample of a joint trajectory: q, q̇, q̈, the path
+parameter's three and the limit checks' masks and temporaries."""
+LINE_FLOATS = 96
+"""…and per sample of a Cartesian line, beyond the joint ones: its pose, the goal handed to
+the solver, the normal equations of q̇ and q̈ and their temporaries (with 12 per joint
+more: its Jacobian and J-dot). Measured: 174 MiB at the peak for 100,000 samples of the
+Panda, estimated 210 MiB."""
+
+
+def samples_at(duration: float, rate: float) -> int:
+    """Samples of ``duration`` s at ``rate`` Hz, both ends included (at most)."""
+    return math.floor(duration * rate + 1e-9) + 2
+
+
+def trajectory(request: TrajectoryRequest, size: ChainSize) -> Cost:
+    """From the samples asked for; a rate over a duration the limits decide is counted (and
+    checked again) once that duration is known, by :func:`trajectory_of`."""
+    if request.samples is not None:
+        samples = request.samples
+    elif request.rate is not None:
+        samples = 2 if request.duration is None else samples_at(request.duration, request.rate)
+    else:
+        samples = DEFAULT_SAMPLES
+    return trajectory_of(samples, size, request.space == "cartesian",
+                         via=0 if request.via is None else len(request.via))
+
+
+def trajectory_of(samples: int, size: ChainSize, cartesian: bool, via: int = 0) -> Cost:
+    """A trajectory of ``samples``: t, q, q̇, q̈ answered (and the path parameter of a line);
+    a line's work is an IK of at most :data:`IK_ITERATIONS` per sample, three with
+    :data:`IK_RESTARTS` (the first sample, and twice where it fails)."""
+    dof, n_links = size.dof, size.n_links + cartesian
+    numbers = samples * (1 + 3 * dof + cartesian)
+    if not cartesian:
+        return Cost(numbers, samples * dof, inputs=via * dof,
+                    floats=TRAJECTORY_FLOATS * samples * dof)
+    iterations = samples * IK_ITERATIONS + 3 * IK_ITERATIONS * (IK_RESTARTS + 1)
+    return Cost(numbers, iterations * (n_links + dof * dof // 2) // IK_STEP_SHARE,
+                floats=samples * (LINE_FLOATS + 12 * dof))
 
 
 def workspace(request: WorkspaceRequest, size: ChainSize) -> Cost:

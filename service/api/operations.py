@@ -40,10 +40,12 @@ from service.api.schemas import (
     JacobianRequest,
     ReportRequest,
     SimulateRequest,
+    TrajectoryRequest,
     TransformRequest,
     VelocityRequest,
     WorkspaceRequest,
 )
+from service.api.trajectory import trajectory
 from service.reports.context import ReportInput, UnprintableCharacterError, build_context, user_text
 from service.reports.engines import EngineMissingError, MissingCharacterError, PdfEngine, PdfError
 from service.reports.pdf import report_pdf
@@ -399,5 +401,6 @@ OPERATIONS: dict[str, Operation] = {
     "simulate": Operation(SimulateRequest, costs.simulate, simulate),
     "check": Operation(CheckRequest, costs.small, check, loop=False),  # ~3 x dof variants
     "workspace": Operation(WorkspaceRequest, costs.workspace, workspace, loop=False),
+    "trajectory": Operation(TrajectoryRequest, costs.trajectory, trajectory),
 }
 """The operations by name; each one's model is the body its path documents."""

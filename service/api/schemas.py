@@ -29,6 +29,7 @@ from kinematics import ROBOTS, get_robot
 from kinematics.exceptions import shown
 from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
 from kinematics.mjcf import MAX_MJCF_BYTES
+from kinematics.trajectory.cartesian import JUMP_THRESHOLD
 from kinematics.urdf import MAX_URDF_BYTES
 from service.api.examples import (
     ANALYSIS_EXAMPLE,
@@ -534,6 +535,93 @@ class SimulateRequest(_GoalRequest):
     ]})
 
 
+MAX_VIA_POINTS, MAX_DURATION, MAX_RATE = 1000, 3600.0, 10_000.0
+"""A trajectory's bounds: via points, seconds and samples per second; its samples in all
+are at most the server's KINEMATICS_MAX_CONFIGURATIONS."""
+Seconds = Annotated[float, Field(gt=0, le=MAX_DURATION, allow_inf_nan=False)]
+Rates = Annotated[list[Annotated[float, Field(gt=0, allow_inf_nan=False)]], MAX_DOF]
+Space = Literal["joint", "cartesian"]
+
+
+class TrajectoryRequest(Model):
+    """A trajectory sampled in time: in joint space from `q0` to `q1` (a quintic or a
+    trapezoidal velocity profile) or through `via` points (straight segments with quintic
+    blends), over `duration` or within velocity and acceleration limits; or a straight
+    Cartesian line from `start` to `end` in `duration`, followed by inverse kinematics on one
+    branch. Seconds, radians and metres."""
+
+    chain: ChainSpec = Field(None, description="The chain; give this or `robot`.")  # type: ignore[assignment]
+    robot: Name = Field(None, description="A built-in robot.")  # type: ignore[assignment]
+    space: Space = Field("joint", description="joint: q0 to q1 or via points; cartesian: a "
+                         "straight line from `start` to `end`.")
+    law: Literal["quintic", "trapezoidal"] = Field(
+        "quintic", description="The time law: a quintic polynomial or a trapezoidal velocity "
+        "profile (blends of a third of the duration, or time-optimal within the limits); "
+        "cartesian: of the path parameter.")
+    q0: Configuration | None = Field(None, description="joint: the start (default with a "
+                                     "robot: its q); cartesian: where the first IK starts, "
+                                     "choosing the branch.")
+    q1: Configuration | None = Field(None, description="joint: the end.")
+    qd0: Configuration | None = Field(None, description="quintic: velocity at the start.")
+    qd1: Configuration | None = Field(None, description="quintic: velocity at the end.")
+    qdd0: Configuration | None = Field(None, description="quintic: acceleration at the start.")
+    qdd1: Configuration | None = Field(None, description="quintic: acceleration at the end.")
+    via: Annotated[list[Configuration], Field(min_length=2, max_length=MAX_VIA_POINTS)] | None \
+        = Field(None, description=f"joint: the start, the via points and the goal (2 to "
+                f"{MAX_VIA_POINTS}), instead of q0 and q1.")
+    durations: Annotated[list[Seconds], Field(min_length=1,
+                                              max_length=MAX_VIA_POINTS - 1)] | None = Field(
+        None, description="via: seconds of each segment (default: as the velocity limits "
+        "allow).")
+    blend: Seconds | None = Field(None, description="via: seconds of each blend (default: as "
+                                  "the acceleration limits allow).")
+    start: Goal | None = Field(None, description="cartesian: the first pose.")
+    end: Goal | None = Field(None, description="cartesian: the last pose.")
+    tool: ToolSpec | None = Field(None, description="cartesian: attach a tool frame 't'.")
+    frame: FrameRef | None = Field(None, description="cartesian: the frame on the line "
+                                   "(default: the last, or the tool).")
+    jump_threshold: Annotated[float, Field(gt=0, le=10)] = Field(
+        JUMP_THRESHOLD, description="cartesian: the largest change of any joint between "
+        "samples (rad or m); beyond it the path stops (a jump or a singularity).")
+    duration: Seconds | None = Field(None, description="Seconds; without it a joint "
+                                     "trajectory is timed by the limits (a line needs it).")
+    velocity_limits: Rates | None = Field(
+        None, description="Per joint, rad/s (deg/s with `degrees`) or m/s: time the "
+        "trajectory within them (default: the chain's own) and check it against them.")
+    acceleration_limits: Rates | None = Field(
+        None, description="Per joint, rad/s² (deg/s² with `degrees`) or m/s²: time the "
+        "trajectory within them (needed without `duration`; chains carry none) and check it.")
+    limits: Annotated[list[Configuration], Field(min_length=2, max_length=2)] | None = Field(
+        None, description="[lower, upper] joint positions (default: the chain's): checked; "
+        "cartesian: the IK stays within them.")
+    samples: Annotated[int, Field(ge=2), Limit("max_configurations", "value")] | None = Field(
+        None, description="Samples in all, equally spaced (default 100).")
+    rate: Annotated[float, Field(gt=0, le=MAX_RATE)] | None = Field(
+        None, description="Samples per second instead (Hz), the end itself last.")
+    degrees: bool = Field(False, description="Joint values of revolute joints in degrees "
+                          "(rates in deg/s, deg/s²); answers stay in radians.")
+
+    model_config = ConfigDict(json_schema_extra={"examples": [
+        {"robot": "panda", "q1": [0.5, -0.3, 0.2, -2.0, 0.1, 1.8, 0.5], "duration": 2.0,
+         "samples": 50},
+        {"robot": "panda", "law": "trapezoidal", "q1": [0.5, -0.3, 0.2, -2.0, 0.1, 1.8, 0.5],
+         "acceleration_limits": [5.0] * 7, "rate": 100},
+        {"robot": "puma560", "via": [[0, 0.8, -2.4, 0, 0.8, 0], [0.5, 0.6, -2.0, 0.2, 0.6, 0],
+                                     [1.0, 0.8, -2.4, 0, 0.8, 0]],
+         "durations": [1.0, 1.0], "blend": 0.3, "samples": 60},
+        {"robot": "panda", "space": "cartesian",
+         "start": {"position": [0.307, 0.0, 0.59], "quaternion": [0, 1, 0, 0]},
+         "end": {"position": [0.4, 0.2, 0.4], "quaternion": [0, 1, 0, 0]}, "duration": 2.0,
+         "samples": 200},
+    ]})
+
+    @model_validator(mode="after")
+    def _chain_or_robot(self) -> TrajectoryRequest:
+        if (self.chain is None) == (self.robot is None):
+            raise ValueError("give exactly one of 'chain' or 'robot'")
+        return self
+
+
 class AnalysisRequest(ChainRequest):
     """How well the arm moves at q: the Jacobian's singular values, rank, manipulability."""
 
@@ -769,6 +857,51 @@ class SimulateResponse(_MotionInfo):
     converged: bool | list[bool]
     steps: int | list[int] = Field(description="Step of arrival (or the number taken).")
     clamped: list[str] | list[list[str]] = Field(description="Joints held at a limit.")
+
+
+class ViolationResult(BaseModel):
+    """The first sample where a joint passes its limits."""
+
+    index: int = Field(description="The sample (0-based).")
+    t: float = Field(description="Its time, s.")
+    joint: str
+    quantity: Literal["position", "velocity", "acceleration"]
+    value: float = Field(description="rad, rad/s, rad/s² (m, m/s, m/s² for prismatic).")
+    limit: float = Field(description="The limit it passed (signed: a lower or upper bound).")
+    message: str
+
+
+class FailureResult(BaseModel):
+    """Where a Cartesian line stops: the samples before it are answered."""
+
+    index: int = Field(description="The first sample not answered (0-based).")
+    t: float = Field(description="Its time, s.")
+    reason: Literal["unreachable", "limit", "singularity", "jump"]
+    message: str
+
+
+class TrajectoryResponse(BaseModel):
+    """Samples in time (time first): q, q̇ and q̈; the first limit violation; for a Cartesian
+    line, its path parameter and where it stopped."""
+
+    robot: str | None
+    frames: list[str]
+    joints: list[str]
+    space: Space
+    law: Literal["quintic", "trapezoidal"]
+    duration: float = Field(description="s, as planned (cartesian: of the whole line).")
+    t: list[float] = Field(description="s")
+    q: list[list[float]] = Field(description="rad or m, per sample and joint.")
+    qd: list[list[float]] = Field(description="rad/s or m/s.")
+    qdd: list[list[float]] = Field(description="rad/s² or m/s².")
+    violation: ViolationResult | None = Field(
+        description="The first sample past a position, velocity or acceleration limit (the "
+        "chain's or the request's; accelerations only when given), or null.")
+    frame: str | None = Field(None, description="cartesian: the frame on the line.")
+    s: list[float] | None = Field(None, description="cartesian: the path parameter of every "
+                                  "planned sample, 0 to 1.")
+    failure: FailureResult | None = Field(None, description="cartesian: where it stopped, "
+                                          "or null.")
 
 
 class WorkspaceVoxels(BaseModel):

@@ -16,6 +16,7 @@ from service.api.schemas import (
     IKResponse,
     JacobianResponse,
     SimulateResponse,
+    TrajectoryResponse,
     TransformResponse,
     VelocityResponse,
     WorkspaceResponse,
@@ -57,3 +58,6 @@ router.post("/workspace", response_model=WorkspaceResponse,
 router.post("/simulate", response_model=SimulateResponse,
             summary="Kinematic simulation of cartesian control",
             operation_id="simulate_motion")(endpoint("simulate"))
+router.post("/trajectory", response_model=TrajectoryResponse,
+            summary="Joint or Cartesian trajectory",
+            operation_id="plan_trajectory")(endpoint("trajectory"))

@@ -151,6 +151,11 @@ def calls_through(client) -> set[str]:
                                                    body=models.SimulateRequest.from_dict(
         {"robot": "assignment2", "goal": goal, "duration": 0.1}))
     assert run.converged is True and run.steps == 0  # it starts at the goal
+    planned = op("kinematics", "plan_trajectory").sync(
+        client=client, body=models.TrajectoryRequest.from_dict(
+            {"robot": "assignment2", "q1": [0.0] * 7, "duration": 1.0, "samples": 3}))
+    np.testing.assert_allclose(planned.q[1], ARM.q / 2, atol=1e-12)  # half way at T/2
+    assert planned.violation is None
     report = op("reports", "get_report").sync_detailed(client=client, body=models.ReportRequest(
         robot="assignment2"))
     assert report.status_code == 200 and b"0.7039" in report.content

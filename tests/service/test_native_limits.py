@@ -46,6 +46,9 @@ REQUESTS: list[tuple[str, dict[str, Any]]] = [
     ("workspace", {"robot": "panda", "samples": 40}),
     ("simulate", {"robot": "panda", "goal": {"position": [0.3, 0, 0.5]},
                   "velocity_limits": [1.0] * 9}),
+    ("trajectory", {"robot": "panda", "q1": [0.1] * 7, "duration": 1.0, "samples": 5}),
+    ("trajectory", {"robot": "panda", "via": [[0.1] * 7] * 3, "durations": [1.0] * 2,
+                    "blend": 0.1, "acceleration_limits": [1.0] * 9}),
 ]
 
 

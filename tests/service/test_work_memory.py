@@ -65,6 +65,13 @@ CASES = {  # operation, body: each near 100-300 MB of working memory
                                           "duration": 0.01}),
     "simulate, many steps": ("simulate", {"robot": "panda", "goals": [GOAL] * 1000,
                                           "dt": 0.01, "duration": 2}),
+    "trajectory, a quintic": ("trajectory", {"robot": "panda", "q1": [0.5] * 7,
+                                             "duration": 3600, "samples": 100_000}),
+    "trajectory, a line": ("trajectory", {
+        "robot": "panda", "space": "cartesian",
+        "start": {"position": [0.307, 0.0, 0.59], "quaternion": [0, 1, 0, 0]},
+        "end": {"position": [0.4, 0.1, 0.4], "quaternion": [0, 1, 0, 0]}, "duration": 3600,
+        "samples": 100_000}),
 }
 
 
