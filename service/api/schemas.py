@@ -571,8 +571,8 @@ class TrajectoryRequest(Model):
                 f"{MAX_VIA_POINTS}), instead of q0 and q1.")
     durations: Annotated[list[Seconds], Field(min_length=1,
                                               max_length=MAX_VIA_POINTS - 1)] | None = Field(
-        None, description="via: seconds of each segment (default: as the velocity limits "
-        "allow).")
+        None, description="via: seconds of each segment (default: `duration` in equal parts, "
+        "else as the velocity limits allow).")
     blend: Seconds | None = Field(None, description="via: seconds of each blend (default: as "
                                   "the acceleration limits allow).")
     start: Goal | None = Field(None, description="cartesian: the first pose.")
