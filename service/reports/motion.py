@@ -1,7 +1,8 @@
 """The motion report (the course's next assignment): a tool frame, a goal, the cartesian
 control law and its simulation, with plots and comments computed from the run.
 
-The numbers come from the library (``K.with_tool``, ``K.simulate``); this module only picks
+The numbers come from the library (``K.with_tool``, ``K.simulate``, ``K.cartesian_line``
+for the trajectory section: the straight line to the same goal); this module only picks
 what the templates show and draws the SVG plots (LaTeX draws the same series with pgfplots).
 """
 
@@ -21,6 +22,8 @@ COURSE_TOOL_ORIGIN = (0.2, 0.0, 0.0)
 """The next assignment's tool: YPR (rad) and origin (m, in the end-effector's axes)."""
 PLOT_POINTS = 200
 """Most points a plotted series keeps (evenly spaced in time, the last one always kept)."""
+TRAJECTORY_SAMPLES = 500
+"""Samples of the trajectory section's straight line."""
 COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
            "#7f7f7f", "#bcbd22", "#17becf")
 
@@ -53,6 +56,7 @@ class Plot:
     series: list[tuple[str, list[tuple[float, float]]]]
     log_y: bool = False
     equal: bool = False  # the same scale on both axes (paths)
+    section: str = "results"  # or "trajectory": the section of the report it is shown in
 
     def svg(self, width: float = 560, height: float = 300) -> str:
         """The plot as a standalone SVG document (axes, ticks, legend, polylines)."""
@@ -178,6 +182,7 @@ def build_motion_context(spec: MotionInput) -> dict[str, Any]:
         f"The fastest joint was {names[fastest]}, at {number(speeds[fastest], 3)} "
         f"{'m/s' if fastest in chain.prismatic_columns else 'rad/s'}.",
     ]
+    trajectory_plots, trajectory_comments = _trajectory(chain, spec, run.poses[0], limits)
     return {
         "title": spec.title or f"Cartesian control of {chain.name or 'the arm'}",
         "tool_ypr": [number(v) for v in spec.tool_ypr],
@@ -186,6 +191,41 @@ def build_motion_context(spec: MotionInput) -> dict[str, Any]:
         "q0": np.asarray(spec.q0).tolist(),
         "k_a": number(spec.k_a), "k_l": number(spec.k_l), "dt": number(spec.dt),
         "duration": number(spec.duration), "converged": converged,
-        "plots": [p for p in plots if p is not None], "comments": comments,
+        "plots": [p for p in plots if p is not None] + trajectory_plots,
+        "comments": comments, "trajectory_comments": trajectory_comments,
+        "trajectory_samples": TRAJECTORY_SAMPLES,
         "joint_names": list(names), "final_q": run.q[-1].tolist(),
     }
+
+
+def _trajectory(chain: K.Chain, spec: MotionInput, start: np.ndarray,
+                limits: np.ndarray | None) -> tuple[list[Plot], list[str]]:
+    """The straight line from the tool's start to the goal over the same duration (a quintic
+    law), followed by IK from q0 on one branch: its q(t) and q̇(t), and what became of it."""
+    line = K.cartesian_line(chain, start, spec.goal, duration=spec.duration, q0=spec.q0,
+                            samples=TRAJECTORY_SAMPLES, limits=limits)
+    path, names = line.trajectory, chain.joint_names
+    failure = line.failure
+    comments = [
+        f"The straight line from the tool's start to the goal, timed by a quintic over "
+        f"{number(spec.duration, 3)} s, is followed by inverse kinematics at all its "
+        f"{TRAJECTORY_SAMPLES} samples, each from the one before." if failure is None else
+        f"The straight line from the tool's start to the goal, timed by a quintic over "
+        f"{number(spec.duration, 3)} s, stops at sample {failure.index} of "
+        f"{TRAJECTORY_SAMPLES} (t = {number(failure.t, 3)} s), {failure.reason}: "
+        f"{failure.message}."]
+    if len(path.t) < 2:
+        return [], comments
+    violation = K.check_limits(chain, path, limits=limits)
+    comments.append("Along it no joint passes its position or velocity limits." if violation
+                    is None else f"Along it {violation.message()}.")
+    picks = _sampled(len(path.t))
+    plots = [Plot(f"trajectory_{name}", caption, "t (s)", label,
+                  [(f"q{n}", list(zip(path.t[picks], values[picks, i], strict=True)))
+                   for i, n in enumerate(names)], section="trajectory")
+             for name, caption, label, values in (
+                 ("joints", "The straight line: joint positions q(t) (rad; m for prismatic "
+                  "joints).", "q", path.q),
+                 ("velocities", "The straight line: joint velocities (rad/s; m/s for "
+                  "prismatic joints).", "qdot", path.qd))]
+    return plots, comments

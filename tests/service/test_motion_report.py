@@ -41,8 +41,30 @@ def test_markdown_states_the_tool_goal_and_the_run():
     goal = reference_pose(tool_chain(), ARM.q + OFFSET)
     steps = reference_arrival(tool_chain(), ARM.q, goal, k=2.0, dt=0.01, duration=20)
     assert f"reached the goal in {steps * 0.01:.3f} s ({steps} steps" in text
-    assert text.count("data:image/svg+xml;base64,") == 6  # every plot, as an image GitHub shows
+    assert text.count("data:image/svg+xml;base64,") == 8  # every plot, as an image GitHub shows
     assert "<svg" not in text
+
+
+def test_the_trajectory_section_follows_the_straight_line_to_the_goal():
+    """Its plotted q, by plain matrix products: the tool's origin on the segment from its
+    start to the goal, in order; its orientation turning from the start's to the goal's."""
+    goal = reference_pose(tool_chain(), ARM.q + OFFSET)
+    context = build_motion_context(MotionInput(chain=ARM.chain, q0=ARM.q, goal=goal,
+                                               duration=5.0))
+    assert "at all its 500 samples" in context["trajectory_comments"][0]
+    plot = next(p for p in context["plots"] if p.name == "trajectory_joints")
+    assert plot.section == "trajectory"
+    q = np.array([[y for _, y in points] for _, points in plot.series]).T
+    start = reference_pose(tool_chain(), ARM.q)
+    origins = np.array([reference_pose(tool_chain(), row)[:3, 3] for row in q])
+    along = (origins - start[:3, 3]) @ (goal[:3, 3] - start[:3, 3]) / np.sum(
+        (goal[:3, 3] - start[:3, 3]) ** 2)
+    np.testing.assert_allclose(origins, start[:3, 3] + along[:, None] * (goal[:3, 3]
+                                                                        - start[:3, 3]),
+                               atol=1e-5)
+    assert along[0] == pytest.approx(0, abs=1e-5) and along[-1] == pytest.approx(1, abs=1e-5)
+    assert np.all(np.diff(along) >= -1e-9)
+    np.testing.assert_allclose(reference_pose(tool_chain(), q[-1]), goal, atol=1e-5)
 
 
 def reference_pose(chain: K.Chain, q: np.ndarray) -> np.ndarray:
@@ -97,7 +119,7 @@ def test_markdown_with_output_writes_each_plot(tmp_path):
     result = run_cli("--output", str(out))
     assert result.returncode == 0, result.stderr
     names = sorted(p.name for p in tmp_path.glob("motion-*.svg"))
-    assert len(names) == 6 and all(name in out.read_text() for name in names)
+    assert len(names) == 8 and all(name in out.read_text() for name in names)
     for name in names:
         root = ET.parse(tmp_path / name).getroot()
         lines = root.findall("{http://www.w3.org/2000/svg}polyline")
@@ -113,12 +135,13 @@ def test_the_pdf_report_shows_its_plots(engine):
                                                duration=20))
     if engine == "lualatex":
         tex = render_motion("latex", context)
-        assert tex.count("\\begin{axis}") == 6 and "ymode=log" in tex
+        assert tex.count("\\begin{axis}") == 8 and "ymode=log" in tex
     else:
-        assert render_motion("typst", context).count('sys.inputs.at("plot-') == 6
+        assert render_motion("typst", context).count('sys.inputs.at("plot-') == 8
     text = " ".join(pdf_bytes_text(motion_pdf(context, engine=engine)).split())
     for caption in ("Joint positions", "Commanded joint velocities", "linear (m) and angular",
-                    "top (x, y) view", "front (x, z) view", "side (y, z) view"):
+                    "top (x, y) view", "front (x, z) view", "side (y, z) view",
+                    "The straight line: joint positions", "followed by inverse kinematics"):
         assert caption in text
     assert "reached the goal in" in text
 
