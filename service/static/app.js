@@ -657,6 +657,86 @@ async function mapWorkspace() {
   }
 }
 
+// ---- trajectory ------------------------------------------------------------------------
+
+const trajectory = { start: null, end: null, playing: false };
+
+function markTrajectory(which) { // the current q and end-effector pose as the start or end
+  trajectory[which] = { q: state.q.slice(), pose: state.poses[state.poses.length - 1] };
+  $("traj-play").disabled = !(trajectory.start && trajectory.end);
+  const marked = ["start", "end"].filter((name) => trajectory[name]).join(" and ");
+  $("traj-status").textContent = `The ${marked} ${marked.includes(" and ") ? "are" : "is"} set.`;
+}
+
+function plotTrajectory(t, q) { // q(t): one polyline per joint, scaled to the plot
+  const svg = $("traj-plot");
+  const width = 400, height = 160, pad = 8;
+  const values = q.flat();
+  const low = Math.min(...values), high = Math.max(...values);
+  const span = high - low || 1, end = t[t.length - 1] || 1;
+  svg.replaceChildren();
+  q[0].forEach((_, k) => {
+    const line = document.createElementNS("http://www.w3.org/2000/svg", "polyline");
+    line.setAttribute("points", t.map((time, i) => `${(pad + (width - 2 * pad) * time / end)
+      .toFixed(1)},${(height - pad - (height - 2 * pad) * (q[i][k] - low) / span).toFixed(1)}`)
+      .join(" "));
+    line.setAttribute("fill", "none");
+    line.setAttribute("stroke", `hsl(${(360 * k) / q[0].length}, 70%, 40%)`);
+    line.setAttribute("class", "joint-line");
+    svg.append(line);
+  });
+  svg.hidden = false;
+}
+
+async function playTrajectory() {
+  if (trajectory.playing || !trajectory.start || !trajectory.end) return;
+  trajectory.playing = true;
+  document.body.dataset.playing = "true";
+  $("traj-error").hidden = true;
+  $("traj-error").textContent = "";
+  const space = $("traj-space").value;
+  const body = { ...state.source, space, law: $("traj-law").value,
+    duration: Number($("traj-duration").value), samples: 100, q0: trajectory.start.q };
+  if (space === "joint") body.q1 = trajectory.end.q;
+  else Object.assign(body, { start: trajectory.start.pose, end: trajectory.end.pose });
+  try {
+    const path = await post("/v1/trajectory", body);
+    plotTrajectory(path.t, path.q);
+    const stopped = path.failure ? ` It stops at sample ${path.failure.index} `
+      + `(${path.failure.reason}): ${path.failure.message}.` : "";
+    const limit = path.violation ? ` ${path.violation.message}.` : " Within the limits.";
+    $("traj-status").textContent = `${path.t.length} samples over `
+      + `${path.t[path.t.length - 1].toFixed(2)} s.${stopped}${limit}`;
+    if (path.q.length) {
+      const { robot, chain } = state.source; // every sample's frames at once, then played
+      const frames = await post("/v1/geometry", { ...(robot ? { robot } : { chain }),
+        q: path.q, include: ["base_transforms"] });
+      await animate(path.t, frames.base_transforms);
+      setQ(path.q[path.q.length - 1]);
+    }
+  } catch (error) {
+    showError(error, "traj-error");
+  } finally {
+    trajectory.playing = false;
+    delete document.body.dataset.playing;
+  }
+}
+
+function animate(t, poses) { // each sample's frames shown at its time
+  return new Promise((resolve) => {
+    const begun = performance.now();
+    const step = (now) => {
+      const elapsed = (now - begun) / 1000;
+      let i = 0;
+      while (i + 1 < t.length && t[i + 1] <= elapsed) i += 1;
+      scene.update(poses[i]);
+      if (i + 1 < t.length) requestAnimationFrame(step);
+      else resolve();
+    };
+    requestAnimationFrame(step);
+  });
+}
+
 // ---- check my answers ------------------------------------------------------------------
 
 function checkFieldsShown() {
@@ -795,6 +875,9 @@ $("check-kind").addEventListener("change", checkFieldsShown);
 $("ik-here").addEventListener("click", targetHere);
 $("ik-solve").addEventListener("click", solveIK);
 $("workspace-map").addEventListener("click", mapWorkspace);
+$("traj-start").addEventListener("click", () => markTrajectory("start"));
+$("traj-end").addEventListener("click", () => markTrajectory("end"));
+$("traj-play").addEventListener("click", playTrajectory);
 $("workspace-shown").addEventListener("change", () => scene.showWorkspaceCloud($("workspace-shown").checked));
 $("ik-drag").addEventListener("change", () => {
   if ($("ik-drag").checked && !scene.target.visible) targetHere();

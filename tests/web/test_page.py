@@ -316,6 +316,31 @@ BTE_AS_MATLAB_PRINTS = """bTe =
 """
 
 
+def test_a_trajectory_is_played_and_plotted(page):
+    """From the assignment's q to another: the plot draws every joint's q(t), the arm ends at
+    the end's bTe, and the status counts the samples; the straight line too, its end-effector
+    at the end's pose."""
+    set_q(page, Q_DEGREES)
+    page.click("#traj-start")
+    end_degrees = [60, -30, 10, -60, 20, 0.2, 30]
+    set_q(page, end_degrees)
+    end_pose = matrix(page, "#bTe")
+    page.click("#traj-end")
+    set_q(page, Q_DEGREES)
+    for space in ("joint", "cartesian"):
+        page.select_option("#traj-space", space)
+        page.fill("#traj-duration", "0.5")
+        page.click("#traj-play")
+        page.wait_for_function("document.body.dataset.playing === undefined "
+                               "&& document.querySelectorAll('#traj-plot polyline').length",
+                               timeout=30_000)
+        settle(page)
+        assert page.text_content("#traj-status").startswith("100 samples over 0.50 s."), space
+        assert page.eval_on_selector_all("#traj-plot polyline", "ls => ls.length") == 7
+        np.testing.assert_allclose(matrix(page, "#bTe"), end_pose, atol=2e-4)
+        set_q(page, Q_DEGREES)
+
+
 def test_the_workspace_map_is_drawn_as_a_point_cloud(page):
     page.fill("#workspace-samples", "20000")
     page.fill("#workspace-voxel", "0.1")
