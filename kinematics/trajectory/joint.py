@@ -184,6 +184,9 @@ def quintic(q0: ArrayLike, q1: ArrayLike, *, duration: float | None = None,
                                 "duration for boundary velocities or accelerations",
                                 location=("duration",))
         v_max, a_max = _limit_ratios(delta, velocity_limits, acceleration_limits)
+        if math.isinf(v_max) and math.isinf(a_max) and np.any(delta):
+            raise ArgumentError("velocity_limits: a finite velocity or acceleration limit on "
+                                "some moving joint is needed", location=("velocity_limits",))
         T = max(QUINTIC_PEAK_VELOCITY / v_max, math.sqrt(QUINTIC_PEAK_ACCELERATION / a_max))
     else:
         T = _duration(duration)
@@ -302,6 +305,11 @@ def via_points(points: ArrayLike, *, durations: ArrayLike | None = None,
     else:
         speed = _rates(velocity_limits, dof, "velocity_limits", positive=True)
         T = np.max(np.abs(steps) / speed, axis=1)
+        unbounded = (T == 0) & np.any(steps != 0, axis=1)
+        if unbounded.any():
+            k = int(np.flatnonzero(unbounded)[0])
+            raise ArgumentError(f"velocity_limits: segment {k} moves only joints without a "
+                                "finite limit: give durations", location=("velocity_limits",))
     amax = None if acceleration_limits is None else _rates(
         acceleration_limits, dof, "acceleration_limits", positive=True)
     b = None if blend is None else _rates(blend, M + 1, "blend", positive=True)
