@@ -5,9 +5,10 @@ Modules by topic: :mod:`~kinematics.chain` (the model; tool, limits, base), its 
 :mod:`~kinematics.formats`), :mod:`~kinematics.transforms` (SO(3) and SE(3)),
 :mod:`~kinematics.forward` (poses and the geometric Jacobian), :mod:`~kinematics.jacobians`
 (point, analytic, J-dot, twists), :mod:`~kinematics.analysis` (singularities),
-:mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`, and
-:mod:`~kinematics.answers` (checking a student's matrices). Every public name of these modules is
-here; the workspace map's files and pictures are in :mod:`~kinematics.workspace_files` and
+:mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`,
+:mod:`~kinematics.trajectory` (joint and Cartesian paths in time), and
+:mod:`~kinematics.answers` (checking a student's matrices). Every public name of these modules
+is here; the workspace map's files and pictures are in :mod:`~kinematics.workspace_files` and
 :mod:`~kinematics.workspace_pictures`.
 
 Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
@@ -100,6 +101,21 @@ from .robots import (
 )
 from .runtime import set_threads, threads, warm_up
 from .simulation import Simulation, simulate
+from .trajectory import (
+    JUMP_THRESHOLD,
+    SINGULAR_TOLERANCE,
+    CartesianPath,
+    PathFailure,
+    Trajectory,
+    Violation,
+    cartesian_line,
+    check_limits,
+    line_poses,
+    quintic,
+    sample_times,
+    trapezoidal,
+    via_points,
+)
 from .transforms import (
     invert_transform,
     quaternion_from_rotation,
@@ -143,6 +159,7 @@ __all__ = [
     "END_EFFECTOR_ALIAS",
     "IK_ITERATIONS",
     "IK_RESTARTS",
+    "JUMP_THRESHOLD",
     "LM_BIAS",
     "MAX_LENGTH",
     "MAX_MJCF_BYTES",
@@ -156,12 +173,14 @@ __all__ = [
     "ROBOTS",
     "ROTATION_TOLERANCE",
     "SINGULAR_PITCH",
+    "SINGULAR_TOLERANCE",
     "Analysis",
     "AngleSet",
     "Answer",
     "AnswerError",
     "ArgumentError",
     "BottomRowError",
+    "CartesianPath",
     "Chain",
     "ChainError",
     "ConfigurationError",
@@ -186,12 +205,14 @@ __all__ = [
     "MatrixTextError",
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
+    "PathFailure",
     "PrintedMatrix",
     "Reference",
     "RepresentationSingularityError",
     "Robot",
     "RowOrder",
     "Simulation",
+    "Trajectory",
     "TransformShapeError",
     "TranslationRangeError",
     "URDFError",
@@ -199,11 +220,13 @@ __all__ = [
     "UnknownRobotError",
     "UnsupportedJointError",
     "Verdict",
+    "Violation",
     "Workspace",
     "analytic_jacobian",
     "analyze",
     "assignment_arm",
     "base_transforms",
+    "cartesian_line",
     "chain_from_dh",
     "chain_from_dict",
     "chain_from_mjcf",
@@ -216,6 +239,7 @@ __all__ = [
     "check_chain_configuration",
     "check_configuration",
     "check_joint_rates",
+    "check_limits",
     "check_printed_transform",
     "check_printed_transforms",
     "check_transform",
@@ -233,6 +257,7 @@ __all__ = [
     "joint_limits",
     "joint_velocities",
     "joint_velocity_limits",
+    "line_poses",
     "link_transforms",
     "listed",
     "nearest_rotation",
@@ -245,6 +270,7 @@ __all__ = [
     "printed_matrix",
     "puma560",
     "quaternion_from_rotation",
+    "quintic",
     "radians",
     "rank_tolerance",
     "reach",
@@ -258,6 +284,7 @@ __all__ = [
     "rotation_y",
     "rotation_z",
     "row_labels",
+    "sample_times",
     "set_threads",
     "shown",
     "simulate",
@@ -267,9 +294,11 @@ __all__ = [
     "transform",
     "transform_from",
     "transform_wrt_base",
+    "trapezoidal",
     "twist",
     "ur5",
     "vee",
+    "via_points",
     "warm_up",
     "with_tool",
     "workspace",
