@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -50,6 +51,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         K.set_threads(1)  # the event loop answers small requests only
         K.warm_up()  # compiled (or loaded) before the first request is served
         pipeline.warm(app.state.resolver)
+        gc.collect()  # what the warm-up left over; the rest set aside for good, so that a
+        gc.freeze()  # full collection on the loop scans only what came after (336 ms: 3 ms)
         app.state.pool = ComputePool(settings)
         app.state.pool.start()
         try:
