@@ -22,16 +22,18 @@ def _default(obj: Any) -> Any:
 
 
 def _non_finite(content: Any) -> bool:
-    """Whether ``content`` holds NaN or an infinity (in an array, a float, a container)."""
-    if isinstance(content, np.ndarray):
-        return content.dtype.kind in "fc" and not np.isfinite(content).all()
-    if isinstance(content, float | np.floating):
-        return not math.isfinite(content)
-    if isinstance(content, dict):
+    """Whether ``content`` holds NaN or an infinity (in an array, a float, a container): by
+    exact type, as answers build them (faster than isinstance chains)."""
+    kind = type(content)
+    if kind is dict:
         return any(map(_non_finite, content.values()))
-    if isinstance(content, list | tuple):
+    if kind is np.ndarray:
+        return content.dtype.kind in "fc" and not np.isfinite(content).all()
+    if kind is list or kind is tuple:
         return any(map(_non_finite, content))
-    return False
+    if kind is float or isinstance(content, np.floating):
+        return not math.isfinite(content)
+    return False  # str, int, bool, None, a Fragment (labels, encoded once: finite)
 
 
 def dumps(content: Any) -> bytes:
