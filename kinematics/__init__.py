@@ -15,7 +15,7 @@ angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is as
 
 from . import _docs
 from .analysis import Analysis, analyze, reach
-from .answers import Answer, Diagnosis, Verdict, check_answer, check_answers
+from .answers import Answer, Diagnosis, Verdict, check_answer, check_answers, explanations
 from .chain import (
     END_EFFECTOR_ALIAS,
     Chain,
@@ -168,6 +168,7 @@ __all__ = [
     "check_configuration",
     "check_transform",
     "dh_transform",
+    "explanations",
     "express_jacobian",
     "forward_kinematics",
     "frame_poses",

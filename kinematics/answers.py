@@ -26,7 +26,7 @@ from .printed import PrintedMatrix
 from .transforms import rotation_z, transform_from
 
 __all__ = ["MISTAKES", "Answer", "Diagnosis", "Verdict", "check_answer",
-           "check_answers"]
+           "check_answers", "explanations"]
 
 AnswerKind = Literal["transform", "link_transform", "jacobian"]
 RELATIVE = 1e-9
@@ -201,6 +201,15 @@ def _q_on_wrong_side(p: _Problem) -> Iterator[Candidate]:
             joint=p.chain.joint_names[moving.index(j)])
 
 
+def _prismatic_along_parent_axis(p: _Problem) -> Iterator[Candidate]:
+    prismatic = frozenset(j for j in p.chain.moving_links
+                          if p.chain.joint_types[j - 1] is JointType.PRISMATIC)
+    if prismatic:
+        yield _result(p, _q(p), left=prismatic), Diagnosis(
+            "prismatic_along_parent_axis", "a prismatic joint moves its frame along the "
+            "parent frame's z, Tz(q)·iTj_0, instead of along its own, iTj_0·Tz(q)")
+
+
 def _joint_type(p: _Problem) -> Iterator[Candidate]:
     for col, j in enumerate(p.chain.moving_links):
         kind = p.chain.joint_types[j - 1]
@@ -209,6 +218,12 @@ def _joint_type(p: _Problem) -> Iterator[Candidate]:
         yield _result(p, _q(p), types={j: other}), Diagnosis(
             "joint_type", f"joint {name} is treated as {other.value}; it is {kind.value}",
             joint=name, link=j)
+    for kind, other in ((JointType.PRISMATIC, JointType.REVOLUTE),
+                        (JointType.REVOLUTE, JointType.PRISMATIC)):
+        links = [j for j in p.chain.moving_links if p.chain.joint_types[j - 1] is kind]
+        if len(links) > 1:
+            yield _result(p, _q(p), types=dict.fromkeys(links, other)), Diagnosis(
+                "joint_type", f"every {kind.value} joint is treated as {other.value}")
 
 
 def _joint_sign(p: _Problem) -> Iterator[Candidate]:
@@ -220,6 +235,13 @@ def _joint_sign(p: _Problem) -> Iterator[Candidate]:
         yield _result(p, q), Diagnosis(
             "joint_sign", f"joint {name} is turned the wrong way: this is the answer for "
             f"q{col + 1} = {q[col]:.4g}", joint=name, link=p.chain.moving_links[col])
+    revolute = p.chain.revolute_mask
+    if np.count_nonzero(_q(p)[revolute]) > 1:
+        q = _q(p).copy()
+        q[revolute] = -q[revolute]
+        yield _result(p, q), Diagnosis(
+            "joint_sign", "every revolute joint is turned the wrong way, Rz(-q) for Rz(q): "
+            "the sines' signs are swapped")
 
 
 def _reversed_product(p: _Problem) -> Iterator[Candidate]:
@@ -297,7 +319,7 @@ def _other_frame(p: _Problem) -> Iterator[Candidate]:
                     "other_frame", f"this is the Jacobian of frame {names[c]}", frame=names[c])
             continue
         for a in range(chain.n_links + 1):
-            if (c, a) != (p.frame, p.wrt) and c != a:
+            if (c, a) != (p.frame, p.wrt) and (c != a or c == 0):
                 yield _frame_to_frame(poses, c, a), Diagnosis(
                     "other_frame", f"this is the pose of frame {names[c]} with respect to "
                     f"frame {names[a]}", frame=names[c])
@@ -312,6 +334,7 @@ MISTAKES: tuple[tuple[str, Mistake], ...] = (
     ("radians_as_degrees", _unit_slip(
         "radians_as_degrees", np.radians, "q in radians was given to a formula that takes "
         "degrees (cosd, sind, rotz in degrees)")),
+    ("prismatic_along_parent_axis", _prismatic_along_parent_axis),
     ("q_on_wrong_side", _q_on_wrong_side),
     ("joint_type", _joint_type),
     ("joint_sign", _joint_sign),
@@ -366,14 +389,37 @@ def _expected(p: _Problem) -> np.ndarray:
     return np.asarray(link_transforms(chain, _q(p))[answer.link - 1])
 
 
+def _explaining(problem: _Problem) -> Iterator[Diagnosis]:
+    """The listed mistakes whose result is the answer, in :data:`MISTAKES` order."""
+    for _, mistake in MISTAKES:
+        for candidate, found in mistake(problem):
+            if _matches(problem.answer.value, candidate):
+                yield found
+
+
+def explanations(chain: Chain, q: np.ndarray, answer: Answer) -> list[Diagnosis]:
+    """Every listed mistake whose result is ``answer`` at ``q``, in :data:`MISTAKES` order
+    (a right answer is matched by none, or by a mistake that makes no difference there).
+
+    Parameters
+    ----------
+    {chain} {q1} {answer}
+
+    Returns
+    -------
+    list of Diagnosis
+        Possibly empty; a mistake of one joint appears once for each joint it explains.
+    """
+    q = check_chain_configuration(chain, q)
+    return list(_explaining(_problem(chain, q, answer)))
+
+
 def check_answer(chain: Chain, q: np.ndarray, answer: Answer) -> Verdict:
     """The verdict on one answer at configuration ``q`` (see :class:`Verdict`).
 
     Parameters
     ----------
-    {chain} {q1}
-    answer : Answer
-        What the student gave, and which matrix it claims to be.
+    {chain} {q1} {answer}
 
     Returns
     -------
@@ -397,9 +443,7 @@ def check_answer(chain: Chain, q: np.ndarray, answer: Answer) -> Verdict:
     finite = np.where(np.isfinite(difference), difference, np.inf)
     wrong = finite > tolerance
     differing = [(int(i), int(j)) for i, j in zip(*np.nonzero(wrong), strict=True)]
-    diagnosis = None if not differing else next(
-        (found for _, mistake in MISTAKES for candidate, found in mistake(problem)
-         if _matches(answer.value, candidate)), None)
+    diagnosis = None if not differing else next(_explaining(problem), None)
     return Verdict(name=answer.name, correct=not differing, expected=expected,
                    max_difference=float(finite.max()), tolerance=answer.value.resolution,
                    differing=differing, diagnosis=diagnosis)

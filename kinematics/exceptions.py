@@ -27,7 +27,9 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     ├── UnknownFrameError          a frame name or index the chain does not have
     ├── UnknownRobotError          no built-in robot of that name
     ├── MatrixTextError            text that is not a printed matrix (names the line)
-    └── AnswerError                an answer to check of the wrong size, or an unknown link
+    ├── AnswerError                an answer to check of the wrong size, or an unknown link
+    └── SubmissionError            code to grade that cannot be: no class file, too large, a
+                                   broken zip
 
 Messages name the offending link, field or frame, so they can be shown to a user as they are.
 Each error also says where it is, as data: ``location`` is the path of the offending field in
@@ -60,6 +62,7 @@ __all__ = [
     "NonFiniteConfigurationError",
     "NonFiniteTransformError",
     "RepresentationSingularityError",
+    "SubmissionError",
     "TransformShapeError",
     "TranslationRangeError",
     "URDFError",
@@ -306,3 +309,10 @@ class AnswerError(KinematicsError):
     """An answer that cannot be checked: wrong size for its kind, or an unknown link."""
 
     code = "answer"
+
+
+class SubmissionError(KinematicsError):
+    """A submission that cannot be graded: no class file, too many or too large files, a
+    file name that is not MATLAB's, a broken zip."""
+
+    code = "submission"

@@ -812,7 +812,8 @@ class DiagnosisResult(BaseModel):
     """The listed mistake that explains a wrong answer."""
 
     code: Literal["transposed_rotation", "inverse", "degrees_as_radians", "radians_as_degrees",
-                  "q_on_wrong_side", "joint_type", "joint_sign", "reversed_product",
+                  "prismatic_along_parent_axis", "q_on_wrong_side", "joint_type", "joint_sign",
+                  "reversed_product",
                   "rows_swapped", "wrong_projection", "column_sign", "columns_permuted",
                   "other_frame"]
     message: str

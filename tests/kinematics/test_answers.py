@@ -124,7 +124,32 @@ CASES = {  # code: (the wrong answer, the joint or frame the diagnosis names)
 
 
 def test_every_code_has_a_case_and_the_order_is_the_documented_one():
-    assert [code for code, _ in K.answers.MISTAKES] == list(CASES)
+    codes = list(CASES)
+    codes.insert(codes.index("q_on_wrong_side"), "prismatic_along_parent_axis")
+    assert [code for code, _ in K.answers.MISTAKES] == codes
+
+
+def test_a_prismatic_joint_moved_along_its_parents_z_is_named_where_its_link_turns_z():
+    """Tz(q)·iTj_0 for the prismatic joint only: invisible on the course arm (its link 6
+    keeps z where it was), named on a chain whose prismatic link turns z."""
+    tilted = np.eye(4)
+    tilted[:3, :3] = np.array([[1, 0, 0], [0, np.cos(0.6), -np.sin(0.6)],
+                               [0, np.sin(0.6), np.cos(0.6)]])  # Rx(0.6)
+    tilted[:3, 3] = [0.1, 0.2, 0.3]
+    chain = K.Chain.from_transforms([np.eye(4), tilted], [0, 1])
+    q = np.array([0.4, 0.25])
+    Rz = joint_motion(K.JointType.REVOLUTE, q[0])
+    Tz = joint_motion(K.JointType.PRISMATIC, q[1])
+    wrong = Rz @ Tz @ tilted  # bT1 · (Tz(q2) · 1T2_0)
+    for answer in (K.Answer("bTe", "transform", printed(wrong), frame="e"),
+                   K.Answer("1T2", "link_transform", printed(Tz @ tilted), link=2)):
+        verdict = K.check_answer(chain, q, answer)
+        assert not verdict.correct
+        assert verdict.diagnosis is not None
+        assert verdict.diagnosis.code == "prismatic_along_parent_axis"
+    arm_links = links_at(Q)
+    arm_links[5] = joint_motion(K.JointType.PRISMATIC, Q[5]) @ CHAIN.links[5].transform
+    assert K.check_answer(CHAIN, Q, bte(poses_of(arm_links)[7])).correct
 
 
 @pytest.mark.parametrize("code", list(CASES))
@@ -136,6 +161,24 @@ def test_each_mistake_is_named_and_no_other(code):
     assert verdict.diagnosis.code == code, verdict.diagnosis
     if named is not None:
         assert named in (verdict.diagnosis.joint, verdict.diagnosis.frame), verdict.diagnosis
+
+
+def test_a_mistake_in_every_joint_at_once_is_named():
+    """Rz(-q) in every revolute joint; every prismatic joint taken as revolute (on a chain of
+    two: the course arm has one)."""
+    verdict = K.check_answer(CHAIN, Q, bte(poses_of(links_at(with_revolute_q(np.negative)))[7]))
+    assert verdict.diagnosis is not None and verdict.diagnosis.code == "joint_sign"
+    assert verdict.diagnosis.joint is None and "every revolute joint" in verdict.diagnosis.message
+    slide = np.eye(4)
+    slide[:3, 3] = [0.2, 0.0, 0.1]
+    chain = K.Chain.from_transforms([slide, slide], [1, 1])
+    q = np.array([0.3, 0.4])
+    turned = [T @ joint_motion(K.JointType.REVOLUTE, value) for T, value in zip(
+        chain.zero_transforms, q, strict=True)]
+    verdict = K.check_answer(chain, q, K.Answer("bTe", "transform", printed(
+        poses_of(turned)[2]), frame="e"))
+    assert verdict.diagnosis is not None and verdict.diagnosis.code == "joint_type"
+    assert "every prismatic joint" in verdict.diagnosis.message
 
 
 def test_the_printed_matrices_check_clean():

@@ -1,0 +1,186 @@
+"""Grade a submission: run its classes in the sandbox on every robot, then judge each method.
+
+:func:`grade` is the one entry point; :func:`grade_all` grades several in parallel (each in
+its own Octave, one start a submission). :meth:`Grade.as_json` is the one-line JSON the CLI
+and the service print.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import tempfile
+from collections.abc import Iterable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from .diagnosis import METHODS, Diagnosed, MethodGrade, grade_method
+from .driver import Call, Observation, Raised, read_output, write_driver
+from .runs import Run, standard_runs
+from .sandbox import Limits, Outcome, SandboxUnavailableError, run, sandbox_problem
+from .submission import Submission
+
+__all__ = ["OCTAVE", "Grade", "GradingUnavailableError", "grade", "grade_all", "unavailable"]
+
+OCTAVE = ("octave-cli", "--norc", "--no-history", "--no-init-file", "--no-site-file",
+          "--quiet", "--no-window-system", "driver.m")
+"""How Octave is started, in the work folder."""
+
+Verdict = Literal["correct", "wrong", "error"]
+
+
+class GradingUnavailableError(RuntimeError):
+    """Octave or the sandbox is missing here; the message says which and why."""
+
+
+def unavailable(*, sandbox: bool = True) -> str | None:
+    """Why grading cannot run here (no Octave; no sandbox when one is asked for), or None."""
+    if shutil.which(OCTAVE[0]) is None:
+        return "GNU Octave (octave-cli) is not installed"
+    if sandbox:
+        problem = sandbox_problem()
+        if problem is not None:
+            return f"no sandbox can be made: {problem}"
+    return None
+
+
+@dataclass(frozen=True)
+class Grade:
+    """A submission's verdict: each method's grade and the error that stopped it, if any."""
+
+    submission: str
+    verdict: Verdict
+    methods: list[MethodGrade]
+    error: Raised | None
+    seconds: float
+
+    def as_json(self) -> dict[str, Any]:
+        """The issue's schema: one object a submission."""
+        return {
+            "submission": self.submission,
+            "verdict": self.verdict,
+            "methods": [{"method": m.method, "verdict": m.verdict,
+                         "diagnoses": [{"code": d.code, "message": d.message}
+                                       for d in m.diagnoses],
+                         "shown_on": m.shown_on} for m in self.methods],
+            "error": None if self.error is None else {
+                "message": self.error.message, "file": self.error.file,
+                "line": self.error.line},
+        }
+
+
+def _outputs(files: Mapping[str, str]) -> dict[str, str]:
+    """The output variable of each method as the submission declares it."""
+    found: dict[str, str] = {}
+    for text in files.values():
+        for out, name in re.findall(r"function\s+\[?\s*(\w+)\s*\]?\s*=\s*(\w+)\s*\(", text):
+            found.setdefault(name, out)
+    return found
+
+
+def _propagated(observations: dict[Call, Observation], runs: Sequence[Run]
+                ) -> dict[Call, Observation]:
+    """A constructor's error stands for every call of its class's methods on that run."""
+    filled = dict(observations)
+    for i, robot in enumerate(runs, start=1):
+        for cls, method in METHODS:
+            failed = observations.get((i, cls, 0))
+            if failed is None or failed.error is None:
+                continue
+            ks = range(1, robot.chain.n_links + 1) if method == "getTransformWrtBase" else [0]
+            for k in ks:
+                filled.setdefault((i, method, k), failed)
+    return filled
+
+
+def _stop(outcome: Outcome, last: Call | None, runs: Sequence[Run], limits: Limits,
+          finished: bool) -> Diagnosed | None:
+    """Why the run ended before the driver's end, in a sentence; None if it did not."""
+    if finished and outcome.stopped is None:
+        return None
+    where = "" if last is None else f" in {last[1]} on {runs[last[0] - 1].describe()}"
+    if outcome.stopped == "time":
+        why = f"was stopped after {limits.wall_seconds:g} s of wall-clock time{where}: an " \
+              "endless loop, or far too slow"
+    elif outcome.stopped == "cpu":
+        why = f"used up its {limits.cpu_seconds} s of CPU time{where}"
+    elif outcome.stopped == "output":
+        why = f"printed more than {limits.output_bytes} bytes{where}"
+    else:
+        tail = outcome.output.strip().splitlines()[-1:] or [""]
+        why = f"ended (status {outcome.returncode}){where} before grading finished: " \
+              f"{tail[0][:300]}"
+    return Diagnosed("runtime_error", f"Octave {why}")
+
+
+def _work_folder(submission: Submission, helpers: Mapping[str, str], runs: Sequence[Run]
+                 ) -> tuple[tempfile.TemporaryDirectory[str], Path, str]:
+    """A private folder with the driver, the blocked functions and the submission (after
+    the helpers, so its own files win), readable by the sandbox's user."""
+    holder = tempfile.TemporaryDirectory(prefix="kinematics-grade-")
+    Path(holder.name).chmod(0o711)
+    folder = Path(holder.name) / "work"
+    (folder / "submission").mkdir(parents=True)
+    tag = write_driver(folder, runs, submission.classes)
+    for name, text in {**helpers, **submission.files}.items():
+        (folder / "submission" / name).write_text(text)
+    for path in [folder, *folder.rglob("*")]:
+        path.chmod(0o755 if path.is_dir() else 0o644)
+    return holder, folder, tag
+
+
+def grade(submission: Submission, *, runs: Sequence[Run] | None = None,
+          helpers: Mapping[str, str] | None = None, limits: Limits | None = None,
+          sandbox: bool = True) -> Grade:
+    """Run ``submission`` on ``runs`` (default :func:`~.runs.standard_runs`) in one Octave,
+    sandboxed unless ``sandbox`` is False, and grade each method.
+
+    Raises
+    ------
+    GradingUnavailableError
+        No Octave, or no sandbox while one is asked for.
+    """
+    problem = unavailable(sandbox=sandbox)
+    if problem is not None:
+        raise GradingUnavailableError(problem)
+    runs = standard_runs() if runs is None else runs
+    limits = limits or Limits()
+    holder, folder, tag = _work_folder(submission, helpers or {}, runs)
+    with holder:
+        try:
+            outcome = run(folder, OCTAVE, limits, sandbox=sandbox)
+        except SandboxUnavailableError as exc:
+            raise GradingUnavailableError(str(exc)) from None
+    output = read_output(outcome.output, tag)
+    stop = _stop(outcome, output.last_call, runs, limits, output.finished)
+    observations = _propagated(output.observations, runs)
+    outputs = _outputs(submission.files)
+    methods = [grade_method(method, runs, observations, outputs, stop)
+               if cls in submission.classes else MethodGrade(method, "missing")
+               for cls, method in METHODS]
+    return Grade(submission.name, _verdict(methods), methods, _error(methods, stop),
+                 outcome.seconds)
+
+
+def _verdict(methods: Sequence[MethodGrade]) -> Verdict:
+    graded = [m for m in methods if m.verdict != "missing"]
+    if any(m.verdict == "error" for m in graded):
+        return "error"
+    return "correct" if all(m.verdict == "correct" for m in graded) else "wrong"
+
+
+def _error(methods: Sequence[MethodGrade], stop: Diagnosed | None) -> Raised | None:
+    """The stop, or the first error a method raised, as the JSON's ``error``."""
+    if stop is not None:
+        return Raised("", stop.message, "", 0, "")
+    return next((m.error for m in methods if m.verdict == "error" and m.error is not None),
+                None)
+
+
+def grade_all(submissions: Iterable[Submission], *, workers: int = 2, **options: Any
+              ) -> list[Grade]:
+    """:func:`grade` for each submission, ``workers`` at a time, in the given order."""
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(lambda s: grade(s, **options), submissions))
