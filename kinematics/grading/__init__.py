@@ -9,7 +9,7 @@ Knows nothing of HTTP; the ``kinematics-grade`` command (:mod:`.cli`) and the se
 from __future__ import annotations
 
 from .diagnosis import Diagnosed, MethodGrade
-from .grade import Grade, GradingUnavailableError, grade, grade_all, unavailable
+from .grader import Grade, GradingUnavailableError, grade, grade_all, unavailable
 from .runs import Run, standard_runs
 from .sandbox import Limits
 from .submission import Submission, SubmissionError, from_files, from_path, from_zip
