@@ -25,7 +25,7 @@ from ..forward import link_transforms
 from .runs import Run
 
 __all__ = ["BLOCKED", "CLASSES", "REFERENCE_GEOMETRIC_MODEL", "Call", "Observation",
-           "Raised", "read_output", "write_driver"]
+           "Raised", "matlab_setup", "read_output", "write_driver"]
 
 CLASSES = ("geometricModel", "kinematicModel")
 """The template's two classes (file stems)."""
@@ -90,6 +90,14 @@ def _stack(transforms: np.ndarray) -> str:
     """An (n, 4, 4) stack as Octave's 4x4xn."""
     values = " ".join(map(_number, transforms.transpose(1, 2, 0).ravel(order="F")))
     return f"reshape([{values}], 4, 4, {transforms.shape[0]})"
+
+
+def matlab_setup(run: Run) -> str:
+    """MATLAB lines that build a run's robot and q (a student repeats the call with them)."""
+    codes = " ".join(map(str, run.joint_codes))
+    q = "; ".join(map(_number, run.q))
+    return (f"iTj_0 = {_stack(run.chain.zero_transforms)};\njointType = [{codes}];\n"
+            f"q = [{q}];")
 
 
 def _run_literal(run: Run) -> str:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..chain import Chain, joint_limits
+from ..chain import Chain, finite_bounds, joint_limits
 from ..robots import assignment_arm
 from ..transforms import rotation_from_rotation_vector, transform_from
 
@@ -51,14 +51,19 @@ class Run:
         return f"{self.label} at q = [{q}]"
 
 
-def course_runs(rng: np.random.Generator) -> list[Run]:
-    """The course arm at the assignment's q, then at random q within its limits."""
-    robot = assignment_arm()
-    lower, upper = joint_limits(robot.chain)
-    runs = [Run("the course arm (assignment q)", robot.chain, robot.q, True)]
+def course_runs(rng: np.random.Generator, chain: Chain | None = None,
+                q: np.ndarray | None = None, label: str = "the course arm") -> list[Run]:
+    """The course arm (or ``chain``) at the assignment's q (or ``q``, default zero), then at
+    random q within its limits (±π rad, ±0.3 m where it has none)."""
+    q_name = "its q"
+    if chain is None:
+        robot = assignment_arm()
+        chain, q, q_name = robot.chain, robot.q, "assignment q"
+    q = np.zeros(chain.dof) if q is None else q
+    lower, upper = finite_bounds(chain, *joint_limits(chain), angle=np.pi, travel=0.3)
+    runs = [Run(f"{label} ({q_name})", chain, q, True)]
     for i in range(1, RANDOM_COURSE_CONFIGURATIONS + 1):
-        runs.append(Run(f"the course arm (random q {i})", robot.chain,
-                        rng.uniform(lower, upper), True))
+        runs.append(Run(f"{label} (random q {i})", chain, rng.uniform(lower, upper), True))
     return runs
 
 
@@ -81,7 +86,9 @@ def general_runs(rng: np.random.Generator) -> list[Run]:
     return runs
 
 
-def standard_runs() -> list[Run]:
-    """Every run a submission is graded on, the course arm's first."""
+def standard_runs(chain: Chain | None = None, q: np.ndarray | None = None,
+                  label: str = "the course arm") -> list[Run]:
+    """Every run a submission is graded on: the course arm's (or ``chain``'s) first, then the
+    general chains."""
     rng = np.random.default_rng(SEED)
-    return course_runs(rng) + general_runs(rng)
+    return course_runs(rng, chain, q, label) + general_runs(rng)
