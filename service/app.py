@@ -13,7 +13,7 @@ from prometheus_client import multiprocess
 import kinematics as K
 from service.api import errors, limits, pipeline
 from service.api.chains import ChainCache, ChainResolver
-from service.routes import answers, health, kinematics, reports, robots, web
+from service.routes import answers, grading, health, kinematics, reports, robots, web
 from service.server.guard import BodyGuard
 from service.server.observability import METRICS, Observability, configure_logging
 from service.server.path_index import PathIndex
@@ -71,7 +71,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     errors.install(app)
     app.add_middleware(BodyGuard, max_bytes=settings.max_body_bytes)
     app.add_middleware(Observability)
-    for module in (health, kinematics, robots, reports, answers, web):
+    for module in (health, kinematics, robots, reports, answers, grading, web):
         app.router.routes.extend(module.router.routes)  # flat: see below
     app.mount("/static", web.static_files(), name="static")
     app.router.routes.insert(0, PathIndex(app.router.routes))  # after every route is in

@@ -25,7 +25,7 @@ from ..forward import link_transforms
 from .runs import Run
 
 __all__ = ["BLOCKED", "CLASSES", "REFERENCE_GEOMETRIC_MODEL", "Call", "Observation",
-           "Raised", "matlab_setup", "read_output", "write_driver"]
+           "Raised", "matlab_setup", "read_output", "reference_class", "write_driver"]
 
 CLASSES = ("geometricModel", "kinematicModel")
 """The template's two classes (file stems)."""

@@ -905,3 +905,39 @@ class ReportRequest(ChainRequest):
         {"chain": ASSIGNMENT_CHAIN, "q": ASSIGNMENT_Q, "format": "latex", "frame": "3",
          "wrt": "5"},
     ))
+
+
+class GradeDiagnosis(BaseModel):
+    """A named mistake of a graded method."""
+
+    code: str = Field(description="Stable name: a /v1/check mistake, prismatic_along_parent_axis, "
+                      "hard_coded_robot, not_implemented, runtime_error, wrong_signature or "
+                      "not_explained.")
+    message: str
+
+
+class GradedMethod(BaseModel):
+    """One method of the template's classes, judged on every robot."""
+
+    method: Literal["updateDirectGeometry", "getTransformWrtBase", "updateJacobian"]
+    verdict: Literal["correct", "wrong", "error", "missing"]
+    diagnoses: list[GradeDiagnosis]
+    shown_on: str = Field(description="The call, robot and q that show the difference (empty "
+                          "when correct or missing).")
+
+
+class GradeError(BaseModel):
+    """Octave's error (or why the run was stopped): its message, file and line (0: none)."""
+
+    message: str
+    file: str
+    line: int
+
+
+class GradeResponse(BaseModel):
+    """The verdict on a submission's classes, as ``kinematics-grade --json`` prints it."""
+
+    submission: str
+    verdict: Literal["correct", "wrong", "error"]
+    methods: list[GradedMethod]
+    error: GradeError | None

@@ -12,6 +12,7 @@ const PRISMATIC_RANGE = 1.0; // m, each way, where a prismatic joint has no limi
 const AXIS_COLOURS = [0xc1121f, 0x1a7431, 0x1f4fa8];
 const ERROR_FIELDS = { robot: "robot-error", chain: "chain-error", q: "q-error",
   frame: "pair-error", wrt: "pair-error", format: "report-error", answers: "check-error",
+  files: "grade-error", zip: "grade-error",
   goal: "ik-error", limits: "ik-error", mask: "ik-error" };
 
 const state = {
@@ -725,6 +726,42 @@ async function checkAnswer() {
   }
 }
 
+// ---- check my code ---------------------------------------------------------------------
+
+const GRADE_WORDS = { correct: "right", wrong: "wrong", error: "stopped by an error",
+  missing: "not handed in" };
+
+async function gradeCode() {
+  $("grade-error").hidden = true;
+  $("grade-error").textContent = "";
+  const out = $("grade-result");
+  out.replaceChildren();
+  const form = new FormData();
+  for (const file of $("grade-files").files) form.append("files", file, file.name);
+  try {
+    const response = await fetch("/v1/grade", { method: "POST", body: form });
+    const reply = await response.json();
+    if (!response.ok) throw new ApiError(response.status, reply.detail);
+    const head = document.createElement("p");
+    head.className = `verdict ${reply.verdict}`;
+    head.textContent = `Your code is ${GRADE_WORDS[reply.verdict]}.`;
+    out.append(head);
+    const list = document.createElement("ul");
+    list.id = "grade-methods";
+    for (const method of reply.methods) {
+      const item = document.createElement("li");
+      item.dataset.method = method.method;
+      const said = method.diagnoses.map((d) => `${d.code}: ${d.message}`).join("; ");
+      const shown = method.shown_on ? ` Shown by ${method.shown_on}.` : "";
+      item.textContent = `${method.method}: ${GRADE_WORDS[method.verdict]}${said ? ` (${said})` : ""}.${shown}`;
+      list.append(item);
+    }
+    out.append(list);
+  } catch (error) {
+    showError(error, "grade-error");
+  }
+}
+
 function onHover(event) {
   const cell = event.target.closest("[data-frame]");
   scene.highlight(cell ? Number(cell.dataset.frame) : -1);
@@ -809,6 +846,7 @@ scene.onTargetMoved = () => {
 };
 window.kinematicsScene = scene; // the page's tests find the target on the screen with it
 $("check-answer").addEventListener("click", checkAnswer);
+$("grade-code").addEventListener("click", gradeCode);
 $("results").addEventListener("mouseover", onHover);
 $("joints").addEventListener("mouseover", onHover);
 

@@ -10,6 +10,7 @@ Refresh the snapshot after an intended API change:
 from __future__ import annotations
 
 import importlib
+import io
 import json
 import os
 import subprocess
@@ -20,6 +21,8 @@ import numpy as np
 import pytest
 
 import kinematics as K
+from kinematics.grading import unavailable
+from kinematics.grading.driver import reference_class
 
 from ..kinematics.finite_differences import numerical_jacobian
 from ..npm import npm_install
@@ -158,6 +161,15 @@ def calls_through(client) -> set[str]:
         {"robot": "assignment2", "answers": [{"name": "bTe", "kind": "transform",
                                               "value": PRINTED_bTe}]}))
     assert checked.answers[0].verdict == "correct"
+    files = importlib.import_module("kinematics_client.types")
+    model = files.File(payload=io.BytesIO(reference_class("geometricModel").encode()),
+                       file_name="geometricModel.m")
+    graded = op("grading", "grade_code").sync(client=client,
+                                              body=models.GradeCodeBody(files=[model]))
+    if unavailable() is None:
+        assert graded.verdict == "correct"
+    else:  # no Octave or no sandbox here: said so
+        assert isinstance(graded, models.ErrorResponse)
     mapped = op("kinematics", "map_workspace").sync(client=client, body=models.WorkspaceRequest(
         robot="assignment2", samples=2000, voxel=0.1))
     assert sum(mapped.voxels.counts) == 2000 and mapped.reached == len(mapped.voxels.centers)

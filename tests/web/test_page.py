@@ -362,6 +362,28 @@ def test_check_my_answers_with_pasted_matlab_output(page):
     assert page.text_content("#check-result") == ""
 
 
+def test_check_my_code_grades_the_uploaded_classes(page, tmp_path):
+    from tests.kinematics.grading.octave import needs_grader
+    from tests.kinematics.grading.submissions import MISTAKEN
+
+    needs_grader()
+    for name, text in MISTAKEN["q_on_wrong_side"][0].items():
+        (tmp_path / name).write_text(text)
+    page.set_input_files("#grade-files", str(tmp_path / "geometricModel.m"))
+    page.click("#grade-code")
+    page.wait_for_selector("#grade-methods")
+    assert page.text_content("#grade-result .verdict").startswith("Your code is wrong")
+    wrong = page.text_content('#grade-methods [data-method="updateDirectGeometry"]')
+    assert "q_on_wrong_side" in wrong and "Shown by" in wrong
+    assert "not handed in" in page.text_content('#grade-methods [data-method="updateJacobian"]')
+    (tmp_path / "notes.m").write_text("x = 1;\n")
+    page.set_input_files("#grade-files", str(tmp_path / "notes.m"))
+    page.click("#grade-code")
+    page.wait_for_selector("#grade-error:not([hidden])")
+    assert "files: neither geometricModel.m" in page.text_content("#grade-error")
+    assert page.text_content("#grade-result") == ""
+
+
 def test_keyboard_operates_the_sliders_and_every_control_is_labelled(page):
     before = float(page.input_value("#q-0"))
     page.focus("#q-0")

@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 
 from kinematics.grading import Grade, from_files, grade_all
+from kinematics.grading.driver import CLASSES, reference_class
 
 from .octave import needs_grader
 from .submissions import CORRECT, MISTAKEN, PARSE_ERROR, SKEW, jacobian_with, km_only
@@ -28,6 +29,15 @@ def grades() -> dict[str, Grade]:
 
 def methods(grade: Grade) -> dict[str, tuple[str, list[str]]]:
     return {m.method: (m.verdict, [d.code for d in m.diagnoses]) for m in grade.methods}
+
+
+def test_the_projects_reference_classes_are_graded_right():
+    """The MATLAB classes the grader gives a submission for the file it lacks."""
+    needs_grader()
+    files = {f"{name}.m": reference_class(name).encode() for name in CLASSES}
+    [grade] = grade_all([from_files("reference", files)])
+    assert grade.verdict == "correct", grade.as_json()
+    assert [m.verdict for m in grade.methods] == ["correct"] * 3
 
 
 @pytest.mark.parametrize("name", list(CORRECT))
