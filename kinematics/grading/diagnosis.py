@@ -7,7 +7,8 @@ wrong result of every run (the first in the catalogue's order if several do). Be
 ``not_implemented`` (iTj left at iTj_0, J left zero, getTransformWrtBase returning nothing),
 ``hard_coded_robot`` (right on the course arm only), ``wrong_signature`` (the template's call
 refused), ``runtime_error`` (Octave's message, file and line); else ``not_explained``, shown
-on the smallest robot where the method is wrong.
+on the smallest robot where the method is wrong (the mistake's sentence is the one of the
+largest, which names the most).
 """
 
 from __future__ import annotations
@@ -19,13 +20,14 @@ from typing import Literal
 
 import numpy as np
 
-from ..answers import MISTAKES, Answer, check_answer, explanations
+from ..answers import MISTAKES, Answer, Diagnosis, check_answer, explanations
 from ..exceptions import KinematicsError
 from ..printed import PrintedMatrix
 from .driver import Call, Observation, Raised
 from .runs import Run
 
-__all__ = ["METHODS", "TOLERANCE", "Diagnosed", "MethodGrade", "Shown", "grade_method"]
+__all__ = ["METHODS", "TOLERANCE", "Diagnosed", "MethodGrade", "Shown", "Signature",
+           "grade_method"]
 
 METHODS = (("geometricModel", "updateDirectGeometry"), ("geometricModel", "getTransformWrtBase"),
            ("kinematicModel", "updateJacobian"))
@@ -45,6 +47,14 @@ class Diagnosed:
 
     code: str
     message: str
+
+
+@dataclass(frozen=True)
+class Signature:
+    """A function as the submission declares it: its outputs and parameters, by name."""
+
+    outputs: tuple[str, ...]
+    parameters: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -76,8 +86,8 @@ class MethodGrade:
 
 @dataclass(frozen=True)
 class _Result:
-    """One run of one method: right, or wrong with the codes that explain all of it (and
-    one message per code), or an error; ``shown`` the first wrong call."""
+    """One run of one method: right, or wrong with the codes that explain all of it (each
+    with its message on the last wrong call), or an error; ``shown`` the first wrong call."""
 
     run_index: int
     correct: bool
@@ -113,6 +123,17 @@ def _value_of(method: str, run: Run, answer: Answer, value: np.ndarray) -> np.nd
     return value
 
 
+def _messages(diagnoses: Sequence[Diagnosis], call: str) -> dict[str, str]:
+    """A sentence for each code: the one about no single joint or link where there is one
+    (a slip in every joint), else the first."""
+    chosen: dict[str, Diagnosis] = {}
+    for d in diagnoses:
+        if d.code not in chosen or (d.joint is None and d.link is None
+                                    and (chosen[d.code].joint or chosen[d.code].link)):
+            chosen[d.code] = d
+    return {code: f"{call}: {d.message}" for code, d in chosen.items()}
+
+
 def _not_implemented(method: str, run: Run, observations: dict[Call, Observation],
                      index: int) -> bool:
     if method == "updateDirectGeometry":
@@ -123,7 +144,9 @@ def _not_implemented(method: str, run: Run, observations: dict[Call, Observation
     if method == "updateJacobian":
         value = observations[(index, method, 0)].value
         return value is not None and value.size > 0 and not np.any(value)
-    return False
+    values = [observations[(index, method, k)].value for k in range(1, run.chain.n_links + 1)]
+    return all(v is not None and v.shape == (4, 4) and (np.array_equal(v, np.eye(4))
+                                                        or not np.any(v)) for v in values)
 
 
 def _judge(method: str, run: Run, index: int, observations: dict[Call, Observation]
@@ -152,8 +175,8 @@ def _judge(method: str, run: Run, index: int, observations: dict[Call, Observati
         if verdict.correct:
             continue
         shown = shown or Shown(run, call, verdict.expected, got)
-        found = {d.code: d.message for d in reversed(explanations(run.chain, run.q, given))}
-        codes = found if codes is None else {c: m for c, m in codes.items() if c in found}
+        found = _messages(explanations(run.chain, run.q, given), call)
+        codes = found if codes is None else {c: m for c, m in found.items() if c in codes}
     if shown is None:
         return _Result(index, True)
     return _Result(index, False, codes=codes or {}, shown=shown,
@@ -163,16 +186,24 @@ def _judge(method: str, run: Run, index: int, observations: dict[Call, Observati
 _UNDEFINED = re.compile(r"'(\w+)' undefined")
 
 
-def _error_diagnosis(error: Raised, method: str, outputs: dict[str, str]) -> Diagnosed:
-    """wrong_signature, not_implemented (the output never set) or runtime_error."""
+def _error_diagnosis(error: Raised, method: str, signatures: dict[str, Signature]
+                     ) -> Diagnosed:
+    """wrong_signature (the call refused, or a parameter the template does not pass),
+    not_implemented (the output never set) or runtime_error."""
     if error.identifier == "Octave:invalid-fun-call" and error.line <= 0:
         return Diagnosed("wrong_signature", f"{error.function or method} cannot be called the "
                          f"way the course template calls it: {error.message}")
     undefined = _UNDEFINED.search(error.message)
-    if (undefined and error.function == method
-            and outputs.get(method) == undefined.group(1)):
-        return Diagnosed("not_implemented", f"{method} never sets its output "
-                         f"{undefined.group(1)}: it is not implemented")
+    declared = signatures.get(error.function)
+    if undefined and declared is not None:
+        name = undefined.group(1)
+        if name in declared.parameters:
+            listed = ", ".join(declared.parameters)
+            return Diagnosed("wrong_signature", f"{error.function}({listed}) needs {name}, "
+                             "which the course template's call does not pass")
+        if error.function == method and name in declared.outputs:
+            return Diagnosed("not_implemented", f"{method} never sets its output {name}: it "
+                             "is not implemented")
     where = f" ({error.file}, line {error.line})" if error.file else ""
     return Diagnosed("runtime_error", f"Octave stopped with an error{where}: {error.message}")
 
@@ -182,10 +213,10 @@ def _smallest(results: Sequence[_Result], runs: Sequence[Run]) -> _Result:
 
 
 def grade_method(method: str, runs: Sequence[Run], observations: dict[Call, Observation],
-                 outputs: dict[str, str], stop: Diagnosed | None) -> MethodGrade:
+                 signatures: dict[str, Signature], stop: Diagnosed | None) -> MethodGrade:
     """The verdict on one present method from every run's observations (run indices are
-    1-based, as the driver prints them); ``outputs`` maps a method to the name of its output
-    variable in the submission; ``stop`` is why the run was stopped, if it was."""
+    1-based, as the driver prints them); ``signatures`` are the submission's functions as it
+    declares them; ``stop`` is why the run was stopped, if it was."""
     results = [_judge(method, run, i, observations) for i, run in enumerate(runs, start=1)]
     done = [r for r in results if r is not None]
     if stop is not None and len(done) < len(runs):
@@ -201,16 +232,17 @@ def grade_method(method: str, runs: Sequence[Run], observations: dict[Call, Obse
         diagnoses = [Diagnosed("hard_coded_robot", f"{method} is right on the course arm "
                                "and wrong on other robots: it is written for that arm only")]
         if first.error is not None:
-            diagnoses.append(_error_diagnosis(first.error, method, outputs))
+            diagnoses.append(_error_diagnosis(first.error, method, signatures))
         return MethodGrade(method, "wrong", diagnoses, first.shown, first.error)
     if errors:
         first = _smallest(errors, runs)
         assert first.error is not None
-        return MethodGrade(method, "error", [_error_diagnosis(first.error, method, outputs)],
+        return MethodGrade(method, "error", [_error_diagnosis(first.error, method, signatures)],
                            first.shown, first.error)
     first = _smallest(wrong, runs)
     if all(r.not_implemented for r in wrong):
-        left = "J is left zero" if method == "updateJacobian" else "iTj is left at iTj_0"
+        left = {"updateJacobian": "J is left zero", "updateDirectGeometry": "iTj is left at "
+                "iTj_0"}.get(method, "it returns the identity for every frame")
         return MethodGrade(method, "wrong", [Diagnosed(
             "not_implemented", f"{method} changes nothing ({left}): it is not implemented")],
             first.shown)
@@ -218,7 +250,8 @@ def grade_method(method: str, runs: Sequence[Run], observations: dict[Call, Obse
         return MethodGrade(method, "wrong", [Diagnosed(
             "not_explained", "no listed mistake explains these results: compare expected "
             "and got on the configuration shown")], first.shown)
-    return MethodGrade(method, "wrong", [Diagnosed(common, first.codes[common])], first.shown)
+    widest = max(wrong, key=lambda r: (runs[r.run_index - 1].chain.n_links, -r.run_index))
+    return MethodGrade(method, "wrong", [Diagnosed(common, widest.codes[common])], first.shown)
 
 
 def _common(wrong: Sequence[_Result]) -> str | None:

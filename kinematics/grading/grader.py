@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from .diagnosis import METHODS, Diagnosed, MethodGrade, grade_method
+from .diagnosis import METHODS, Diagnosed, MethodGrade, Signature, grade_method
 from .driver import Call, Observation, Raised, read_output, write_driver
 from .runs import Run, standard_runs
 from .sandbox import Limits, Outcome, SandboxUnavailableError, run, sandbox_problem
@@ -71,12 +71,18 @@ class Grade:
         }
 
 
-def _outputs(files: Mapping[str, str]) -> dict[str, str]:
-    """The output variable of each method as the submission declares it."""
-    found: dict[str, str] = {}
+_FUNCTION = re.compile(r"^\s*function\s+(?:\[?([\w\s,]*?)\]?\s*=\s*)?(\w+)\s*"
+                       r"(?:\(([^)]*)\))?", re.MULTILINE)
+
+
+def _signatures(files: Mapping[str, str]) -> dict[str, Signature]:
+    """Each function's outputs and parameters as the submission declares them (the first
+    declaration of a name)."""
+    found: dict[str, Signature] = {}
     for text in files.values():
-        for out, name in re.findall(r"function\s+\[?\s*(\w+)\s*\]?\s*=\s*(\w+)\s*\(", text):
-            found.setdefault(name, out)
+        for outputs, name, parameters in _FUNCTION.findall(text):
+            found.setdefault(name, Signature(
+                tuple(re.findall(r"\w+", outputs)), tuple(re.findall(r"\w+", parameters))))
     return found
 
 
@@ -156,8 +162,8 @@ def grade(submission: Submission, *, runs: Sequence[Run] | None = None,
     output = read_output(outcome.output, tag)
     stop = _stop(outcome, output.last_call, runs, limits, output.finished)
     observations = _propagated(output.observations, runs)
-    outputs = _outputs(submission.files)
-    methods = [grade_method(method, runs, observations, outputs, stop)
+    signatures = _signatures(submission.files)
+    methods = [grade_method(method, runs, observations, signatures, stop)
                if cls in submission.classes else MethodGrade(method, "missing")
                for cls, method in METHODS]
     return Grade(submission.name, _verdict(methods), methods, _error(methods, stop),

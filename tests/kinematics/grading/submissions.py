@@ -320,11 +320,17 @@ MISTAKEN: dict[str, tuple[Files, str | tuple[str, ...], str]] = {
     "not_implemented_base": (gm_only(base="% TODO: bTk"), "getTransformWrtBase",
                              "not_implemented"),
     "not_implemented_jacobian": (km_only("% TODO"), "updateJacobian", "not_implemented"),
+    "not_implemented_identity": (gm_only(base="bTk = eye(4);"), "getTransformWrtBase",
+                                 "not_implemented"),
     "runtime_error": (km_only(jacobian_with("self.J(:, j) = [z; skew(z) * (pe - p)];")),
                       "updateJacobian", "runtime_error"),
     "wrong_signature_constructor": (gm_only(constructor=GM_CONSTRUCTOR.replace(
         "(iTj_0, jointType)", "(iTj_0)").replace("nargin > 1", "true").replace(
         "self.jointType = jointType;", "self.jointType = zeros(1, size(iTj_0, 3));")),
+        ("updateDirectGeometry", "getTransformWrtBase"), "wrong_signature"),
+    "wrong_signature_tool": (gm_only(constructor=GM_CONSTRUCTOR.replace(
+        "(iTj_0, jointType)", "(iTj_0, jointType, eTt)").replace("nargin > 1", "true").replace(
+        "self.q = zeros", "self.iTj_0(:, :, end + 1) = eTt; self.q = zeros")),
         ("updateDirectGeometry", "getTransformWrtBase"), "wrong_signature"),
     "wrong_signature_method": (gm_only(
         update=UPDATE_SWITCH.replace("self.q = q;", "q = self.q;"),
