@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+import kinematics as K
 from kinematics.grading.cli import main
 
 from .octave import needs_grader
@@ -83,6 +84,19 @@ def test_loose_m_files_are_one_submission(tmp_path, capsys):
     status = main([str(folder / "geometricModel.m"), str(folder / "kinematicModel.m")])
     assert status == 0
     assert capsys.readouterr().out.startswith("dee: correct")
+
+
+def test_another_robot_stands_for_the_course_arm(tmp_path, capsys):
+    needs_grader()
+    folder = write(tmp_path / "fay", MISTAKEN["joint_sign"][0])
+    chain = K.Chain.from_transforms([K.transform_from(K.rotation_x(0.5), [0.1, 0, 0.2])] * 3,
+                                    [0, 1, 0])
+    (tmp_path / "planar.json").write_text(json.dumps(K.chain_to_dict(chain)))
+    assert main([str(folder), "--chain", str(tmp_path / "planar.json"), "--json"]) == 0
+    [line] = [json.loads(text) for text in capsys.readouterr().out.splitlines()]
+    assert line["methods"][0]["diagnoses"][0]["code"] == "joint_sign"
+    assert main([str(folder), "--robot", "ur5"]) == 2  # its tool link is fixed
+    assert "fixed joints" in capsys.readouterr().err
 
 
 def test_bad_arguments_are_status_2(tmp_path, capsys):
