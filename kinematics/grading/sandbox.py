@@ -49,7 +49,7 @@ class Limits:
 
     wall_seconds: float = 20.0
     cpu_seconds: int = 15
-    memory_bytes: int = 2 << 30
+    memory_bytes: int = 1 << 30
     output_bytes: int = 4 << 20
     file_bytes: int = 8 << 20
     tmp_bytes: int = 16 << 20

@@ -31,8 +31,9 @@ MAX_UPLOAD_BYTES = 2 * MAX_TOTAL_BYTES
 """Largest upload, bytes (the files and the multipart framing)."""
 MAX_GRADINGS = 2
 """Gradings at once per worker (each an Octave in its own sandbox); 503 beyond."""
-LIMITS = Limits(wall_seconds=15.0, cpu_seconds=10)
-"""The sandbox's limits for a grading over HTTP."""
+LIMITS = Limits(wall_seconds=15.0, cpu_seconds=10, memory_bytes=512 << 20)
+"""The sandbox's limits for a grading over HTTP (Octave runs in 256 MiB of address space:
+measured; 512 MiB leave room for a student's arrays)."""
 
 _ERROR = {"model": ErrorResponse}
 router = APIRouter(prefix="/v1", tags=["grading"], route_class=StaticRoute)
