@@ -213,14 +213,20 @@ def _smallest(results: Sequence[_Result], runs: Sequence[Run]) -> _Result:
 
 
 def grade_method(method: str, runs: Sequence[Run], observations: dict[Call, Observation],
-                 signatures: dict[str, Signature], stop: Diagnosed | None) -> MethodGrade:
+                 signatures: dict[str, Signature], stop: Diagnosed | None,
+                 running: Call | None = None) -> MethodGrade:
     """The verdict on one present method from every run's observations (run indices are
     1-based, as the driver prints them); ``signatures`` are the submission's functions as it
-    declares them; ``stop`` is why the run was stopped, if it was."""
+    declares them; ``stop`` is why the run was stopped, if it was, and ``running`` the call
+    it was stopped in."""
     results = [_judge(method, run, i, observations) for i, run in enumerate(runs, start=1)]
     done = [r for r in results if r is not None]
     if stop is not None and len(done) < len(runs):
-        return MethodGrade(method, "error", [stop])
+        shown = None
+        if running is not None and running[1] == method:
+            shown = Shown(runs[running[0] - 1], method if not running[2] else
+                          f"{method}({running[2]})", None, None)
+        return MethodGrade(method, "error", [stop], shown)
     errors = [r for r in done if r.error is not None]
     course = [r for r in done if runs[r.run_index - 1].course]
     wrong = [r for r in done if not r.correct]

@@ -163,7 +163,7 @@ def grade(submission: Submission, *, runs: Sequence[Run] | None = None,
     stop = _stop(outcome, output.last_call, runs, limits, output.finished)
     observations = _propagated(output.observations, runs)
     signatures = _signatures(submission.files)
-    methods = [grade_method(method, runs, observations, signatures, stop)
+    methods = [grade_method(method, runs, observations, signatures, stop, output.last_call)
                if cls in submission.classes else MethodGrade(method, "missing")
                for cls, method in METHODS]
     return Grade(submission.name, _verdict(methods), methods, _error(methods, stop),

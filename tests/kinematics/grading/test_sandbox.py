@@ -132,6 +132,7 @@ def test_an_endless_loop_is_stopped_at_the_time_limit():
     assert ("CPU time" in stopped.error.message or "wall-clock" in stopped.error.message)
     assert seconds < LIMITS.wall_seconds + 3
     assert all(m.verdict == "error" for m in stopped.methods if m.verdict != "missing")
+    assert stopped.methods[0].shown_on.startswith("updateDirectGeometry on the course arm")
 
 
 def test_printing_gigabytes_is_stopped_at_the_output_limit():
