@@ -131,8 +131,13 @@ def run(folder: Path, argv: Sequence[str], limits: Limits, *, sandbox: bool = Tr
         stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=lambda: _limit(limits),
         user=NOBODY if root else None, group=NOBODY if root else None,
         extra_groups=[] if root else None)
-    stopped, output = _collect(process, start + limits.wall_seconds, limits.output_bytes)
-    returncode = process.wait()
+    deadline = start + limits.wall_seconds
+    stopped, output = _collect(process, deadline, limits.output_bytes)
+    try:  # its output closed: the program ends, else it is stopped at the deadline
+        returncode = process.wait(timeout=max(0.1, deadline - time.monotonic()))
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        stopped, returncode = "time", process.wait()
     if stopped is None and returncode in (-signal.SIGXCPU, -signal.SIGKILL):
         stopped = "cpu" if returncode == -signal.SIGXCPU else None
     return Outcome(output.decode("utf-8", "replace"), returncode, stopped,

@@ -77,6 +77,13 @@ def test_the_sandbox_sees_no_host_file_but_the_system_read_only():
         assert "65534" in lines  # root drops to nobody, so the process limit holds
 
 
+def test_a_program_that_closes_its_output_and_stays_is_stopped_at_the_time_limit():
+    start = time.monotonic()
+    outcome = run(Path("/"), ["/bin/sh", "-c", "exec >/dev/null 2>&1; sleep 60"],
+                  Limits(wall_seconds=2.0))
+    assert outcome.stopped == "time" and time.monotonic() - start < 6
+
+
 def test_reading_etc_passwd_finds_no_host_account(outside):
     verdict, codes, message = update(escaping("disp(fileread('/etc/passwd'));"))
     assert (verdict, codes) == ("error", ["runtime_error"])
