@@ -6,7 +6,9 @@ Modules by topic: :mod:`~kinematics.chain` (the model; tool, limits, base), its 
 :mod:`~kinematics.forward` (poses and the geometric Jacobian), :mod:`~kinematics.jacobians`
 (point, analytic, J-dot, twists), :mod:`~kinematics.analysis` (singularities),
 :mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`, and
-:mod:`~kinematics.answers` (checking a student's matrices). Every public name is here.
+:mod:`~kinematics.answers` (checking a student's matrices). Every public name is here, but
+:mod:`kinematics.grading`'s (a student's MATLAB code run in a sandboxed Octave), imported
+on its own.
 
 Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
 j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian rows are
