@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 import kinematics as K
+from kinematics.grading import grader
 from kinematics.grading.cli import main
 
 from .octave import needs_grader
@@ -109,6 +110,16 @@ def test_bad_arguments_are_status_2(tmp_path, capsys):
     with pytest.raises(SystemExit) as exited:
         main([str(empty), "--format", "docx"])
     assert exited.value.code == 2
+
+
+def test_without_a_sandbox_it_refuses_unless_no_sandbox(tmp_path, capsys, monkeypatch):
+    needs_grader()
+    monkeypatch.setattr(grader, "sandbox_problem", lambda: "no user namespaces")
+    folder = write(tmp_path / "gil", CORRECT["loops"])
+    assert main([str(folder)]) == 2
+    assert "no sandbox can be made: no user namespaces" in capsys.readouterr().err
+    assert main([str(folder), "--no-sandbox"]) == 0
+    assert capsys.readouterr().out.startswith("gil: correct")
 
 
 def test_the_command_is_installed():
