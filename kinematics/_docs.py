@@ -47,8 +47,6 @@ ENTRIES: dict[str, tuple[str, str]] = {
         'Most links the chain may have.'),
     "rotations": ('array_like, shape (..., 3, 3)',
         'Rotation matrices.'),
-    "answer": ('Answer',
-        "What the student gave, and which matrix it claims to be."),
 }
 """Each entry: (type and shape, description). Parameter entries are named after the
 parameter (``q1``, ``frame_req``: one configuration; a frame that must be given); the ``*_out``

@@ -398,18 +398,10 @@ def _explaining(problem: _Problem) -> Iterator[Diagnosis]:
 
 
 def explanations(chain: Chain, q: np.ndarray, answer: Answer) -> list[Diagnosis]:
-    """Every listed mistake whose result is ``answer`` at ``q``, in :data:`MISTAKES` order
-    (a right answer is matched by none, or by a mistake that makes no difference there).
-
-    Parameters
-    ----------
-    {chain} {q1} {answer}
-
-    Returns
-    -------
-    list of Diagnosis
-        Possibly empty; a mistake of one joint appears once for each joint it explains.
-    """
+    """Every listed mistake whose result is ``answer`` at configuration ``q`` (radians,
+    metres) of ``chain``, in :data:`MISTAKES` order: none for a right answer, or only
+    mistakes that make no difference there; a mistake of one joint once for each joint it
+    explains."""
     q = check_chain_configuration(chain, q)
     return list(_explaining(_problem(chain, q, answer)))
 
@@ -419,7 +411,9 @@ def check_answer(chain: Chain, q: np.ndarray, answer: Answer) -> Verdict:
 
     Parameters
     ----------
-    {chain} {q1} {answer}
+    {chain} {q1}
+    answer : Answer
+        What the student gave, and which matrix it claims to be.
 
     Returns
     -------
