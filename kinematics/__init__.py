@@ -6,9 +6,8 @@ Modules by topic: :mod:`~kinematics.chain` (the model; tool, limits, base), its 
 :mod:`~kinematics.forward` (poses and the geometric Jacobian), :mod:`~kinematics.jacobians`
 (point, analytic, J-dot, twists), :mod:`~kinematics.analysis` (singularities),
 :mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`, and
-:mod:`~kinematics.answers` (checking a student's matrices). Every public name is here, but
-:mod:`kinematics.grading`'s (a student's MATLAB code run in a sandboxed Octave), imported
-on its own.
+:mod:`~kinematics.answers` (checking a student's matrices), :mod:`~kinematics.grading`
+(a student's MATLAB code run in a sandboxed Octave). Every public name is here.
 
 Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
 j moves frame j about (revolute) or along (prismatic) its own z axis; Jacobian rows are
@@ -50,6 +49,7 @@ from .exceptions import (
     NonFiniteConfigurationError,
     NonFiniteTransformError,
     RepresentationSingularityError,
+    SubmissionError,
     TransformShapeError,
     TranslationRangeError,
     UnknownFrameError,
@@ -65,6 +65,18 @@ from .forward import (
     link_transforms,
     transform,
     transform_wrt_base,
+)
+from .grading import (
+    Grade,
+    GradingUnavailableError,
+    SandboxLimits,
+    Submission,
+    grade_submission,
+    grade_submissions,
+    grading_unavailable,
+    submission_from_files,
+    submission_from_path,
+    submission_from_zip,
 )
 from .ik import IKResult, inverse_kinematics
 from .jacobians import (
@@ -124,6 +136,8 @@ __all__ = [
     "Diagnosis",
     "EmptyChainError",
     "FrameNameError",
+    "Grade",
+    "GradingUnavailableError",
     "IKResult",
     "ImproperRotationError",
     "InvalidTransformError",
@@ -144,7 +158,10 @@ __all__ = [
     "RepresentationSingularityError",
     "Robot",
     "RowOrder",
+    "SandboxLimits",
     "Simulation",
+    "Submission",
+    "SubmissionError",
     "TransformShapeError",
     "TranslationRangeError",
     "URDFError",
@@ -175,6 +192,9 @@ __all__ = [
     "forward_kinematics",
     "frame_poses",
     "get_robot",
+    "grade_submission",
+    "grade_submissions",
+    "grading_unavailable",
     "inverse_kinematics",
     "invert_transform",
     "jacobian",
@@ -204,6 +224,9 @@ __all__ = [
     "set_threads",
     "simulate",
     "skew",
+    "submission_from_files",
+    "submission_from_path",
+    "submission_from_zip",
     "transform",
     "transform_from",
     "transform_wrt_base",

@@ -398,10 +398,23 @@ def _explaining(problem: _Problem) -> Iterator[Diagnosis]:
 
 
 def explanations(chain: Chain, q: np.ndarray, answer: Answer) -> list[Diagnosis]:
-    """Every listed mistake whose result is ``answer`` at configuration ``q`` (radians,
-    metres) of ``chain``, in :data:`MISTAKES` order: none for a right answer, or only
-    mistakes that make no difference there; a mistake of one joint once for each joint it
-    explains."""
+    """Every listed mistake whose result is the answer, in :data:`MISTAKES` order.
+
+    Parameters
+    ----------
+    chain : Chain
+        The chain the answer is about.
+    q : array_like, shape (dof,)
+        The configuration it was computed at: radians and metres.
+    answer : Answer
+        The student's matrix and what it claims to be.
+
+    Returns
+    -------
+    list of Diagnosis
+        None for a right answer (or mistakes that make no difference at ``q``); a mistake of
+        one joint once for each joint it explains.
+    """
     q = check_chain_configuration(chain, q)
     return list(_explaining(_problem(chain, q, answer)))
 

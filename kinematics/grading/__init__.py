@@ -3,17 +3,22 @@
 general chains, each method judged against the model and its mistake named.
 
 Knows nothing of HTTP; the ``kinematics-grade`` command (:mod:`.cli`) and the service's
-``POST /v1/grade`` both call :func:`grade`.
+``POST /v1/grade`` both call :func:`grade_submission`. Its public names are also at the
+front door (``K.grade_submission``, …).
 """
 
 from __future__ import annotations
 
-from .diagnosis import Diagnosed, MethodGrade
-from .grader import Grade, GradingUnavailableError, grade, grade_all, unavailable
-from .runs import Run, standard_runs
-from .sandbox import Limits
-from .submission import Submission, SubmissionError, from_files, from_path, from_zip
+from .grader import (
+                     Grade,
+                     GradingUnavailableError,
+                     grade_submission,
+                     grade_submissions,
+                     grading_unavailable,
+)
+from .sandbox import SandboxLimits
+from .submission import Submission, submission_from_files, submission_from_path, submission_from_zip
 
-__all__ = ["Diagnosed", "Grade", "GradingUnavailableError", "Limits", "MethodGrade", "Run",
-           "Submission", "SubmissionError", "from_files", "from_path", "from_zip", "grade",
-           "grade_all", "standard_runs", "unavailable"]
+__all__ = ["Grade", "GradingUnavailableError", "SandboxLimits", "Submission",
+           "grade_submission", "grade_submissions", "grading_unavailable",
+           "submission_from_files", "submission_from_path", "submission_from_zip"]

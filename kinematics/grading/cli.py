@@ -19,10 +19,16 @@ from pathlib import Path
 from ..exceptions import KinematicsError
 from ..robots import get_robot
 from .feedback import write_csv, write_feedback
-from .grader import Grade, GradingUnavailableError, grade_all, unavailable
+from .grader import Grade, GradingUnavailableError, grade_submissions, grading_unavailable
 from .runs import Run, standard_runs
-from .sandbox import Limits
-from .submission import Submission, class_folders, from_files, from_path, is_class_folder
+from .sandbox import SandboxLimits
+from .submission import (
+    Submission,
+    class_folders,
+    is_class_folder,
+    submission_from_files,
+    submission_from_path,
+)
 
 __all__ = ["main", "run"]
 
@@ -44,7 +50,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--feedback", type=Path, help="write each student's page here")
     parser.add_argument("--format", choices=["md", "pdf"], default="md",
                         help="the feedback pages' format")
-    parser.add_argument("--timeout", type=float, default=Limits.wall_seconds,
+    parser.add_argument("--timeout", type=float, default=SandboxLimits.wall_seconds,
                         help="wall-clock seconds a submission may take")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                         help="submissions graded at once")
@@ -56,14 +62,14 @@ def _parser() -> argparse.ArgumentParser:
 def _submissions(paths: Sequence[Path]) -> list[Submission]:
     """One submission of loose .m files, else one a path (a class folder: one a member)."""
     if all(p.suffix == ".m" and p.is_file() for p in paths):
-        return [from_files(paths[0].parent.name or "submission",
+        return [submission_from_files(paths[0].parent.name or "submission",
                            {p.name: p.read_bytes() for p in paths})]
     found = []
     for path in paths:
         if not path.exists():
             raise KinematicsError(f"{path}: no such file or folder")
         members = class_folders(path) if is_class_folder(path) else [path]
-        found += [from_path(member) for member in members]
+        found += [submission_from_path(member) for member in members]
     return found
 
 
@@ -98,7 +104,7 @@ def _summary(grade: Grade) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command; returns the exit status."""
     args = _parser().parse_args(argv)
-    problem = unavailable(sandbox=not args.no_sandbox)
+    problem = grading_unavailable(sandbox=not args.no_sandbox)
     if problem is not None:
         print(f"kinematics-grade: {problem} (--no-sandbox runs without one)", file=sys.stderr)
         return 2
@@ -110,9 +116,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (KinematicsError, OSError) as exc:
         print(f"kinematics-grade: {exc}", file=sys.stderr)
         return 2
-    limits = Limits(wall_seconds=args.timeout)
+    limits = SandboxLimits(wall_seconds=args.timeout)
     try:
-        grades = grade_all(submissions, workers=max(1, args.workers), runs=runs,
+        grades = grade_submissions(submissions, workers=max(1, args.workers), runs=runs,
                            helpers=helpers, limits=limits, sandbox=not args.no_sandbox)
     except GradingUnavailableError as exc:
         print(f"kinematics-grade: {exc}", file=sys.stderr)

@@ -1,8 +1,8 @@
 """Grade a submission: run its classes in the sandbox on every robot, then judge each method.
 
-:func:`grade` is the one entry point; :func:`grade_all` grades several in parallel (each in
-its own Octave, one start a submission). :meth:`Grade.as_json` is the one-line JSON the CLI
-and the service print.
+:func:`grade_submission` is the one entry point; :func:`grade_submissions` grades several in
+parallel (each in its own Octave, one start a submission). :meth:`Grade.as_json` is the
+one-line JSON the CLI and the service print.
 """
 
 from __future__ import annotations
@@ -19,10 +19,11 @@ from typing import Any, Literal
 from .diagnosis import METHODS, Diagnosed, MethodGrade, Signature, grade_method
 from .driver import Call, Observation, Raised, read_output, write_driver
 from .runs import Run, standard_runs
-from .sandbox import Limits, Outcome, SandboxUnavailableError, run, sandbox_problem
+from .sandbox import Outcome, SandboxLimits, SandboxUnavailableError, run, sandbox_problem
 from .submission import Submission
 
-__all__ = ["OCTAVE", "Grade", "GradingUnavailableError", "grade", "grade_all", "unavailable"]
+__all__ = ["OCTAVE", "Grade", "GradingUnavailableError", "grade_submission",
+           "grade_submissions", "grading_unavailable"]
 
 OCTAVE = ("octave-cli", "--norc", "--no-history", "--no-init-file", "--no-site-file",
           "--quiet", "--no-window-system", "driver.m")
@@ -35,8 +36,19 @@ class GradingUnavailableError(RuntimeError):
     """Octave or the sandbox is missing here; the message says which and why."""
 
 
-def unavailable(*, sandbox: bool = True) -> str | None:
-    """Why grading cannot run here (no Octave; no sandbox when one is asked for), or None."""
+def grading_unavailable(*, sandbox: bool = True) -> str | None:
+    """Why grading cannot run here, or None when it can.
+
+    Parameters
+    ----------
+    sandbox : bool
+        Whether the sandbox is needed too (its probe runs once per process).
+
+    Returns
+    -------
+    str or None
+        "GNU Octave … is not installed", "no sandbox can be made: …", or None.
+    """
     if shutil.which(OCTAVE[0]) is None:
         return "GNU Octave (octave-cli) is not installed"
     if sandbox:
@@ -101,7 +113,7 @@ def _propagated(observations: dict[Call, Observation], runs: Sequence[Run]
     return filled
 
 
-def _stop(outcome: Outcome, last: Call | None, runs: Sequence[Run], limits: Limits,
+def _stop(outcome: Outcome, last: Call | None, runs: Sequence[Run], limits: SandboxLimits,
           finished: bool) -> Diagnosed | None:
     """Why the run ended before the driver's end, in a sentence; None if it did not."""
     if finished and outcome.stopped is None:
@@ -137,22 +149,40 @@ def _work_folder(submission: Submission, helpers: Mapping[str, str], runs: Seque
     return holder, folder, tag
 
 
-def grade(submission: Submission, *, runs: Sequence[Run] | None = None,
-          helpers: Mapping[str, str] | None = None, limits: Limits | None = None,
-          sandbox: bool = True) -> Grade:
-    """Run ``submission`` on ``runs`` (default :func:`~.runs.standard_runs`) in one Octave,
-    sandboxed unless ``sandbox`` is False, and grade each method.
+def grade_submission(submission: Submission, *, runs: Sequence[Run] | None = None,
+                     helpers: Mapping[str, str] | None = None,
+                     limits: SandboxLimits | None = None, sandbox: bool = True) -> Grade:
+    """Run a submission's classes in one Octave on every run and grade each method.
+
+    Parameters
+    ----------
+    submission : Submission
+        The student's ``.m`` files.
+    runs : sequence of Run, optional
+        The robots and q (metres, radians) to run on; default
+        :func:`~kinematics.grading.runs.standard_runs`.
+    helpers : mapping of str to str, optional
+        ``.m`` files the course template provides (the submission's own win).
+    limits : SandboxLimits, optional
+        CPU, memory, processes, output and wall clock of the run.
+    sandbox : bool
+        Run in the sandbox (False: only the resource limits bound it).
+
+    Returns
+    -------
+    Grade
+        The verdict, each method's, and the error that stopped the run.
 
     Raises
     ------
     GradingUnavailableError
         No Octave, or no sandbox while one is asked for.
     """
-    problem = unavailable(sandbox=sandbox)
+    problem = grading_unavailable(sandbox=sandbox)
     if problem is not None:
         raise GradingUnavailableError(problem)
     runs = standard_runs() if runs is None else runs
-    limits = limits or Limits()
+    limits = limits or SandboxLimits()
     holder, folder, tag = _work_folder(submission, helpers or {}, runs)
     with holder:
         try:
@@ -185,8 +215,23 @@ def _error(methods: Sequence[MethodGrade], stop: Diagnosed | None) -> Raised | N
                 None)
 
 
-def grade_all(submissions: Iterable[Submission], *, workers: int = 2, **options: Any
-              ) -> list[Grade]:
-    """:func:`grade` for each submission, ``workers`` at a time, in the given order."""
+def grade_submissions(submissions: Iterable[Submission], *, workers: int = 2, **options: Any
+                      ) -> list[Grade]:
+    """:func:`grade_submission` for each submission, ``workers`` at a time.
+
+    Parameters
+    ----------
+    submissions : iterable of Submission
+        A class's submissions.
+    workers : int
+        How many are graded at once (each an Octave of its own).
+    options : Any
+        :func:`grade_submission`'s keywords, the same for every one.
+
+    Returns
+    -------
+    list of Grade
+        In the submissions' order.
+    """
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(lambda s: grade(s, **options), submissions))
+        return list(pool.map(lambda s: grade_submission(s, **options), submissions))

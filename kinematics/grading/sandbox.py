@@ -3,11 +3,11 @@ processes, output and wall-clock time (bubblewrap on Linux).
 
 The sandbox sees ``/usr`` (and its ``/bin``, ``/lib`` links), the dynamic linker's cache and
 the ``/etc/alternatives`` links, read-only; a private ``/proc`` and ``/dev``; an empty private
-``/tmp`` of :attr:`Limits.tmp_bytes`; and one host folder, read-only, at :data:`INSIDE`. Nothing
-else of the host: no ``/etc/passwd``, no home, no ``/work``. It runs in new user, network,
-pid, IPC, UTS and cgroup namespaces; as root it first drops to ``nobody``, so the process limit
-holds. The whole process group is killed at the wall-clock limit or when the output passes its
-limit, and the pid namespace dies with it.
+``/tmp`` of :attr:`SandboxLimits.tmp_bytes`; and one host folder, read-only, at
+:data:`INSIDE`. Nothing else of the host: no ``/etc/passwd``, no home, no ``/work``. It runs
+in new user, network, pid, IPC, UTS and cgroup namespaces; as root it first drops to
+``nobody``, so the process limit holds. The whole process group is killed at the wall-clock
+limit or when the output passes its limit, and the pid namespace dies with it.
 """
 
 from __future__ import annotations
@@ -25,7 +25,8 @@ from functools import cache
 from pathlib import Path
 from typing import Literal
 
-__all__ = ["INSIDE", "Limits", "Outcome", "SandboxUnavailableError", "run", "sandbox_problem"]
+__all__ = ["INSIDE", "Outcome", "SandboxLimits", "SandboxUnavailableError", "run",
+           "sandbox_problem"]
 
 INSIDE = "/grading"
 """Where the host folder is seen inside the sandbox."""
@@ -42,7 +43,7 @@ class SandboxUnavailableError(RuntimeError):
 
 
 @dataclass(frozen=True)
-class Limits:
+class SandboxLimits:
     """Bounds of one run: seconds of wall clock and CPU, bytes of address space, of output
     (stdout and stderr together), of any one file written, and of the private ``/tmp``;
     processes (threads count) of the sandbox's user."""
@@ -79,7 +80,7 @@ def _system_binds() -> list[str]:
     return args
 
 
-def _bwrap(folder: Path, argv: Sequence[str], limits: Limits) -> list[str]:
+def _bwrap(folder: Path, argv: Sequence[str], limits: SandboxLimits) -> list[str]:
     bwrap = shutil.which("bwrap")
     if bwrap is None:
         raise SandboxUnavailableError("bubblewrap (bwrap) is not installed")
@@ -93,7 +94,7 @@ def _bwrap(folder: Path, argv: Sequence[str], limits: Limits) -> list[str]:
             "--setenv", "OPENBLAS_NUM_THREADS", "1", "--", *argv]
 
 
-def _limit(limits: Limits) -> None:
+def _limit(limits: SandboxLimits) -> None:
     """In the child, before exec: the resource limits (inherited by everything it starts)."""
     for kind, value in ((resource.RLIMIT_CPU, limits.cpu_seconds),
                         (resource.RLIMIT_AS, limits.memory_bytes),
@@ -107,7 +108,7 @@ def _limit(limits: Limits) -> None:
 def sandbox_problem() -> str | None:
     """Why no sandbox can be made here, or None when one can (tried once per process)."""
     try:
-        outcome = run(Path("/"), ["/bin/true"], Limits(wall_seconds=10.0), sandbox=True)
+        outcome = run(Path("/"), ["/bin/true"], SandboxLimits(wall_seconds=10.0), sandbox=True)
     except (SandboxUnavailableError, OSError) as exc:
         return str(exc)
     if outcome.returncode != 0:
@@ -115,7 +116,8 @@ def sandbox_problem() -> str | None:
     return None
 
 
-def run(folder: Path, argv: Sequence[str], limits: Limits, *, sandbox: bool = True) -> Outcome:
+def run(folder: Path, argv: Sequence[str], limits: SandboxLimits, *, sandbox: bool = True
+        ) -> Outcome:
     """Run ``argv`` in ``folder`` (seen at :data:`INSIDE` in the sandbox), bounded by
     ``limits``; without ``sandbox``, only the resource limits and the wall clock bound it."""
     if sandbox:

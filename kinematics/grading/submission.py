@@ -16,8 +16,18 @@ from pathlib import Path, PurePosixPath
 from ..exceptions import SubmissionError
 from .driver import CLASSES
 
-__all__ = ["MAX_FILES", "MAX_TOTAL_BYTES", "Submission", "SubmissionError", "class_folders",
-           "from_files", "from_folder", "from_path", "from_zip", "is_class_folder"]
+__all__ = [
+    "MAX_FILES",
+    "MAX_TOTAL_BYTES",
+    "Submission",
+    "SubmissionError",
+    "class_folders",
+    "is_class_folder",
+    "submission_from_files",
+    "submission_from_folder",
+    "submission_from_path",
+    "submission_from_zip",
+]
 
 MAX_FILES = 64
 """The most ``.m`` files a submission may hold."""
@@ -56,8 +66,26 @@ def _decoded(name: str, data: bytes) -> str:
         return data.decode("latin-1")
 
 
-def from_files(name: str, files: Mapping[str, bytes]) -> Submission:
-    """A submission from named contents (base names ending ``.m``), sizes checked."""
+def submission_from_files(name: str, files: Mapping[str, bytes]) -> Submission:
+    """A submission from named files, their count and sizes checked.
+
+    Parameters
+    ----------
+    name : str
+        Whose it is (the student, the folder).
+    files : mapping of str to bytes
+        Base names ending ``.m`` and their contents (UTF-8, else Latin-1).
+
+    Returns
+    -------
+    Submission
+        Its files, by base name.
+
+    Raises
+    ------
+    SubmissionError
+        No class file, a name that is not MATLAB's, too many or too large.
+    """
     if len(files) > MAX_FILES:
         raise SubmissionError(f"{len(files)} files: at most {MAX_FILES} are graded",
                               location=("files",))
@@ -78,8 +106,27 @@ def from_files(name: str, files: Mapping[str, bytes]) -> Submission:
     return Submission(name, texts)
 
 
-def from_zip(name: str, data: bytes) -> Submission:
-    """A submission from a zip's bytes: its ``.m`` files, sizes checked before unpacking."""
+def submission_from_zip(name: str, data: bytes) -> Submission:
+    """A submission from a zip: the ``.m`` files beside its class files, sizes checked
+    before anything is unpacked.
+
+    Parameters
+    ----------
+    name : str
+        Whose it is.
+    data : bytes
+        The zip.
+
+    Returns
+    -------
+    Submission
+        The zip's files beside its class files, by base name.
+
+    Raises
+    ------
+    SubmissionError
+        Not a zip, or its files as :func:`submission_from_files` refuses them.
+    """
     try:
         archive = zipfile.ZipFile(io.BytesIO(data))
     except zipfile.BadZipFile as exc:
@@ -99,10 +146,10 @@ def from_zip(name: str, data: bytes) -> Submission:
         except (zipfile.BadZipFile, OSError, NotImplementedError) as exc:
             raise SubmissionError(f"the zip cannot be read: {exc}",
                                   location=("zip",)) from None
-    return from_files(name, files)
+    return submission_from_files(name, files)
 
 
-def from_folder(folder: Path) -> Submission:
+def submission_from_folder(folder: Path) -> Submission:
     """A submission from a folder (searched in depth for the class files)."""
     paths = [PurePosixPath(p.relative_to(folder).as_posix()) for p in folder.rglob("*.m")
              if p.is_file() and not p.is_symlink()]
@@ -111,16 +158,32 @@ def from_folder(folder: Path) -> Submission:
         raise SubmissionError(f"{len(chosen)} files: at most {MAX_FILES} are graded")
     if sum((folder / p).stat().st_size for p in chosen) > MAX_TOTAL_BYTES:
         raise SubmissionError(f"more than {MAX_TOTAL_BYTES} bytes of .m files")
-    return from_files(folder.name, {p.name: (folder / p).read_bytes() for p in chosen})
+    return submission_from_files(folder.name, {p.name: (folder / p).read_bytes() for p in chosen})
 
 
-def from_path(path: Path) -> Submission:
-    """A folder, a ``.zip`` or one ``.m`` file."""
+def submission_from_path(path: Path) -> Submission:
+    """A submission from a folder (searched in depth), a ``.zip`` or one ``.m`` file.
+
+    Parameters
+    ----------
+    path : Path
+        Where it is; the folder's (or file's) name names it.
+
+    Returns
+    -------
+    Submission
+        The files found there, by base name.
+
+    Raises
+    ------
+    SubmissionError
+        As :func:`submission_from_files` and :func:`submission_from_zip`.
+    """
     if path.is_dir():
-        return from_folder(path)
+        return submission_from_folder(path)
     if path.suffix == ".zip":
-        return from_zip(path.stem, path.read_bytes())
-    return from_files(path.stem, {path.name: path.read_bytes()})
+        return submission_from_zip(path.stem, path.read_bytes())
+    return submission_from_files(path.stem, {path.name: path.read_bytes()})
 
 
 def is_class_folder(path: Path) -> bool:

@@ -14,24 +14,21 @@ import asyncio
 from email.message import Message
 from email.parser import BytesParser
 from email.policy import HTTP
-from typing import Any
 
 import orjson
 from fastapi import APIRouter, Request
 from fastapi.responses import Response
 
-from kinematics.exceptions import SubmissionError
-from kinematics.grading import Limits, from_files, from_zip, grade, unavailable
-from kinematics.grading.submission import MAX_FILES, MAX_TOTAL_BYTES
+import kinematics as K
 from service.api.errors import error_body
 from service.api.schemas import ErrorResponse, GradeResponse
 from service.server.dispatch import StaticRoute
 
-MAX_UPLOAD_BYTES = 2 * MAX_TOTAL_BYTES
-"""Largest upload, bytes (the files and the multipart framing)."""
+MAX_UPLOAD_BYTES = 2 * 1024 * 1024
+"""Largest upload, bytes: the grader's 1 MiB of .m files (or their zip) and the framing."""
 MAX_GRADINGS = 2
 """Gradings at once per worker (each an Octave in its own sandbox); 503 beyond."""
-LIMITS = Limits(wall_seconds=15.0, cpu_seconds=10, memory_bytes=512 << 20)
+LIMITS = K.SandboxLimits(wall_seconds=15.0, cpu_seconds=10, memory_bytes=512 << 20)
 """The sandbox's limits for a grading over HTTP (Octave runs in 256 MiB of address space:
 measured; 512 MiB leave room for a student's arrays)."""
 
@@ -46,14 +43,22 @@ def _refusal(status: int, loc: tuple[str | int, ...], msg: str, kind: str,
                     media_type="application/json")
 
 
+def _too_large() -> Response:
+    return _refusal(413, ("body",), f"the upload is over {MAX_UPLOAD_BYTES} bytes",
+                    "too_large")
+
+
 async def _body(request: Request) -> bytes | Response:
-    """The body, read up to :data:`MAX_UPLOAD_BYTES` (a 413 beyond)."""
+    """The body, read up to :data:`MAX_UPLOAD_BYTES` (a 413 beyond: at once when its
+    Content-Length says so)."""
+    declared = request.headers.get("content-length", "")
+    if declared.isdigit() and int(declared) > MAX_UPLOAD_BYTES:
+        return _too_large()
     chunks, size = [], 0
     async for chunk in request.stream():
         size += len(chunk)
         if size > MAX_UPLOAD_BYTES:
-            return _refusal(413, ("body",), f"the upload is over {MAX_UPLOAD_BYTES} bytes",
-                            "too_large")
+            return _too_large()
         chunks.append(chunk)
     return b"".join(chunks)
 
@@ -67,22 +72,20 @@ def _parts(content_type: str, body: bytes) -> list[Message]:
     return [part for part in message.iter_parts() if isinstance(part, Message)]
 
 
-def _submission(parts: list[Message]) -> Any:
+def _submission(parts: list[Message]) -> K.Submission:
     """A submission from the uploaded files: one zip, or ``.m`` files."""
     files: dict[str, bytes] = {}
     for i, part in enumerate(parts):
         name = part.get_filename()
         payload = part.get_payload(decode=True)
         if not name or not isinstance(payload, bytes):
-            raise SubmissionError("every part must be a file (a filename)",
+            raise K.SubmissionError("every part must be a file (a filename)",
                                   location=("files", i))
         files[name] = payload
     if len(files) == 1 and next(iter(files)).lower().endswith(".zip"):
         name, data = next(iter(files.items()))
-        return from_zip(name[:-4], data)
-    if len(files) > MAX_FILES:
-        raise SubmissionError(f"{len(files)} files: at most {MAX_FILES}", location=("files",))
-    return from_files("submission", files)
+        return K.submission_from_zip(name[:-4], data)
+    return K.submission_from_files("submission", files)
 
 
 @router.post(
@@ -105,7 +108,7 @@ async def grade_code(request: Request) -> Response:
     on the course arm and on general chains, and judge each method: its verdict, the mistake
     named (the /v1/check catalogue plus hard_coded_robot, not_implemented, runtime_error,
     wrong_signature), and the call, robot and q that show it. Units: metres and radians."""
-    problem = unavailable()
+    problem = K.grading_unavailable()
     if problem is not None:
         return _refusal(501, (), f"grading is not available here: {problem}",
                         "not_implemented")
@@ -118,11 +121,11 @@ async def grade_code(request: Request) -> Response:
         return body
     try:
         submission = _submission(_parts(content_type, body))
-    except SubmissionError as exc:
+    except K.SubmissionError as exc:
         return _refusal(422, ("body", *exc.location), str(exc), exc.code)
     if _slots.locked():
         return _refusal(503, (), f"{MAX_GRADINGS} gradings are running: retry shortly",
                         "busy", {"Retry-After": "2"})
     async with _slots:
-        graded = await asyncio.to_thread(grade, submission, limits=LIMITS)
+        graded = await asyncio.to_thread(K.grade_submission, submission, limits=LIMITS)
     return Response(orjson.dumps(graded.as_json()), media_type="application/json")

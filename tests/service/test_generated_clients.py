@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import kinematics as K
-from kinematics.grading import unavailable
+from kinematics.grading import grading_unavailable
 from kinematics.grading.driver import reference_class
 
 from ..kinematics.finite_differences import numerical_jacobian
@@ -166,7 +166,7 @@ def calls_through(client) -> set[str]:
                        file_name="geometricModel.m")
     graded = op("grading", "grade_code").sync(client=client,
                                               body=models.GradeCodeBody(files=[model]))
-    if unavailable() is None:
+    if grading_unavailable() is None:
         assert graded.verdict == "correct"
     else:  # no Octave or no sandbox here: said so
         assert isinstance(graded, models.ErrorResponse)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import os
+import socket
 import sys
 import time
 import zipfile
@@ -60,8 +61,18 @@ def test_refusals_name_the_part(server_client):
     assert named.status_code == 422 and named.json()["detail"][0]["loc"] == ["body", "files", 0]
     broken = server_client.post("/v1/grade", files=[("files", ("s.zip", b"PK no zip", "x"))])
     assert broken.status_code == 422 and broken.json()["detail"][0]["loc"] == ["body", "zip"]
-    huge = server_client.post("/v1/grade", files=uploads({"geometricModel.m": "%" * 3_000_000}))
-    assert huge.status_code == 413
+
+
+def test_an_upload_over_the_limit_is_refused_before_it_is_read(server):
+    """By its Content-Length, at once: the 3 MB are never sent (a client still sending when
+    the server answers may see its connection reset instead, so none is sent here)."""
+    head = (b"POST /v1/grade HTTP/1.1\r\nhost: 127.0.0.1\r\n"
+            b"content-type: multipart/form-data; boundary=x\r\ncontent-length: 3000000\r\n\r\n")
+    with socket.create_connection(("127.0.0.1", server.port), timeout=10) as connection:
+        connection.sendall(head)
+        answer = connection.recv(65536)
+    assert answer.split(b" ")[1] == b"413", answer[:200]
+    assert b"over 2097152 bytes" in answer
 
 
 def test_gradings_at_once_are_bounded(server):

@@ -7,12 +7,12 @@ import os
 
 import pytest
 
-from kinematics.grading import unavailable
+from kinematics.grading import grading_unavailable
 
 
 def needs_grader(*, sandbox: bool = True) -> None:
     """Skip (fail in CI) unless Octave, and the sandbox if asked for, can run here."""
-    problem = unavailable(sandbox=sandbox)
+    problem = grading_unavailable(sandbox=sandbox)
     if problem is None:
         return
     if os.environ.get("CI") == "true":

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import textwrap
 
+from kinematics.grading import Submission, submission_from_files
+
 GM_CONSTRUCTOR = """
 function self = geometricModel(iTj_0, jointType)
     if nargin > 1
@@ -246,6 +248,11 @@ def jacobian_with(column: str = "self.J(:, j) = [z; cross(z, pe - p)];",
 # ---- the submissions ------------------------------------------------------------------------
 
 Files = dict[str, str]
+
+
+def submission(name: str, files: Files) -> Submission:
+    """The files as a submission (their text as UTF-8)."""
+    return submission_from_files(name, {k: v.encode() for k, v in files.items()})
 
 
 def both(gm: str, km: str) -> Files:

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import pytest
 
-from kinematics.grading import Grade, from_files, grade_all
+from kinematics.grading import Grade, grade_submissions
 from kinematics.grading.driver import CLASSES, reference_class
 
 from .octave import needs_grader
-from .submissions import CORRECT, MISTAKEN, PARSE_ERROR, SKEW, jacobian_with, km_only
+from .submissions import CORRECT, MISTAKEN, PARSE_ERROR, SKEW, jacobian_with, km_only, submission
 
 RUNTIME_ERROR_FILES = MISTAKEN["runtime_error"][0]
 
@@ -18,13 +18,10 @@ RUNTIME_ERROR_FILES = MISTAKEN["runtime_error"][0]
 @pytest.fixture(scope="module")
 def grades() -> dict[str, Grade]:
     needs_grader()
-    submissions = [from_files(f"correct_{name}", {k: v.encode() for k, v in files.items()})
-                   for name, files in CORRECT.items()]
-    submissions += [from_files(name, {k: v.encode() for k, v in files.items()})
-                    for name, (files, _, _) in MISTAKEN.items()]
-    submissions.append(from_files("parse_error", {k: v.encode()
-                                                  for k, v in PARSE_ERROR.items()}))
-    return {g.submission: g for g in grade_all(submissions, workers=2)}
+    submissions = [submission(f"correct_{name}", files) for name, files in CORRECT.items()]
+    submissions += [submission(name, files) for name, (files, _, _) in MISTAKEN.items()]
+    submissions.append(submission("parse_error", PARSE_ERROR))
+    return {g.submission: g for g in grade_submissions(submissions, workers=2)}
 
 
 def methods(grade: Grade) -> dict[str, tuple[str, list[str]]]:
@@ -34,8 +31,8 @@ def methods(grade: Grade) -> dict[str, tuple[str, list[str]]]:
 def test_the_projects_reference_classes_are_graded_right():
     """The MATLAB classes the grader gives a submission for the file it lacks."""
     needs_grader()
-    files = {f"{name}.m": reference_class(name).encode() for name in CLASSES}
-    [grade] = grade_all([from_files("reference", files)])
+    files = {f"{name}.m": reference_class(name) for name in CLASSES}
+    [grade] = grade_submissions([submission("reference", files)])
     assert grade.verdict == "correct", grade.as_json()
     assert [m.verdict for m in grade.methods] == ["correct"] * 3
 
@@ -96,8 +93,8 @@ def test_a_runtime_error_names_octaves_message_the_file_and_the_line(grades):
 
 def test_a_helper_the_template_provides_is_given_with_helpers():
     needs_grader()
-    files = {"kinematicModel.m": RUNTIME_ERROR_FILES["kinematicModel.m"].encode()}
-    [grade] = grade_all([from_files("with_skew", files)], helpers={"skew.m": SKEW})
+    files = {"kinematicModel.m": RUNTIME_ERROR_FILES["kinematicModel.m"]}
+    [grade] = grade_submissions([submission("with_skew", files)], helpers={"skew.m": SKEW})
     assert grade.verdict == "correct", grade.as_json()
 
 
@@ -132,5 +129,5 @@ def test_a_column_mistake_in_a_right_loop_is_still_seen():
     """The grader is not fooled by a result right on most columns (guards the tolerance)."""
     needs_grader()
     files = km_only(jacobian_with(after="self.J(6, end) = self.J(6, end) + 1e-6;"))
-    [grade] = grade_all([from_files("off", {k: v.encode() for k, v in files.items()})])
+    [grade] = grade_submissions([submission("off", files)])
     assert methods(grade)["updateJacobian"][0] == "wrong"

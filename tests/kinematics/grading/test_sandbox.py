@@ -14,13 +14,19 @@ from pathlib import Path
 
 import pytest
 
-from kinematics.grading import Grade, GradingUnavailableError, Limits, from_files, grade, grader
+from kinematics.grading import (
+    Grade,
+    GradingUnavailableError,
+    SandboxLimits,
+    grade_submission,
+    grader,
+)
 from kinematics.grading.sandbox import INSIDE, run
 
 from .octave import needs_grader
-from .submissions import BASE_WHILE, UPDATE_SWITCH, geometric_model
+from .submissions import BASE_WHILE, UPDATE_SWITCH, geometric_model, submission
 
-LIMITS = Limits(wall_seconds=6.0, cpu_seconds=4, output_bytes=1 << 20)
+LIMITS = SandboxLimits(wall_seconds=6.0, cpu_seconds=4, output_bytes=1 << 20)
 
 
 @pytest.fixture(autouse=True)
@@ -36,10 +42,10 @@ def outside(tmp_path: Path) -> tuple[Path, Path]:
     return kept, tmp_path / "created.txt"
 
 
-def escaping(code: str, limits: Limits = LIMITS) -> Grade:
+def escaping(code: str, limits: SandboxLimits = LIMITS) -> Grade:
     """The right template with ``code`` run first in updateDirectGeometry."""
     text = geometric_model(code + "\n" + UPDATE_SWITCH, BASE_WHILE)
-    return grade(from_files("escape", {"geometricModel.m": text.encode()}), limits=limits)
+    return grade_submission(submission("escape", {"geometricModel.m": text}), limits=limits)
 
 
 def update(grade_: Grade) -> tuple[str, list[str], str]:
@@ -80,7 +86,7 @@ def test_the_sandbox_sees_no_host_file_but_the_system_read_only():
 def test_a_program_that_closes_its_output_and_stays_is_stopped_at_the_time_limit():
     start = time.monotonic()
     outcome = run(Path("/"), ["/bin/sh", "-c", "exec >/dev/null 2>&1; sleep 60"],
-                  Limits(wall_seconds=2.0))
+                  SandboxLimits(wall_seconds=2.0))
     assert outcome.stopped == "time" and time.monotonic() - start < 6
 
 
@@ -166,8 +172,8 @@ def test_the_submission_and_the_host_tmp_cannot_be_written(outside):
 
 def test_without_a_sandbox_grading_is_refused_unless_asked(monkeypatch):
     monkeypatch.setattr(grader, "sandbox_problem", lambda: "no namespaces here")
-    text = geometric_model(UPDATE_SWITCH, BASE_WHILE).encode()
+    right = submission("s", {"geometricModel.m": geometric_model(UPDATE_SWITCH, BASE_WHILE)})
     with pytest.raises(GradingUnavailableError, match="no namespaces here"):
-        grade(from_files("s", {"geometricModel.m": text}))
-    unsandboxed = grade(from_files("s", {"geometricModel.m": text}), sandbox=False)
+        grade_submission(right)
+    unsandboxed = grade_submission(right, sandbox=False)
     assert unsandboxed.verdict == "correct"

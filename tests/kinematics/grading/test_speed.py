@@ -7,10 +7,10 @@ from __future__ import annotations
 import statistics
 import time
 
-from kinematics.grading import from_files, grade_all
+from kinematics.grading import grade_submissions
 
 from .octave import needs_grader
-from .submissions import CORRECT, MISTAKEN
+from .submissions import CORRECT, MISTAKEN, submission
 
 CLASS = 100
 CLASS_SECONDS = 120.0
@@ -20,11 +20,10 @@ MEDIAN_SECONDS = 2.0
 def test_a_submission_takes_under_2_s_and_a_class_of_100_under_2_minutes():
     needs_grader()
     files = [*CORRECT.values(), *(f for f, _, _ in list(MISTAKEN.values())[:6])]
-    submissions = [from_files(f"s{i}", {k: v.encode() for k, v in f.items()})
-                   for i, f in enumerate(files)]
-    grade_all(submissions[:2], workers=2)  # the model's compiled code loaded once
+    submissions = [submission(f"s{i}", f) for i, f in enumerate(files)]
+    grade_submissions(submissions[:2], workers=2)  # the model's compiled code loaded once
     start = time.monotonic()
-    grades = grade_all(submissions, workers=2)
+    grades = grade_submissions(submissions, workers=2)
     elapsed = time.monotonic() - start
     median = statistics.median(g.seconds for g in grades)
     assert median <= MEDIAN_SECONDS, median

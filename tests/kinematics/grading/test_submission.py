@@ -10,7 +10,7 @@ import zipfile
 import pytest
 
 from kinematics.exceptions import KinematicsError, SubmissionError
-from kinematics.grading import from_files, from_path, from_zip
+from kinematics.grading import submission_from_files, submission_from_path, submission_from_zip
 from kinematics.grading.submission import MAX_FILES, MAX_TOTAL_BYTES
 
 GM = "classdef geometricModel < handle\nend\n"
@@ -31,14 +31,14 @@ def test_the_folder_beside_the_class_file_is_taken(tmp_path):
     (home / "skew.m").write_text("function S = skew(v)\nend\n")
     (tmp_path / "ada" / "old").mkdir()
     (tmp_path / "ada" / "old" / "main.m").write_text("% not graded\n")
-    submission = from_path(tmp_path / "ada")
+    submission = submission_from_path(tmp_path / "ada")
     assert submission.name == "ada"
     assert sorted(submission.files) == ["geometricModel.m", "skew.m"]
     assert submission.classes == ("geometricModel",)
 
 
 def test_a_zip_leaves_out_other_folders():
-    submission = from_zip("bob", zipped({"bob/geometricModel.m": GM.encode(),
+    submission = submission_from_zip("bob", zipped({"bob/geometricModel.m": GM.encode(),
                                          "__MACOSX/bob/._geometricModel.m": b"\0",
                                          "bob/notes.txt": b"hi"}))
     assert list(submission.files) == ["geometricModel.m"]
@@ -46,12 +46,14 @@ def test_a_zip_leaves_out_other_folders():
 
 
 @pytest.mark.parametrize(("make", "location"), [
-    (lambda: from_files("s", {"notes.m": b"x = 1;"}), ("files",)),
-    (lambda: from_files("s", {"geometricModel.m": b"", "a b.m": b""}), ("files", 1)),
-    (lambda: from_files("s", {f"f{i}.m": b"" for i in range(MAX_FILES + 1)}), ("files",)),
-    (lambda: from_files("s", {"geometricModel.m": b"%" * (MAX_TOTAL_BYTES + 1)}), ("files",)),
-    (lambda: from_zip("s", b"PK\x03\x04 broken"), ("zip",)),
-    (lambda: from_zip("s", zipped({"geometricModel.m": b"%" * (MAX_TOTAL_BYTES + 1)})),
+    (lambda: submission_from_files("s", {"notes.m": b"x = 1;"}), ("files",)),
+    (lambda: submission_from_files("s", {"geometricModel.m": b"", "a b.m": b""}), ("files", 1)),
+    (lambda: submission_from_files("s", {f"f{i}.m": b"" for i in range(MAX_FILES + 1)}),
+     ("files",)),
+    (lambda: submission_from_files("s", {"geometricModel.m": b"%" * (MAX_TOTAL_BYTES + 1)}),
+     ("files",)),
+    (lambda: submission_from_zip("s", b"PK\x03\x04 broken"), ("zip",)),
+    (lambda: submission_from_zip("s", zipped({"geometricModel.m": b"%" * (MAX_TOTAL_BYTES + 1)})),
      ("zip",)),
 ])
 def test_what_cannot_be_graded_is_refused_at_its_part(make, location):
@@ -70,4 +72,4 @@ def test_a_zip_bomb_is_refused_before_it_is_unpacked():
         for _ in range(64):
             entry.write(block)
     with pytest.raises(SubmissionError, match="unpack to more than"):
-        from_zip("bomb", data.getvalue())
+        submission_from_zip("bomb", data.getvalue())
