@@ -161,12 +161,12 @@ def submission_from_folder(folder: Path) -> Submission:
     return submission_from_files(folder.name, {p.name: (folder / p).read_bytes() for p in chosen})
 
 
-def submission_from_path(path: Path) -> Submission:
+def submission_from_path(path: str | Path) -> Submission:
     """A submission from a folder (searched in depth), a ``.zip`` or one ``.m`` file.
 
     Parameters
     ----------
-    path : Path
+    path : str or Path
         Where it is; the folder's (or file's) name names it.
 
     Returns
@@ -179,6 +179,7 @@ def submission_from_path(path: Path) -> Submission:
     SubmissionError
         As :func:`submission_from_files` and :func:`submission_from_zip`.
     """
+    path = Path(path)
     if path.is_dir():
         return submission_from_folder(path)
     if path.suffix == ".zip":
