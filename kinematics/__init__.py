@@ -6,9 +6,10 @@ Modules by topic: :mod:`~kinematics.chain` (the model; tool, limits, base), its 
 :mod:`~kinematics.forward` (poses and the geometric Jacobian), :mod:`~kinematics.jacobians`
 (point, analytic, J-dot, twists), :mod:`~kinematics.analysis` (singularities),
 :mod:`~kinematics.control`, :mod:`~kinematics.simulation`, :mod:`~kinematics.ik`,
-:mod:`~kinematics.trajectory` (joint and Cartesian paths in time), and
-:mod:`~kinematics.answers` (checking a student's matrices). Every public name of these modules
-is here; the workspace map's files and pictures are in :mod:`~kinematics.workspace_files` and
+:mod:`~kinematics.trajectory` (joint and Cartesian paths in time),
+:mod:`~kinematics.answers` (checking a student's matrices) and :mod:`~kinematics.grading` (a
+student's MATLAB code run in a sandboxed Octave). Every public name of these modules is here;
+the workspace map's files and pictures are in :mod:`~kinematics.workspace_files` and
 :mod:`~kinematics.workspace_pictures`.
 
 Conventions: metres and radians; ``T_a_b`` / ``aTb`` is the pose of frame b in frame a; joint
@@ -17,7 +18,15 @@ angular first ``[wx wy wz vx vy vz]`` unless :attr:`RowOrder.LINEAR_FIRST` is as
 """
 
 from .analysis import RANK_RTOL, Analysis, analyze, rank_tolerance, reach
-from .answers import MISTAKES, Answer, Diagnosis, Verdict, check_answer, check_answers
+from .answers import (
+    MISTAKES,
+    Answer,
+    Diagnosis,
+    Verdict,
+    check_answer,
+    check_answers,
+    explanations,
+)
 from .chain import (
     END_EFFECTOR_ALIAS,
     Chain,
@@ -50,6 +59,7 @@ from .exceptions import (
     NonFiniteConfigurationError,
     NonFiniteTransformError,
     RepresentationSingularityError,
+    SubmissionError,
     TransformShapeError,
     TranslationRangeError,
     UnknownFrameError,
@@ -68,6 +78,18 @@ from .forward import (
     link_transforms,
     transform,
     transform_wrt_base,
+)
+from .grading import (
+    Grade,
+    GradingUnavailableError,
+    SandboxLimits,
+    Submission,
+    grade_submission,
+    grade_submissions,
+    grading_unavailable,
+    submission_from_files,
+    submission_from_path,
+    submission_from_zip,
 )
 from .ik import DISTINCT, IK_ITERATIONS, IK_RESTARTS, LM_BIAS, IKResult, inverse_kinematics
 from .jacobians import (
@@ -190,6 +212,8 @@ __all__ = [
     "Diagnosis",
     "EmptyChainError",
     "FrameNameError",
+    "Grade",
+    "GradingUnavailableError",
     "IKResult",
     "ImproperRotationError",
     "InvalidTransformError",
@@ -211,7 +235,10 @@ __all__ = [
     "RepresentationSingularityError",
     "Robot",
     "RowOrder",
+    "SandboxLimits",
     "Simulation",
+    "Submission",
+    "SubmissionError",
     "Trajectory",
     "TransformShapeError",
     "TranslationRangeError",
@@ -245,11 +272,15 @@ __all__ = [
     "check_transform",
     "check_transforms",
     "dh_transform",
+    "explanations",
     "express_jacobian",
     "forward_kinematics",
     "frame_poses",
     "franka_panda",
     "get_robot",
+    "grade_submission",
+    "grade_submissions",
+    "grading_unavailable",
     "inverse_kinematics",
     "invert_transform",
     "jacobian",
@@ -290,6 +321,9 @@ __all__ = [
     "simulate",
     "skew",
     "stanford_arm",
+    "submission_from_files",
+    "submission_from_path",
+    "submission_from_zip",
     "threads",
     "transform",
     "transform_from",
