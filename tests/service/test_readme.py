@@ -83,6 +83,9 @@ def test_readme_has_curl_examples_for_every_endpoint():
     from service.app import create_app
 
     commands = [command.split("#")[0].split("|")[0] for command, _ in examples()]
+    # and the curl lines of sh blocks (a multipart upload, whose answer needs Octave)
+    commands += [line for block in re.findall(r"```sh\n(.*?)```", README.read_text(), flags=re.S)
+                 for line in block.splitlines() if line.startswith("curl ")]
     urls = [next(w for w in shlex.split(c) if w.startswith("localhost:8000")) for c in commands]
     served = {url.removeprefix("localhost:8000") for url in urls}
     pattern = {path: re.compile("^" + re.sub(r"\\{[^}]+\\}", "[^/]+", re.escape(path)) + "$")
