@@ -19,6 +19,7 @@ are written only for the frames selected. Batches are split into chunks; with
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numba
@@ -31,7 +32,7 @@ from .exceptions import ArgumentError
 
 __all__ = ["CHUNK", "Plan", "forward", "forward_every", "jacobian_derivative", "jacobian_one",
            "max_abs", "plan",
-           "set_threads", "threads", "warm_up"]
+           "set_threads", "threads", "warm_up_steps"]
 
 CHUNK = 256
 """Configurations per chunk: the unit of work a thread takes."""
@@ -478,29 +479,49 @@ def max_abs(values: FloatArray) -> float:  # pragma: no cover (compiled)
     return top
 
 
-def warm_up(chain: Chain, q_one: FloatArray, parallel: bool = False) -> None:
-    """Compile (or load from the cache) every kernel variant a request can reach, on
-    ``chain`` at ``q_one`` ``(dof,)`` (any chain with a revolute and a prismatic joint)."""
+def warm_up_steps(chain: Chain, q_one: FloatArray, parallel: bool = False
+                  ) -> list[tuple[str, Callable[[], None]]]:
+    """What compiles (or loads from the cache) every kernel variant a request can reach, in
+    steps named for a progress log: on ``chain`` at ``q_one`` ``(dof,)`` (any chain with a
+    revolute and a prismatic joint)."""
     q = np.ascontiguousarray(np.asarray(q_one, dtype=np.float64)[None, :])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", numba.NumbaWarning)
-        every = tuple(range(chain.n_links + 1))
-        for qs in (q, q[0]):
-            forward(chain, qs, frames=every, jacobian_of=chain.n_links, links=True)
-            forward(chain, qs, frames=(1,))
-            forward_every(chain, q[0], chain.n_links)
-            forward_every(chain, np.array(q[0]), -1)  # q writable and read-only
-            max_abs(qs)
-            jacobian_derivative(chain, qs, qs, chain.n_links)
+    every = tuple(range(chain.n_links + 1))
+
+    def variants(qs: FloatArray) -> None:
+        forward(chain, qs, frames=every, jacobian_of=chain.n_links, links=True)
+        forward(chain, qs, frames=(1,))
+        forward_every(chain, q[0], chain.n_links)
+        forward_every(chain, np.array(q[0]), -1)  # q writable and read-only
+        max_abs(qs)
+        jacobian_derivative(chain, qs, qs, chain.n_links)
+
+    def inverse() -> None:
         from ._ik_kernel import warm_up as warm_up_ik  # it builds on this module
 
         p = plan(chain)
         warm_up_ik(p.zero, p.kind, p.column, parallel=False)  # the service solves serially
-        if parallel:  # a batch over more than one chunk, on two threads
-            global _threads
-            kept, _threads = _threads, max(_threads, 2)
-            try:
-                forward(chain, np.repeat(q, CHUNK + 1, axis=0), frames=every,
-                        jacobian_of=chain.n_links)
-            finally:
-                _threads = kept
+
+    def threaded() -> None:  # a batch over more than one chunk, on two threads
+        global _threads
+        kept, _threads = _threads, max(_threads, 2)
+        try:
+            forward(chain, np.repeat(q, CHUNK + 1, axis=0), frames=every,
+                    jacobian_of=chain.n_links)
+        finally:
+            _threads = kept
+
+    steps = [("poses and Jacobians of one configuration", lambda: variants(q[0])),
+             ("poses and Jacobians of batches", lambda: variants(q)),
+             ("inverse kinematics", inverse)]
+    if parallel:
+        steps.append(("batches on several threads", threaded))
+    return [(what, _quietly(step)) for what, step in steps]
+
+
+def _quietly(step: Callable[[], None]) -> Callable[[], None]:
+    """``step`` with numba's warnings silenced."""
+    def run() -> None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", numba.NumbaWarning)
+            step()
+    return run

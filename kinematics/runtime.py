@@ -3,13 +3,19 @@ a large batch uses."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from . import _kernel
 from .robots import assignment_arm
 
-__all__ = ["set_threads", "threads", "warm_up"]
+__all__ = ["Progress", "set_threads", "threads", "warm_up"]
+
+Progress = Callable[[int, int, str], None]
+"""Told of each step of :func:`warm_up` before it runs: ``(step, steps, what)``, the step
+counted from 1."""
 
 
-def warm_up(parallel: bool = False) -> None:
+def warm_up(parallel: bool = False, progress: Progress | None = None) -> None:
     """Compile, or load from the cache, every compiled variant a call can reach (forward
     kinematics, Jacobians, J-dot, IK, workspace maps), so that no later call pays for it:
     about 0.5 s from the cache, 10-20 s the first time after an install. ``parallel`` also
@@ -19,17 +25,27 @@ def warm_up(parallel: bool = False) -> None:
     ----------
     parallel : bool
         Also the multi-threaded batch variant.
+    progress : Progress, optional
+        Told of each step before it runs (a log of the progress).
 
     Returns
     -------
     None
     """
     robot = assignment_arm()
-    _kernel.warm_up(robot.chain, robot.q, parallel=parallel)
-    from .workspace import workspace  # its kernel too (both variants of the condition)
 
-    for condition in (True, False):
-        workspace(robot.chain, 8, 0.5, condition=condition)
+    def maps() -> None:
+        from .workspace import workspace  # its kernel too (both variants of the condition)
+
+        for condition in (True, False):
+            workspace(robot.chain, 8, 0.5, condition=condition)
+
+    steps = [*_kernel.warm_up_steps(robot.chain, robot.q, parallel=parallel),
+             ("workspace maps", maps)]
+    for number, (what, step) in enumerate(steps, 1):
+        if progress is not None:
+            progress(number, len(steps), what)
+        step()
 
 
 def set_threads(count: int) -> None:

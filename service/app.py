@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import os
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -11,6 +13,7 @@ from fastapi import FastAPI
 from prometheus_client import multiprocess
 
 import kinematics as K
+from kinematics.runtime import Progress
 from service.api import errors, limits, pipeline
 from service.api.chains import ChainCache, ChainResolver
 from service.routes import answers, health, kinematics, reports, robots, web
@@ -18,6 +21,7 @@ from service.server.guard import BodyGuard
 from service.server.observability import METRICS, Observability, configure_logging
 from service.server.path_index import PathIndex
 from service.server.pool import ComputePool
+from service.server.preparation import Preparation
 from service.settings import Settings, get_settings
 
 DESCRIPTION = """
@@ -48,13 +52,26 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         K.set_threads(1)  # the event loop answers small requests only
-        K.warm_up()  # compiled (or loaded) before the first request is served
-        pipeline.warm(app.state.resolver)
+
+        def prepare(progress: Progress) -> None:
+            K.warm_up(progress=progress)
+            pipeline.warm(app.state.resolver)
+
+        app.state.preparation = Preparation(prepare)
         app.state.pool = ComputePool(settings)
-        app.state.pool.start()
+
+        async def compute_processes() -> None:
+            if await app.state.preparation.wait():  # after: they load the kernels compiled
+                app.state.pool.start()
+
+        app.state.preparation.start()  # in the background: the probes answer meanwhile
+        starting = asyncio.get_running_loop().create_task(compute_processes())
         try:
             yield
         finally:
+            starting.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await starting
             await app.state.pool.close()
             if os.environ.get("PROMETHEUS_MULTIPROC_DIR"):  # this worker's gauges end here
                 multiprocess.mark_process_dead(os.getpid())  # type: ignore[no-untyped-call]
@@ -66,6 +83,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                   telemetry={"tracing": telemetry, "metrics": telemetry, "logs": telemetry})
     app.state.settings = settings
     app.state.pool = None
+    app.state.preparation = None  # the lifespan's (none without one)
     app.state.resolver = ChainResolver(settings, ChainCache(settings.chain_cache_size,
                                                             METRICS.chain_lookup))
     errors.install(app)

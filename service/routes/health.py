@@ -39,29 +39,41 @@ async def healthz() -> Response:
 
 
 _STARTING: dict[int | str, dict[str, Any]] = {
-    503: {"description": "Still warming up: compute processes starting."}}
+    503: {"description": "Still starting: `reason` says what is left (the compiled kernels "
+          "being prepared, with the step; compute processes starting)."}}
+
+
+def not_ready(request: Request) -> str:
+    """Why the app is not ready yet ("" once it is): its kernels still being prepared, or its
+    compute processes starting."""
+    preparation, pool = request.app.state.preparation, request.app.state.pool
+    if preparation is None or pool is None:
+        return "starting"
+    if not preparation.done:
+        return str(preparation.reason)
+    return str(pool.reason)
 
 
 @router.head("/readyz", summary="Readiness probe (status only)", operation_id="head_readiness",
              response_class=Response, responses={
                  200: {"description": "Ready; no body."},
-                 503: {"description": "Still warming up; no body."}})
+                 503: {"description": "Still starting; no body."}})
 async def readyz_head(request: Request) -> Response:
-    """200 once the compute processes are warm, 503 before; without a body."""
-    pool = request.app.state.pool
-    return Response(status_code=200 if pool is not None and pool.ready else 503)
+    """200 once the kernels are prepared and the compute processes warm, 503 before; without
+    a body."""
+    return Response(status_code=503 if not_ready(request) else 200)
 
 
 @router.get("/readyz", summary="Readiness probe", operation_id="get_readiness",
             responses=_STARTING)
 async def readyz(request: Request) -> JSONResponse:
-    """200 once the compute processes are up and warm, 503 before (and while one that was
-    replaced restarts)."""
+    """200 once the compiled kernels are prepared and the compute processes are up and warm;
+    503 before (and while one that was replaced restarts), with the reason."""
+    reason = not_ready(request)
     pool = request.app.state.pool
-    ready = pool is not None and pool.ready
-    return JSONResponse({"status": "ready" if ready else "starting",
-                         "compute_processes_in_flight": 0 if pool is None else pool.in_flight},
-                        status_code=200 if ready else 503)
+    body = {"status": "starting", "reason": reason} if reason else {"status": "ready"}
+    return JSONResponse({**body, "compute_processes_in_flight": 0 if pool is None
+                         else pool.in_flight}, status_code=503 if reason else 200)
 
 
 @router.get("/metrics", summary="Prometheus metrics", operation_id="get_metrics",

@@ -27,8 +27,8 @@ ERRORS: dict[int | str, dict[str, Any]] = {
     415: {"model": ErrorResponse, "description": "The body is not sent as application/json."},
     422: {"model": ErrorResponse, "description": "Invalid request, or an answer over the "
           "response budget: `loc` names the field."},
-    503: {"model": ErrorResponse, "description": "Too many large requests at once: retry "
-          "after `Retry-After` seconds."},
+    503: {"model": ErrorResponse, "description": "Too many large requests at once, or the "
+          "service still starting (see /readyz): retry after `Retry-After` seconds."},
     504: {"model": ErrorResponse, "description": "The request did not finish within the "
           "request timeout."},
 }

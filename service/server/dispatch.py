@@ -106,6 +106,12 @@ class WorkRoute(StaticRoute):
 
 
 async def _answer(scope: Scope, receive: Receive, name: str) -> Answer:
+    state = scope["app"].state
+    preparation = state.preparation
+    if preparation is not None and not preparation.done:  # no kernel compiled on the loop
+        return error_answer(RequestError(
+            (), f"the service is starting ({preparation.reason}); retry shortly", "starting",
+            status=503, headers={"retry-after": "1"}))
     media, length = b"", None
     for key, value in scope["headers"]:  # one pass
         if key == b"content-type":
@@ -119,7 +125,6 @@ async def _answer(scope: Scope, receive: Receive, name: str) -> Answer:
                                  "'Content-Type: application/json' (got "
                                  f"{said})", "unsupported_media_type"), status=415,
                       refusal="unsupported_media_type")
-    state = scope["app"].state
     if length is None or int(length) > INLINE_BODY_BYTES:
         # a large body (or a chunked one, of unknown size) holds an in-flight place while it
         # is read, not only while it computes: beyond the bound, 503 before reading it

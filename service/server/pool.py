@@ -125,6 +125,14 @@ class ComputePool:
         return not self._starting and len(self._all) == self.settings.compute_processes
 
     @property
+    def reason(self) -> str:
+        """What readiness waits for ("" once :attr:`ready`)."""
+        if self.ready:
+            return ""
+        return (f"starting the compute processes: {len(self._all)} of "
+                f"{self.settings.compute_processes} ready")
+
+    @property
     def in_flight(self) -> int:
         return self._in_flight
 
@@ -167,6 +175,8 @@ class ComputePool:
                 return
             self._all.add(worker)
             self._idle.put_nowait(worker)
+            log.info("compute process %d of %d ready", len(self._all),
+                     self.settings.compute_processes)
         finally:
             self._starting -= 1
 

@@ -73,6 +73,9 @@ class InProcess:
             raise
         self.client = httpx.Client(transport=_Transport(self.app, self._loop),
                                    base_url="http://127.0.0.1", timeout=60.0)
+        if not self._loop.run(self.app.state.preparation.wait()):  # its kernels, as a server
+            self.__exit__(None, None, None)
+            raise RuntimeError("the app's kernels could not be prepared (its log says why)")
         return self.client
 
     def run(self, coroutine: Coroutine[Any, Any, T]) -> T:
