@@ -33,8 +33,8 @@ class Health(BaseModel):
 @router.get("/healthz", summary="Liveness probe", operation_id="get_health",
             response_class=Response, responses={200: {"model": Health}})
 async def healthz() -> Response:
-    """Answers ``{"status": "ok"}`` while the process serves requests (its kernels are
-    compiled before it starts serving)."""
+    """Answers ``{"status": "ok"}`` while the process serves requests, from its first second
+    (its kernels may still be being prepared: ``/readyz`` tells)."""
     return Response(_OK, media_type="application/json")
 
 
