@@ -32,6 +32,11 @@ class Server:
         """Resident memory of the server and every process below it (compute processes)."""
         return sum(_rss(pid) for pid in _tree(self.process.pid))
 
+    def pss_bytes(self) -> int:
+        """Proportional memory of the server's tree: each page shared by k processes counted
+        1/k in each (what the tree adds to the machine, shared libraries shared)."""
+        return sum(_rss(pid, "Pss:", "smaps_rollup") for pid in _tree(self.process.pid))
+
     def peak_bytes(self) -> int:
         """The sum of each process's peak resident memory (VmHWM) over the server's tree: an
         upper bound of the tree's peak, however briefly it lasted."""
@@ -55,9 +60,9 @@ def _tree(pid: int) -> list[int]:
     return pids
 
 
-def _rss(pid: int, field: str = "VmRSS:") -> int:
+def _rss(pid: int, field: str = "VmRSS:", table: str = "status") -> int:
     try:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        for line in Path(f"/proc/{pid}/{table}").read_text().splitlines():
             if line.startswith(field):
                 return int(line.split()[1]) * 1024
     except OSError:
