@@ -214,38 +214,42 @@ class DHTable(Model):
     convention: Literal["standard", "modified"] = Field(
         "standard", description="standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified (Craig): "
         "Rx(α) Tx(a) Rz(θ) Tz(d), a and α of the previous axis.")
-    rows: Annotated[
-        Annotated[list[DHRowSpec], Field(min_length=1), Limit("max_links"), Tag("DHRows")]
-        | Annotated[str, Field(min_length=1, max_length=MAX_DH_TEXT), Tag("DHText")],
-        Discriminator(lambda value: "DHText" if isinstance(value, str) else "DHRows"),
-    ] = Field(
-        description="One row per joint, base first: objects, or text as the web page takes "
-        "it, one row a line, \"a alpha d theta joint\" (numbers separated by spaces or "
-        "commas, the joint r, p, 0 or 1; # starts a comment).")
+    # Not nullable: given (and then a value) or left out, as a chain's `chain` and `robot`.
+    rows: Annotated[list[DHRowSpec], Field(min_length=1), Limit("max_links")] = Field(
+        None, description="One row per joint, base first (or `text`).")  # type: ignore[arg-type]
+    text: Annotated[str, Field(min_length=1, max_length=MAX_DH_TEXT)] = Field(  # type: ignore[assignment]
+        None, description="Instead of `rows`: the rows as the web page takes them, one row a "
+        "line, \"a alpha d theta joint\" (numbers separated by spaces or commas, the joint "
+        "r, p, 0 or 1; # starts a comment).")
 
     @model_validator(mode="after")
-    def _rows_of_text(self, info: ValidationInfo) -> DHTable:
-        if not isinstance(self.rows, str):
+    def _rows_or_text(self, info: ValidationInfo) -> DHTable:
+        if self.rows is not None and self.text is not None:
+            raise ValueError("a DH table has 'rows' or 'text', not both")
+        if self.text is None:
+            if self.rows is None:  # as when 'rows' was the only way
+                raise _field_errors(DHTable, [("rows", "missing", "Field required (or the "
+                                               "rows as 'text')", None)])
             return self
         try:
-            rows = parse_dh_text(self.rows)
+            rows = parse_dh_text(self.text)
         except KinematicsError as exc:
-            raise _field_errors(DHTable, [("rows", exc.code, str(exc), self.rows)]) from None
+            raise _field_errors(DHTable, [("text", exc.code, str(exc), self.text)]) from None
         most = MAX_LINKS.bound(settings_of(info))
         if not rows:
-            raise _field_errors(DHTable, [("rows", "dh_format", "a DH table has at least one "
-                                           "row; this text holds none", self.rows)])
+            raise _field_errors(DHTable, [("text", "dh_format", "a DH table has at least one "
+                                           "row; this text holds none", self.text)])
         if len(rows) > most:  # as a list of rows too long is refused
-            raise _field_errors(DHTable, [("rows", "too_many_links", f"a DH table may have at "
+            raise _field_errors(DHTable, [("text", "too_many_links", f"a DH table may have at "
                                            f"most {most} rows, got {len(rows)} (setting "
-                                           "KINEMATICS_MAX_LINKS)", self.rows)])
+                                           "KINEMATICS_MAX_LINKS)", self.text)])
         self.rows = [DHRowSpec.model_validate(row) for row in rows]  # valid as parsed
         return self
 
     @property
     def row_specs(self) -> list[DHRowSpec]:
         """The rows (given as text, they were parsed when the table was validated)."""
-        assert not isinstance(self.rows, str)
+        assert self.rows is not None
         return self.rows
 
 
@@ -349,7 +353,7 @@ class ChainSpec(Model):
         {"name": "planar 2R", "dh": {"convention": "standard", "rows": [
             {"a": 0.7, "alpha": 0, "d": 0, "theta": 0},
             {"a": 0.4, "alpha": 0, "d": 0, "theta": 0}]}},
-        {"name": "planar 2R, its rows as text", "dh": {"rows": "# a alpha d theta joint\n"
+        {"name": "planar 2R, its rows as text", "dh": {"text": "# a alpha d theta joint\n"
                                                        "0.7 0 0 0 r\n0.4 0 0 0 r"}},
         {"urdf": '<robot name="one"><link name="base"/><link name="arm"/><joint name="j" '
                  'type="continuous"><parent link="base"/><child link="arm"/><origin '
@@ -397,8 +401,9 @@ class ChainRequest(Model):
 
     # Not nullable: a field is given (and then holds a value) or left out.
     chain: ChainSpec = Field(  # type: ignore[assignment]
-        None, description="The chain, in course form ({links}), as a DH table ({dh}) or as "
-        "URDF ({urdf}); give this or `robot`.")
+        None, description="The chain, in course form ({links}), in the course template's "
+        "names ({iTj_0, jointType}), as a DH table ({dh}), URDF ({urdf}) or MJCF ({mjcf}); "
+        "give this or `robot`.")
     robot: Name = Field(  # type: ignore[assignment]
         None, description="Name of a built-in robot (see GET /v1/robots).")
     base_pose: RobotBasePose = None

@@ -109,7 +109,7 @@ def test_bad_urdf_is_a_422(client, urdf, message):
 def test_a_dh_table_as_text_is_the_same_table(client):
     """The page's text grammar over the API: the planar 2R arm as text answers as its rows."""
     text = "# a alpha d theta joint\n0.7, 0, 0, 0, r\n0.4 0 0 0 revolute  # forearm\n"
-    as_text = client.post("/v1/geometry", json={"chain": {"dh": {"rows": text}},
+    as_text = client.post("/v1/geometry", json={"chain": {"dh": {"text": text}},
                                                 "q": [0.3, -0.9], "jacobian": {}})
     assert as_text.status_code == 200, as_text.text
     as_rows = client.post("/v1/geometry", json={"chain": {"dh": PLANAR}, "q": [0.3, -0.9],
@@ -117,18 +117,31 @@ def test_a_dh_table_as_text_is_the_same_table(client):
     assert as_text.json() == as_rows.json()
 
 
-@pytest.mark.parametrize(("rows", "kind", "words"), [
-    ("0.7 0 0 0 r\n0.4 0 0 r", "dh_format", 'line 2: DH row \'0.4 0 0 r\': expected "a alpha '
-     'd theta joint" (four finite numbers and r, p, 0 or 1)'),
-    ("0.7 0 0 0 fixed", "dh_format", "line 1: unknown joint type 'fixed'"),
-    ("# only a comment", "dh_format", "a DH table has at least one row; this text holds none"),
-    ("0.1 0 0 0 r\n" * 5, "too_many_links", "a DH table may have at most 4 rows, got 5 "
-     "(setting KINEMATICS_MAX_LINKS)"),
-    (7, "list_type", "Input should be a valid list"),
+@pytest.mark.parametrize(("table", "kind", "words"), [
+    ({"text": "0.7 0 0 0 r\n0.4 0 0 r"}, "dh_format", 'line 2: DH row \'0.4 0 0 r\': '
+     'expected "a alpha d theta joint" (four finite numbers and r, p, 0 or 1)'),
+    ({"text": "0.7 0 0 0 fixed"}, "dh_format", "line 1: unknown joint type 'fixed'"),
+    ({"text": "# only a comment"}, "dh_format",
+     "a DH table has at least one row; this text holds none"),
+    ({"text": "0.1 0 0 0 r\n" * 5}, "too_many_links",
+     "a DH table may have at most 4 rows, got 5 (setting KINEMATICS_MAX_LINKS)"),
+    ({"text": 7}, "string_type", "Input should be a valid string"),
 ])
-def test_a_dh_text_that_is_no_table_is_refused_at_its_rows(small_client, rows, kind, words):
-    error = only_error(small_client.post("/v1/chain", json={"chain": {"dh": {"rows": rows}}}))
-    assert (error["loc"], error["type"]) == (["body", "chain", "dh", "rows"], kind), error
+def test_a_dh_text_that_is_no_table_is_refused_at_its_text(small_client, table, kind, words):
+    error = only_error(small_client.post("/v1/chain", json={"chain": {"dh": table}}))
+    assert (error["loc"], error["type"]) == (["body", "chain", "dh", "text"], kind), error
+    assert words in error["msg"], error
+
+
+@pytest.mark.parametrize(("table", "loc", "kind", "words"), [
+    ({}, ["rows"], "missing", "Field required"),
+    ({"rows": 7}, ["rows"], "list_type", "Input should be a valid list"),
+    ({"rows": PLANAR["rows"], "text": "0.7 0 0 0 r"}, [], "value_error",
+     "a DH table has 'rows' or 'text', not both"),
+])
+def test_a_dh_table_has_its_rows_or_their_text(client, table, loc, kind, words):
+    error = only_error(client.post("/v1/chain", json={"chain": {"dh": table}}))
+    assert (error["loc"], error["type"]) == (["body", "chain", "dh", *loc], kind), error
     assert words in error["msg"], error
 
 

@@ -81,8 +81,8 @@ def test_a_list_too_long_is_refused_for_its_length_before_its_items():
     data = {"chain": {"dh": {"rows": [{"a": 0, "alpha": 0, "d": 0, "theta": 0}] * 5}},
             "q": [0] * 5, "frames": [0, 1, 2, 3, 4, 5, 6]}
     errors = outcome(limits.validator(OPERATIONS["geometry"].model, SMALL), data, SMALL)
-    assert [(kind, loc) for kind, loc, _, _ in errors] == [  # rows or text: the rows' tag
-        ("too_long", ("chain", "dh", "rows", "DHRows")), ("too_long", ("frames",))]
+    assert [(kind, loc) for kind, loc, _, _ in errors] == [
+        ("too_long", ("chain", "dh", "rows")), ("too_long", ("frames",))]
     assert errors[1][2] == "List should have at most 5 items after validation, not 7"
 
 
