@@ -183,11 +183,10 @@ class ChainResolver:
 
 
 def chain_from_spec(spec: ChainSpec, settings: Settings) -> K.Chain:
-    """Build the library chain from any of the four forms, placed at its ``base_pose``;
+    """Build the library chain from any of the five forms, placed at its ``base_pose``;
     errors are located under ``body.chain`` at the field they come from
     (``body.chain.links.3.transform``, ``body.chain.iTj_0.3``, ``body.chain.dh.rows.2.a``,
-    ``body.chain.tool``,
-    ``body.chain.urdf``, ``body.chain.mjcf``, ``body.chain.base_pose``)."""
+    ``body.chain.tool``, ``body.chain.urdf``, ``body.chain.mjcf``, ``body.chain.base_pose``)."""
     chain = _chain_of_form(spec, settings)
     return chain if spec.base_pose is None else _placed(chain, spec.base_pose, "body", "chain")
 
