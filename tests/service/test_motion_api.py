@@ -64,15 +64,15 @@ def test_a_goal_printed_at_4_decimals_is_reached_at_its_nearest_rotation(client)
 
 
 def test_the_most_goals_a_request_may_give_printed_are_checked_at_once():
-    """max_configurations goals, each as printed: one vectorised check (measured 0.86 s under
-    a load of 10 on 2 cores, where judging them one by one took 35 s)."""
+    """max_configurations goals, each as printed: one vectorised check (measured 2.2-4.7 s
+    under a load of 12 on 2 cores, where judging them one by one took 32-35 s)."""
     request = SimpleNamespace(goals=[PRINTED_bTe] * Settings().max_configurations, goal=None)
     start = time.perf_counter()
     goals = goal_poses(request)
     seconds = time.perf_counter() - start
     assert goals.batch and goals.poses.shape == (Settings().max_configurations, 4, 4)
     assert np.ptp(goals.rotation_changes) == 0 and goals.rotation_changes[0] > 1e-6
-    assert seconds < 5, f"{seconds:.2f} s"
+    assert seconds < 10, f"{seconds:.2f} s"
 
 
 def test_a_goal_beyond_printings_rounding_is_refused_at_the_goal(client):
