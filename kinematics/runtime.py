@@ -17,9 +17,9 @@ counted from 1."""
 
 def warm_up(parallel: bool = False, progress: Progress | None = None) -> None:
     """Compile, or load from the cache, every compiled variant a call can reach (forward
-    kinematics, Jacobians, J-dot, IK, workspace maps), so that no later call pays for it:
-    about 0.5 s from the cache, 10-20 s the first time after an install. ``parallel`` also
-    loads the multi-threaded batch variant.
+    kinematics, Jacobians, J-dot, IK, workspace maps), so that no later call pays for it
+    (how long it takes from the cache and without it: ``benchmarks/bench_coldstart.py``).
+    ``parallel`` also loads the multi-threaded batch variant.
 
     Parameters
     ----------
