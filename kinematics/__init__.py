@@ -121,7 +121,7 @@ from .robots import (
     stanford_arm,
     ur5,
 )
-from .runtime import set_threads, threads, warm_up
+from .runtime import Progress, set_threads, threads, warm_up
 from .simulation import Simulation, simulate
 from .trajectory import (
     JUMP_THRESHOLD,
@@ -231,6 +231,7 @@ __all__ = [
     "NonFiniteTransformError",
     "PathFailure",
     "PrintedMatrix",
+    "Progress",
     "Reference",
     "RepresentationSingularityError",
     "Robot",

@@ -28,8 +28,10 @@ unrelated ones, and the service can map the whole family to HTTP in one place::
     ├── UnknownRobotError          no built-in robot of that name
     ├── MatrixTextError            text that is not a printed matrix (names the line)
     ├── AnswerError                an answer to check of the wrong size, or an unknown link
-    └── SubmissionError            code to grade that cannot be: no class file, too large, a
-                                   broken zip
+    ├── SubmissionError            code to grade that cannot be: no class file, too large, a
+    │                              broken zip
+    └── GradingUnavailableError    no Octave or no sandbox on this machine (not bad input:
+                                   also a RuntimeError)
 
 Messages name the offending link, field or frame, so they can be shown to a user as they are.
 Each error also says where it is, as data: ``location`` is the path of the offending field in
@@ -51,6 +53,7 @@ __all__ = [
     "DHFormatError",
     "EmptyChainError",
     "FrameNameError",
+    "GradingUnavailableError",
     "ImproperRotationError",
     "InvalidTransformError",
     "JointCountError",
@@ -340,3 +343,10 @@ class SubmissionError(KinematicsError):
     file name that is not MATLAB's, a broken zip."""
 
     code = "submission"
+
+
+class GradingUnavailableError(KinematicsError, RuntimeError):
+    """Octave or the sandbox is missing here; the message says which and why. Not the
+    input's fault (so also a :class:`RuntimeError`): the same code grades where they are."""
+
+    code = "grading_unavailable"

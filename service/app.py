@@ -15,7 +15,7 @@ from fastapi import FastAPI
 from prometheus_client import multiprocess
 
 import kinematics as K
-from kinematics.runtime import Progress
+from kinematics import Progress
 from service.api import errors, limits, pipeline
 from service.api.chains import ChainCache, ChainResolver
 from service.routes import answers, grading, health, kinematics, reports, robots, web

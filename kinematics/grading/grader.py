@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from ..exceptions import GradingUnavailableError
 from .diagnosis import METHODS, Diagnosed, MethodGrade, Signature, grade_method
 from .driver import Call, Observation, Raised, read_output, write_driver
 from .runs import Run, standard_runs
@@ -30,10 +31,6 @@ OCTAVE = ("octave-cli", "--norc", "--no-history", "--no-init-file", "--no-site-f
 """How Octave is started, in the work folder."""
 
 Verdict = Literal["correct", "wrong", "error"]
-
-
-class GradingUnavailableError(RuntimeError):
-    """Octave or the sandbox is missing here; the message says which and why."""
 
 
 def grading_unavailable(*, sandbox: bool = True) -> str | None:

@@ -140,8 +140,11 @@ def run(folder: Path, argv: Sequence[str], limits: SandboxLimits, *, sandbox: bo
     except subprocess.TimeoutExpired:
         os.killpg(process.pid, signal.SIGKILL)
         stopped, returncode = "time", process.wait()
-    if stopped is None and returncode in (-signal.SIGXCPU, -signal.SIGKILL):
-        stopped = "cpu" if returncode == -signal.SIGXCPU else None
+    # the signal that ended it: -n from Python, 128 + n from bubblewrap (its child's); with
+    # the soft CPU limit equal to the hard one, the kernel ends it with SIGKILL, not SIGXCPU
+    ended_by = -returncode if returncode < 0 else returncode - 128 if returncode > 128 else 0
+    if stopped is None and ended_by in (signal.SIGXCPU, signal.SIGKILL):
+        stopped = "cpu"
     return Outcome(output.decode("utf-8", "replace"), returncode, stopped,
                    time.monotonic() - start)
 

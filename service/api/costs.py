@@ -11,7 +11,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from kinematics.ik import IK_ITERATIONS, IK_RESTARTS
+from kinematics import IK_ITERATIONS, IK_RESTARTS
 from service.api.budget import Cost
 from service.api.chains import ChainSize
 from service.api.schemas import (

@@ -11,7 +11,7 @@ import threading
 import time
 from collections.abc import Callable
 
-from kinematics.runtime import Progress
+from kinematics import Progress
 
 log = logging.getLogger("kinematics.service")
 

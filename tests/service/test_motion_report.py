@@ -129,7 +129,7 @@ def test_markdown_with_output_writes_each_plot(tmp_path):
     (tmp_path / names[0]).write_text("stale")
     again = run_cli("--output", str(out))  # the same command again: every file rewritten
     assert again.returncode == 0, again.stderr
-    assert again.stderr.count("wrote ") == 7
+    assert again.stderr.count("wrote ") == len(names) + 1  # the plots and the report
     assert (tmp_path / names[0]).read_text().startswith("<svg")
 
 
@@ -231,7 +231,9 @@ def test_a_curve_on_another_is_dashed_and_said(course_run):
 
 @needs_pdftotext
 def test_the_typst_motion_report_fills_its_pages(course_run):
-    """Six plots and the text on three pages (floats left pages 2-4 mostly empty)."""
+    """Eight plots (six of the run, two of the trajectory) and the text on four pages (floats
+    had left pages 2-4 of six plots mostly empty; looked at: each page holds two or three
+    plots, the last the trajectory's two)."""
     data = motion_pdf(course_run)
     pages = subprocess.run(["pdfinfo", "-"], input=data, capture_output=True, check=True)
-    assert re.search(rb"Pages:\s+3\n", pages.stdout), pages.stdout
+    assert re.search(rb"Pages:\s+4\n", pages.stdout), pages.stdout
