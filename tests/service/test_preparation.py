@@ -131,7 +131,8 @@ def test_a_first_start_compiles_in_the_background_and_logs_each_step(tmp_path: P
     assert messages[0].startswith("preparing the compiled kernels (compiled once")
     after = messages.index(steps[-1]) + 1
     assert messages[after].startswith("the compiled kernels are ready (")
-    assert messages[after + 1] == "compute process 1 of 1 ready"
+    # then the compute process (other lines may come between: folders swept, say)
+    assert "compute process 1 of 1 ready" in messages[after + 1:], messages
     # /readyz told the same steps, then the compute process
     assert set(reasons) <= {*steps, "preparing the compiled kernels", COMPUTE}, reasons
     # alive while compiling: the server answered before its kernels were ready
