@@ -122,8 +122,12 @@ def test_a_first_start_compiles_in_the_background_and_logs_each_step(tmp_path: P
                 time.sleep(0.2)
             assert client.post("/v1/jacobian", json=JACOBIAN).status_code == 200
         wait_until(server.url, "/readyz", server.process, 5)
-        messages = [json.loads(line)["message"] for line in server.log_lines()
-                    if '"kinematics.service"' in line]
+        for _ in range(100):  # bounded: the log writer batches its lines (0.1 s at most)
+            messages = [json.loads(line)["message"] for line in server.log_lines()
+                        if '"kinematics.service"' in line]
+            if "compute process 1 of 1 ready" in messages:
+                break
+            time.sleep(0.05)
     steps = [m for m in messages if m.startswith("preparing the compiled kernels: step")]
     assert len(steps) == 4 and steps == sorted(steps), messages
     assert steps[0] == "preparing the compiled kernels: step 1 of 4 (poses and Jacobians " \
