@@ -234,7 +234,7 @@ def _segments(lines: Sequence[str]) -> list[_Segment]:
     current: tuple[str, int] | None = None
     rows: list[str] = []
 
-    def close(end: int) -> None:
+    def close() -> None:
         nonlocal current
         if current is not None:
             segments.append(_Segment(current[0], current[1], "display", tuple(rows),
@@ -248,12 +248,12 @@ def _segments(lines: Sequence[str]) -> list[_Segment]:
         match = _ASSIGNED.match(line.strip())
         if match is None:
             if _PROMPT.match(line.strip()):
-                close(k)
+                close()
             elif current is not None:
                 rows.append(line)
             k += 1
             continue
-        close(k)
+        close()
         name, rest = match.group("name"), match.group("rest")
         if not rest:
             current = (name, k)
@@ -266,7 +266,7 @@ def _segments(lines: Sequence[str]) -> list[_Segment]:
             segments.append(_Segment(name, k, "scalar", (rest.rstrip(";").strip(),), k))
         # else: a statement such as ``bTe = gm.getTransformWrtBase(7)``: not a matrix
         k += 1
-    close(len(lines))
+    close()
     return _without_echoes(segments)
 
 
